@@ -1,0 +1,165 @@
+//! Headless command-line runner (native only).
+//!
+//! control-playground list
+//! control-playground run --plant ID --controller ID --scenario ID [--set key=value]...
+//!                        [--seed N] [--duration S] [--format json|csv]
+//! control-playground linearize --plant ID [--set key=value]... [--set x=..,u=..]
+//!
+//! Errors print one line naming the offending id, key or value and exit with status 2.
+
+use control_playground::config::{parse_assignment, RunConfig};
+use control_playground::params::ConfigError;
+use control_playground::plant::{self, jacobian};
+use control_playground::{report, schema};
+use std::io::Write;
+
+const USAGE: &str = "usage:
+  control-playground list
+  control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
+  control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]";
+
+struct Args {
+    plant: Option<String>,
+    controller: Option<String>,
+    scenario: Option<String>,
+    set: Vec<(String, String)>,
+    format: String,
+}
+
+fn parse(args: &[String]) -> Result<Args, ConfigError> {
+    let mut a = Args {
+        plant: None,
+        controller: None,
+        scenario: None,
+        set: Vec::new(),
+        format: "json".into(),
+    };
+    let mut i = 0;
+    while i < args.len() {
+        let flag = args[i].as_str();
+        let value = |i: usize| {
+            args.get(i + 1)
+                .cloned()
+                .ok_or_else(|| ConfigError::new(flag, "missing value"))
+        };
+        match flag {
+            "--plant" => a.plant = Some(value(i)?),
+            "--controller" => a.controller = Some(value(i)?),
+            "--scenario" => a.scenario = Some(value(i)?),
+            "--set" => a.set.push(parse_assignment(&value(i)?)?),
+            "--seed" => a.set.push(("sim.seed".into(), value(i)?)),
+            "--duration" => a.set.push(("sim.duration".into(), value(i)?)),
+            "--format" => {
+                a.format = value(i)?;
+                if a.format != "json" && a.format != "csv" {
+                    return Err(ConfigError::new(
+                        "--format",
+                        format!("expected json or csv, got '{}'", a.format),
+                    ));
+                }
+            }
+            _ => return Err(ConfigError::new(flag, "unknown argument")),
+        }
+        i += 2;
+    }
+    Ok(a)
+}
+
+fn need(v: Option<String>, flag: &str) -> Result<String, ConfigError> {
+    v.ok_or_else(|| ConfigError::new(flag, "is required"))
+}
+
+fn run(args: &[String]) -> Result<String, ConfigError> {
+    let Some(cmd) = args.first() else {
+        return Err(ConfigError::new("command", format!("missing\n{USAGE}")));
+    };
+    let rest = parse(&args[1..])?;
+    match cmd.as_str() {
+        "list" => Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable")),
+        "run" => {
+            let cfg = RunConfig {
+                plant: need(rest.plant, "--plant")?,
+                controller: need(rest.controller, "--controller")?,
+                scenario: need(rest.scenario, "--scenario")?,
+                set: rest.set,
+            };
+            let r = report::run(cfg)?;
+            Ok(if rest.format == "csv" {
+                r.to_csv()
+            } else {
+                serde_json::to_string(&r.to_json()).expect("serialisable")
+            })
+        }
+        "linearize" => {
+            let id = need(rest.plant, "--plant")?;
+            let (mut x, mut u) = (None, None);
+            let mut o = Vec::new();
+            for (k, v) in rest.set {
+                let parse_vec = |v: &str| -> Result<Vec<f64>, ConfigError> {
+                    v.split(',')
+                        .map(|s| {
+                            s.trim()
+                                .parse::<f64>()
+                                .ok()
+                                .filter(|f| f.is_finite())
+                                .ok_or_else(|| {
+                                    ConfigError::new(
+                                        k.clone(),
+                                        format!("expected finite numbers, got '{v}'"),
+                                    )
+                                })
+                        })
+                        .collect()
+                };
+                match k.as_str() {
+                    "x" => x = Some(parse_vec(&v)?),
+                    "u" => u = Some(parse_vec(&v)?),
+                    _ => o.push((k.strip_prefix("plant.").unwrap_or(&k).to_string(), v)),
+                }
+            }
+            let p = plant::build(&id, &o)?;
+            let (x0, u0) = p.operating_point();
+            let (x, u) = (x.unwrap_or(x0), u.unwrap_or(u0));
+            let info = p.info();
+            if x.len() != info.nx() {
+                return Err(ConfigError::new(
+                    "x",
+                    format!("expected {} values, got {}", info.nx(), x.len()),
+                ));
+            }
+            if u.len() != info.nu() {
+                return Err(ConfigError::new(
+                    "u",
+                    format!("expected {} values, got {}", info.nu(), u.len()),
+                ));
+            }
+            let (a, b) = jacobian(p.as_ref(), &x, &u, &vec![0.0; info.nd()]);
+            let rows = |m: &nalgebra::DMatrix<f64>| {
+                (0..m.nrows())
+                    .map(|i| m.row(i).iter().copied().collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            };
+            Ok(serde_json::json!({ "A": rows(&a), "B": rows(&b), "x": x, "u": u }).to_string())
+        }
+        "help" | "--help" | "-h" => Ok(USAGE.to_string()),
+        other => Err(ConfigError::new(
+            "command",
+            format!("unknown command '{other}'\n{USAGE}"),
+        )),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(out) => {
+            let mut so = std::io::stdout().lock();
+            let _ = so.write_all(out.as_bytes());
+            let _ = so.write_all(b"\n");
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}

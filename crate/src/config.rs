@@ -1,0 +1,256 @@
+//! Run configuration: ids plus `key=value` overrides, resolved in layers and validated into a
+//! ready [`Simulation`]. Every error names its field.
+//!
+//! Keys are `plant.K` (true plant and the controller's model alike), `true.K` (true plant
+//! only: parameter variation), `model.K` (controller's model only), `controller.K`,
+//! `scenario.K`, `sim.K`; a bare `K` is accepted when exactly one namespace has it.
+//! Layers, later wins: built-in defaults < the scenario's defaults < the plant's defaults
+//! (its paper's settings, e.g. `sim.control_period`) < user overrides.
+
+use crate::control::{self, ControlContext};
+use crate::params::{ConfigError, Params};
+use crate::plant;
+use crate::sim::scenario;
+use crate::sim::{SimSettings, Simulation};
+use serde::{Deserialize, Serialize};
+
+/// What a user asks for (CLI arguments, URL, worker message).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    pub plant: String,
+    pub controller: String,
+    pub scenario: String,
+    /// Overrides as (key, value) strings, applied in order.
+    #[serde(default)]
+    pub set: Vec<(String, String)>,
+}
+
+/// Overrides sorted into namespaces (keys without prefix).
+#[derive(Clone, Debug, Default)]
+pub struct Resolved {
+    pub plant: Vec<(String, String)>,
+    pub true_plant: Vec<(String, String)>,
+    pub model: Vec<(String, String)>,
+    pub controller: Vec<(String, String)>,
+    pub scenario: Vec<(String, String)>,
+    pub sim: Vec<(String, String)>,
+}
+
+fn has(specs: &[crate::params::ParamSpec], k: &str) -> bool {
+    specs.iter().any(|s| s.key == k)
+}
+
+impl RunConfig {
+    pub fn new(plant: &str, controller: &str, scenario: &str) -> Self {
+        Self {
+            plant: plant.into(),
+            controller: controller.into(),
+            scenario: scenario.into(),
+            set: Vec::new(),
+        }
+    }
+
+    pub fn with(mut self, key: &str, value: &str) -> Self {
+        self.set.push((key.into(), value.into()));
+        self
+    }
+
+    /// Sort defaults and overrides into namespaces, checking ids and keys.
+    pub fn resolve(&self) -> Result<Resolved, ConfigError> {
+        let pe = plant::entry(&self.plant)?;
+        let ce = control::entry(&self.controller)?;
+        let se = scenario::entry(&self.scenario)?;
+        let (pspecs, cspecs, sspecs, mspecs) = (
+            (pe.specs)(),
+            (ce.specs)(),
+            (se.specs)(),
+            SimSettings::specs(),
+        );
+        let mut r = Resolved::default();
+        // Defaults from the scenario and the plant, by namespace; others' namespaces are skipped.
+        for (key, v) in se.defaults.iter().chain(pe.defaults.iter()) {
+            let (ns, k) = key.split_once('.').expect("default keys are namespaced");
+            let dest = match ns {
+                "sim" => &mut r.sim,
+                _ if ns == ce.id => &mut r.controller,
+                _ if ns == se.id => &mut r.scenario,
+                _ => continue,
+            };
+            dest.push((k.to_string(), v.to_string()));
+        }
+        for (key, v) in &self.set {
+            let (ns, k) = match key.split_once('.') {
+                Some((ns, k)) => (ns.to_string(), k.to_string()),
+                None => {
+                    let hits: Vec<&str> = [
+                        ("plant", &pspecs),
+                        ("controller", &cspecs),
+                        ("scenario", &sspecs),
+                        ("sim", &mspecs),
+                    ]
+                    .iter()
+                    .filter(|(_, s)| has(s, key))
+                    .map(|(n, _)| *n)
+                    .collect();
+                    match hits.as_slice() {
+                        [one] => (one.to_string(), key.clone()),
+                        [] => return Err(ConfigError::new(key.clone(), "unknown parameter")),
+                        many => {
+                            return Err(ConfigError::new(
+                                key.clone(),
+                                format!(
+                                    "ambiguous; write one of {}",
+                                    many.iter()
+                                        .map(|n| format!("{n}.{key}"))
+                                        .collect::<Vec<_>>()
+                                        .join(", ")
+                                ),
+                            ))
+                        }
+                    }
+                }
+            };
+            let (dest, specs) =
+                match ns.as_str() {
+                    "plant" => (&mut r.plant, &pspecs),
+                    "true" => (&mut r.true_plant, &pspecs),
+                    "model" => (&mut r.model, &pspecs),
+                    "controller" => (&mut r.controller, &cspecs),
+                    "scenario" => (&mut r.scenario, &sspecs),
+                    "sim" => (&mut r.sim, &mspecs),
+                    _ => return Err(ConfigError::new(
+                        key.clone(),
+                        "unknown namespace (use plant, true, model, controller, scenario or sim)",
+                    )),
+                };
+            if !has(specs, &k) {
+                return Err(ConfigError::new(key.clone(), "unknown parameter"));
+            }
+            dest.push((k, v.clone()));
+        }
+        Ok(r)
+    }
+
+    /// Validate everything and build the simulation.
+    pub fn build(&self) -> Result<Simulation, ConfigError> {
+        let r = self.resolve()?;
+        let sim = SimSettings::from_overrides("sim", &r.sim)?;
+        let true_o: Vec<_> = r.plant.iter().chain(&r.true_plant).cloned().collect();
+        let model_o: Vec<_> = r.plant.iter().chain(&r.model).cloned().collect();
+        let tag = |prefix: &'static str| {
+            move |mut e: ConfigError| {
+                if let Some(rest) = e.field.strip_prefix("plant") {
+                    e.field = format!("{prefix}{rest}");
+                }
+                e
+            }
+        };
+        let truth =
+            plant::build(&self.plant, &true_o).map_err(tag(if r.true_plant.is_empty() {
+                "plant"
+            } else {
+                "true"
+            }))?;
+        let model = plant::build(&self.plant, &model_o).map_err(tag(if r.model.is_empty() {
+            "plant"
+        } else {
+            "model"
+        }))?;
+        let spare = plant::build(&self.plant, &true_o)?;
+        let scen = (scenario::entry(&self.scenario)?.build)(truth.as_ref(), spare, &r.scenario)?;
+        let ctx = ControlContext {
+            model,
+            period: sim.control_period,
+            dt: sim.dt,
+        };
+        let ctrl = control::build(&self.controller, ctx, &r.controller)?;
+        Ok(Simulation::new(truth, ctrl, scen, sim))
+    }
+}
+
+/// Parse `key=value` (CLI `--set`, URL query) into a pair.
+pub fn parse_assignment(s: &str) -> Result<(String, String), ConfigError> {
+    match s.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
+        _ => Err(ConfigError::new(s, "expected key=value")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_name_the_field() {
+        let e = RunConfig::new("nope", "pid", "step").build().err().unwrap();
+        assert_eq!(e.field, "plant");
+        assert!(e.message.contains("direct-drive"));
+        assert_eq!(
+            RunConfig::new("scara", "zzz", "step")
+                .build()
+                .err()
+                .unwrap()
+                .field,
+            "controller"
+        );
+        assert_eq!(
+            RunConfig::new("scara", "pid", "zzz")
+                .build()
+                .err()
+                .unwrap()
+                .field,
+            "scenario"
+        );
+        let e = RunConfig::new("scara", "pid", "step")
+            .with("plant.m1", "-3")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.field, "plant.m1");
+        let e = RunConfig::new("scara", "pid", "step")
+            .with("true.m1", "NaN")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.field, "true.m1");
+        let e = RunConfig::new("scara", "pid", "step")
+            .with("bogus", "1")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.to_string(), "bogus: unknown parameter");
+        let e = RunConfig::new("scara", "pid", "step")
+            .with("sim.duration", "0")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.field, "sim.duration");
+        let e = RunConfig::new("triple-pendulum", "ctc-pd", "regulate")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.field, "controller");
+        // A bare key resolves when unique.
+        assert!(RunConfig::new("scara", "pid", "step")
+            .with("tip_force", "0")
+            .resolve()
+            .is_ok());
+    }
+
+    #[test]
+    fn plant_defaults_apply_and_user_wins() {
+        let r = RunConfig::new("soft-joint", "pid", "step")
+            .resolve()
+            .unwrap();
+        assert!(r
+            .sim
+            .iter()
+            .any(|(k, v)| k == "control_period" && v.starts_with("0.00333")));
+        let sim = RunConfig::new("soft-joint", "pid", "step")
+            .with("sim.control_period", "0.01")
+            .build()
+            .unwrap();
+        assert_eq!(sim.settings().control_period, 0.01);
+    }
+}

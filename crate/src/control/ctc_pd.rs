@@ -1,0 +1,96 @@
+//! Computed-torque control with PD feedback (paper 3 eq. 13 form; paper 5 arm).
+//!
+//! τ = M(q)(q̈_d + K_d ė + K_p e) + h(q, q̇), e = q_d − q, where M and h (Coriolis, friction,
+//! known tip load) come from the controller's nominal model. The model's acceleration is
+//! affine in τ, q̈ = a0(x) + B(x) τ with B = M⁻¹, so both are read off the model exactly:
+//! a0 = q̈ at τ = 0, B = ∂q̈/∂τ (dual numbers). Then τ = B⁻¹(q̈_cmd − a0).
+
+use super::{per_joint, ControlContext, Controller, Measurement, SolveStats};
+use crate::params::{ConfigError, Params};
+use crate::plant::{input_jacobian, Plant};
+use crate::sim::{RefSample, Reference};
+use nalgebra::{DMatrix, DVector};
+
+crate::params! {
+    /// PD gains of the computed-torque law, per joint (one value = all). The defaults place
+    /// both poles of each error loop at −20 rad/s (critically damped).
+    pub struct CtcParams {
+        /// Proportional gain K_p per joint.
+        kp: Vec<f64> = vec![400.0], "1/s²", [0.0, 1e8];
+        /// Derivative gain K_d per joint.
+        kd: Vec<f64> = vec![40.0], "1/s", [0.0, 1e5];
+    }
+}
+
+pub struct Ctc {
+    p: CtcParams,
+    model: Box<dyn Plant>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    r: RefSample,
+    zero_u: Vec<f64>,
+    zero_d: Vec<f64>,
+    dx: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Controller for Ctc {
+    fn reset(&mut self, _x0: &[f64]) {}
+
+    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+        r.sample(m.t, &mut self.r);
+        let info = self.model.info();
+        let n = info.joints.len();
+        self.model.f(m.x, &self.zero_u, &self.zero_d, &mut self.dx);
+        input_jacobian(
+            self.model.as_ref(),
+            m.x,
+            &self.zero_u,
+            &self.zero_d,
+            &mut self.b,
+        );
+        let nx = self.dx.len();
+        let mut bq = DMatrix::zeros(n, n);
+        let mut rhs = DVector::zeros(n);
+        for (i, j) in info.joints.iter().enumerate() {
+            let e = self.r.y[i] - m.x[j.pos];
+            let ed = self.r.dy[i] - m.x[j.vel];
+            rhs[i] = self.r.ddy[i] + self.kd[i] * ed + self.kp[i] * e - self.dx[j.vel];
+            for k in 0..n {
+                bq[(i, k)] = self.b[k * nx + j.vel];
+            }
+        }
+        match bq.lu().solve(&rhs) {
+            Some(tau) => u.copy_from_slice(tau.as_slice()),
+            None => u.fill(f64::NAN), // runner reports a non-finite command
+        }
+        SolveStats { iterations: 1 }
+    }
+
+    fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
+        self.p.to_json()
+    }
+}
+
+pub fn build(
+    ctx: ControlContext,
+    o: &[(String, String)],
+) -> Result<Box<dyn Controller>, ConfigError> {
+    let p = CtcParams::from_overrides("controller", o)?;
+    let info = ctx.model.info();
+    let n = info.joints.len();
+    let kp = per_joint("controller.kp", &p.kp, n)?;
+    let kd = per_joint("controller.kd", &p.kd, n)?;
+    let (nx, nu, nd) = (info.nx(), info.nu(), info.nd());
+    Ok(Box::new(Ctc {
+        p,
+        kp,
+        kd,
+        r: RefSample::new(n),
+        zero_u: vec![0.0; nu],
+        zero_d: vec![0.0; nd],
+        dx: vec![0.0; nx],
+        b: vec![0.0; nx * nu],
+        model: ctx.model,
+    }))
+}

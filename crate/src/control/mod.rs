@@ -1,0 +1,172 @@
+//! Controllers. A controller sees the plant only through the [`Plant`] trait, as its own
+//! nominal model built with its own parameters; it gets the measurement and a reference it
+//! may preview, and returns a command and solve statistics. The runner owns time.
+
+pub mod ctc_pd;
+pub mod lqr;
+pub mod pi_zn;
+pub mod pid;
+
+use crate::params::{ConfigError, ParamSpec, Params};
+use crate::plant::{Plant, PlantInfo};
+use crate::sim::Reference;
+
+/// What the controller measures at time t: the full state with sensor noise on the measured
+/// outputs (velocities as an observer would deliver them), and the outputs y.
+pub struct Measurement<'a> {
+    pub t: f64,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+}
+
+/// Statistics of one control computation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SolveStats {
+    /// Solver iterations (1 for closed-form laws).
+    pub iterations: u32,
+}
+
+pub trait Controller: Send {
+    /// Prepare for a run starting from (measured) state x0: clear integrators, warm starts.
+    fn reset(&mut self, x0: &[f64]);
+    /// Command u for the measurement and reference (u is pre-filled with the last command).
+    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats;
+    /// Resolved settings and derived values (gains found by tuning, Riccati gains).
+    fn info_json(&self) -> serde_json::Map<String, serde_json::Value>;
+}
+
+/// What a controller is built from.
+pub struct ControlContext {
+    /// The controller's own nominal model.
+    pub model: Box<dyn Plant>,
+    /// Control period.
+    pub period: f64,
+    /// RK4 step for any internal simulation of the model (as the runner's `sim.dt`).
+    pub dt: f64,
+}
+
+/// A registry entry: one per controller id.
+pub struct ControllerEntry {
+    pub id: &'static str,
+    pub name: &'static str,
+    pub specs: fn() -> Vec<ParamSpec>,
+    /// `Err(reason)` if this controller cannot drive that plant.
+    pub supports: fn(&PlantInfo) -> Result<(), String>,
+    pub build: fn(ControlContext, &[(String, String)]) -> Result<Box<dyn Controller>, ConfigError>,
+}
+
+fn any_plant(_: &PlantInfo) -> Result<(), String> {
+    Ok(())
+}
+
+/// Plants whose inputs are one torque per joint, with joint rates as states.
+pub(crate) fn fully_actuated(info: &PlantInfo) -> Result<(), String> {
+    if info.nu() == info.joints.len() && info.inputs.iter().all(|s| s.unit == "N·m") {
+        Ok(())
+    } else {
+        Err(format!(
+            "needs one torque input per joint; '{}' has inputs {:?}",
+            info.id,
+            info.inputs.iter().map(|s| s.name).collect::<Vec<_>>()
+        ))
+    }
+}
+
+/// The controller registry: adding a controller is one file plus one line here.
+pub const CONTROLLERS: &[ControllerEntry] = &[
+    ControllerEntry {
+        id: "pid",
+        name: "PID per joint (anti-windup, filtered D)",
+        specs: pid::PidParams::specs,
+        supports: any_plant,
+        build: pid::build,
+    },
+    ControllerEntry {
+        id: "pi-zn",
+        name: "PI tuned by Ziegler–Nichols (paper 5)",
+        specs: pi_zn::PiZnParams::specs,
+        supports: pi_zn::supports,
+        build: pi_zn::build,
+    },
+    ControllerEntry {
+        id: "ctc-pd",
+        name: "Computed-torque PD (papers 3, 5)",
+        specs: ctc_pd::CtcParams::specs,
+        supports: fully_actuated,
+        build: ctc_pd::build,
+    },
+    ControllerEntry {
+        id: "lqr",
+        name: "LQR about the operating point",
+        specs: lqr::LqrParams::specs,
+        supports: any_plant,
+        build: lqr::build,
+    },
+];
+
+pub fn entry(id: &str) -> Result<&'static ControllerEntry, ConfigError> {
+    CONTROLLERS.iter().find(|e| e.id == id).ok_or_else(|| {
+        let ids: Vec<_> = CONTROLLERS.iter().map(|e| e.id).collect();
+        ConfigError::new(
+            "controller",
+            format!("unknown controller '{id}' (known: {})", ids.join(", ")),
+        )
+    })
+}
+
+/// Build a controller for a plant, checking that it supports the plant.
+pub fn build(
+    id: &str,
+    ctx: ControlContext,
+    overrides: &[(String, String)],
+) -> Result<Box<dyn Controller>, ConfigError> {
+    let e = entry(id)?;
+    (e.supports)(ctx.model.info()).map_err(|m| {
+        ConfigError::new("controller", format!("'{id}' cannot drive this plant: {m}"))
+    })?;
+    (e.build)(ctx, overrides)
+}
+
+/// Linearisation for controller design at the model's operating point. Friction models that
+/// round off a Coulomb term (tanh(q̇/v_s)) have a huge slope at exactly zero rate — a stiction
+/// artefact that a design must not rely on, since it vanishes as soon as the joint moves; a
+/// hysteresis state is likewise degenerate at rest. With `rate > 0` every column of A but the
+/// joint-angle ones is the average of the Jacobians at q̇ = +rate and −rate (all joints): the
+/// even friction and hysteresis slopes of a moving joint, while odd terms (Coriolis, linear in
+/// q̇ there) cancel as they do at rest. `rate = 0` is the plain Jacobian at rest.
+pub fn design_linearization(
+    model: &dyn Plant,
+    rate: f64,
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let info = model.info();
+    let (x, u) = model.operating_point();
+    let d = vec![0.0; info.nd()];
+    let (mut a, b) = crate::plant::jacobian(model, &x, &u, &d);
+    if rate > 0.0 {
+        let pos: Vec<usize> = info.joints.iter().map(|j| j.pos).collect();
+        let mut avg = nalgebra::DMatrix::zeros(info.nx(), info.nx());
+        for s in [rate, -rate] {
+            let mut xs = x.clone();
+            for j in &info.joints {
+                xs[j.vel] += s;
+            }
+            avg += crate::plant::jacobian(model, &xs, &u, &d).0 * 0.5;
+        }
+        for c in (0..info.nx()).filter(|c| !pos.contains(c)) {
+            a.set_column(c, &avg.column(c));
+        }
+    }
+    (a, b)
+}
+
+/// Expand a per-joint gain vector (one value = all joints).
+pub(crate) fn per_joint(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {
+    match v.len() {
+        1 => Ok(vec![v[0]; n]),
+        k if k == n => Ok(v.to_vec()),
+        k => Err(ConfigError::new(
+            field,
+            format!("expected 1 or {n} values (one per joint), got {k}"),
+        )),
+    }
+}

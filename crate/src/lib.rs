@@ -1,0 +1,35 @@
+//! Control Playground core: the plants and controllers of five control papers, the numerical
+//! kernels they need, a deterministic simulation runner and the metrics the papers report.
+//!
+//! Data flows one way: [`config::RunConfig`] (ids + `key=value` overrides) → validated
+//! [`sim::Simulation`] → [`sim::Trace`] → [`metrics`] → [`report`] (CLI JSON/CSV) or the page.
+//! A plant never sees the controller; a controller sees only its own nominal model through
+//! the [`plant::Plant`] trait; metrics see only the trace.
+//!
+//! | paper | plant | module |
+//! |---|---|---|
+//! | 1 PAM + motor forearm, iLQG MPC | `hybrid-pam` | [`plant::hybrid_pam`] |
+//! | 2 Triple inverted pendulum, H∞/SMC + PSO | `triple-pendulum` | [`plant::triple_pendulum`] |
+//! | 3 SCARA, predictive computed torque | `scara` | [`plant::scara`] |
+//! | 4 Soft pneumatic joint and arm, MPC | `soft-joint`, `soft-arm` | [`plant::soft_joint`], [`plant::soft_arm`] |
+//! | 5 Direct-drive arm, NMPC vs ZN PI | `direct-drive` | [`plant::direct_drive`] |
+//!
+//! The core is pure Rust: no threads, no `std::time::Instant` (the one clock is
+//! [`sim::clock`], web-time), no browser types.
+
+// Numerical kernels index several arrays in step; iterator chains would hide the maths.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::too_many_arguments,
+    clippy::type_complexity
+)]
+
+pub mod config;
+pub mod control;
+pub mod metrics;
+pub mod params;
+pub mod plant;
+pub mod report;
+pub mod schema;
+pub mod sim;
+pub mod solve;

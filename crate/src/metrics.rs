@@ -1,0 +1,379 @@
+//! Run metrics. Step metrics follow paper 4 (thesis section 6.1) exactly:
+//! - id_start: the sample closest to the step time (eq. 6.1); θ_step = θ_goal[id_start] − θ[id_start];
+//! - percent overshoot (eq. 6.2): the largest excursion past θ_goal before the next step, as a
+//!   percentage of |θ_step| (0 if θ never passes the goal). The thesis takes "max θ", which is
+//!   the excursion for upward steps; we take the excursion in the step's direction so downward
+//!   steps and negative angles are measured the same way;
+//! - rise time (eq. 6.3–6.4): T[id95%] − T[id5%], each the sample closest to θ0 + n% θ_step,
+//!   searched only up to the peak so later oscillations through 95 % are not caught;
+//! - settling time (eq. 6.5): θ_ss is the mean of the last 50 samples before the next step;
+//!   walking back from there, the first sample outside θ_ss ± 2.5 % |θ_step| ends the search
+//!   and the next sample is id_ss; T_set = T[id_ss] − T[id_start];
+//! - steady-state error (eq. 6.6): |θ_ss − θ_goal[id_start]|;
+//! - oscillations: sign changes of θ̇ between k and k+1 with |θ̇[k] − θ̇[k+1]| / T_s above a
+//!   threshold.
+//!
+//! Also integral criteria (ISE, IAE, ITAE — paper 2's cost uses ITAE), ∫u², RMS and maximum
+//! error, an accumulated user cost, and solve-time statistics.
+
+use crate::plant::PlantInfo;
+use crate::sim::scenario::StepEvent;
+use crate::sim::{SimSettings, Trace};
+use serde::Serialize;
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StepMetrics {
+    pub time: f64,
+    pub rise_time: f64,
+    pub overshoot_pct: f64,
+    pub settling_time: f64,
+    pub steady_state_error: f64,
+    pub oscillations: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StepMeans {
+    pub rise_time: f64,
+    pub overshoot_pct: f64,
+    pub settling_time: f64,
+    pub steady_state_error: f64,
+    pub oscillations: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputMetrics {
+    pub name: String,
+    pub ise: f64,
+    pub iae: f64,
+    pub itae: f64,
+    pub rms_error: f64,
+    pub max_error: f64,
+    pub steps: Vec<StepMetrics>,
+    pub mean_step: Option<StepMeans>,
+}
+
+#[derive(Clone, Debug, Serialize, Default)]
+pub struct SolveTimeStats {
+    pub solves: usize,
+    pub mean_us: f64,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+    pub deadline_misses: usize,
+    pub budget_us: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    pub outputs: Vec<OutputMetrics>,
+    /// ∫u² dt per input.
+    pub input_energy: Vec<f64>,
+    /// cost_error_weight · Σ ISE + cost_input_weight · Σ ∫u².
+    pub cost: f64,
+    pub solve_time: SolveTimeStats,
+}
+
+/// Step metrics over samples [i0, i_end] (inclusive) of one output, paper 4 section 6.1.
+/// `rate` is θ̇ (the joint-rate state). `None` if the step has zero size.
+pub fn step_metrics(
+    t: &[f64],
+    y: &[f64],
+    goal: &[f64],
+    rate: &[f64],
+    i0: usize,
+    i_end: usize,
+    ts: f64,
+    threshold: f64,
+) -> Option<StepMetrics> {
+    let theta0 = y[i0];
+    let g = goal[i0];
+    let step = g - theta0;
+    if step.abs() < 1e-12 || i_end <= i0 {
+        return None;
+    }
+    let dir = step.signum();
+    // Peak: largest excursion in the step's direction.
+    let mut ipk = i0;
+    for k in i0..=i_end {
+        if dir * y[k] > dir * y[ipk] {
+            ipk = k;
+        }
+    }
+    let excess = dir * (y[ipk] - g);
+    let overshoot_pct = if excess > 0.0 {
+        excess / step.abs() * 100.0
+    } else {
+        0.0
+    };
+    let closest = |frac: f64| {
+        let target = theta0 + frac * step;
+        (i0..=ipk)
+            .min_by(|&a, &b| (y[a] - target).abs().total_cmp(&(y[b] - target).abs()))
+            .unwrap()
+    };
+    let rise_time = t[closest(0.95)] - t[closest(0.05)];
+    let n_ss = 50.min(i_end - i0 + 1);
+    let ss = y[i_end + 1 - n_ss..=i_end].iter().sum::<f64>() / n_ss as f64;
+    let band = 0.025 * step.abs();
+    let mut iss = i0;
+    for k in (i0..=i_end).rev() {
+        if (y[k] - ss).abs() > band {
+            iss = (k + 1).min(i_end);
+            break;
+        }
+    }
+    let mut osc = 0;
+    for k in i0..i_end {
+        if rate[k] * rate[k + 1] < 0.0 && ((rate[k] - rate[k + 1]) / ts).abs() > threshold {
+            osc += 1;
+        }
+    }
+    Some(StepMetrics {
+        time: t[i0],
+        rise_time,
+        overshoot_pct,
+        settling_time: t[iss] - t[i0],
+        steady_state_error: (ss - g).abs(),
+        oscillations: osc,
+    })
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let idx = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
+    sorted[idx.min(sorted.len() - 1)]
+}
+
+/// Solve-time statistics over the steps where a solve ran.
+pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
+    let mut v: Vec<f64> = trace
+        .solve_time_us
+        .iter()
+        .zip(&trace.iterations)
+        .filter(|(_, &i)| i > 0)
+        .map(|(&s, _)| s)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    SolveTimeStats {
+        solves: n,
+        mean_us: if n > 0 {
+            v.iter().sum::<f64>() / n as f64
+        } else {
+            0.0
+        },
+        p50_us: percentile(&v, 50.0),
+        p99_us: percentile(&v, 99.0),
+        max_us: v.last().copied().unwrap_or(0.0),
+        deadline_misses: trace.deadline_miss.iter().filter(|&&m| m).count(),
+        budget_us: period * 1e6,
+    }
+}
+
+/// All metrics of a run.
+pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSettings) -> Metrics {
+    let ts = s.control_period;
+    let n = trace.len();
+    let mut outputs = Vec::new();
+    let mut cost = 0.0;
+    for o in 0..info.ny() {
+        let (y, r) = (&trace.state[info.output_states[o]], &trace.reference[o]);
+        let (mut ise, mut iae, mut itae, mut emax) = (0.0, 0.0, 0.0, 0.0f64);
+        for k in 0..n {
+            let e = r[k] - y[k];
+            ise += e * e * ts;
+            iae += e.abs() * ts;
+            itae += trace.t[k] * e.abs() * ts;
+            emax = emax.max(e.abs());
+        }
+        let rate = &trace.state[info.joints[o].vel];
+        let mine: Vec<&StepEvent> = steps.iter().filter(|e| e.output == o).collect();
+        let mut sm = Vec::new();
+        for (j, ev) in mine.iter().enumerate() {
+            let Some(i0) = closest_index(&trace.t, ev.time) else {
+                continue;
+            };
+            let i_end = match mine.get(j + 1) {
+                Some(next) => {
+                    closest_index(&trace.t, next.time).map_or(n - 1, |i| i.saturating_sub(1))
+                }
+                None => n - 1,
+            };
+            // A step the run did not reach (diverged or shorter) is not measured.
+            if ev.time > trace.t[n - 1] {
+                continue;
+            }
+            if let Some(m) =
+                step_metrics(&trace.t, y, r, rate, i0, i_end, ts, s.oscillation_threshold)
+            {
+                sm.push(m);
+            }
+        }
+        let mean_step = (!sm.is_empty()).then(|| {
+            let k = sm.len() as f64;
+            StepMeans {
+                rise_time: sm.iter().map(|m| m.rise_time).sum::<f64>() / k,
+                overshoot_pct: sm.iter().map(|m| m.overshoot_pct).sum::<f64>() / k,
+                settling_time: sm.iter().map(|m| m.settling_time).sum::<f64>() / k,
+                steady_state_error: sm.iter().map(|m| m.steady_state_error).sum::<f64>() / k,
+                oscillations: sm.iter().map(|m| m.oscillations as f64).sum::<f64>() / k,
+            }
+        });
+        cost += s.cost_error_weight * ise;
+        outputs.push(OutputMetrics {
+            name: info.outputs[o].name.to_string(),
+            ise,
+            iae,
+            itae,
+            rms_error: if n > 0 {
+                (ise / (n as f64 * ts)).sqrt()
+            } else {
+                0.0
+            },
+            max_error: emax,
+            steps: sm,
+            mean_step,
+        });
+    }
+    let input_energy: Vec<f64> = trace
+        .input
+        .iter()
+        .map(|c| c.iter().map(|u| u * u * ts).sum())
+        .collect();
+    cost += s.cost_input_weight * input_energy.iter().sum::<f64>();
+    Metrics {
+        outputs,
+        input_energy,
+        cost,
+        solve_time: solve_time_stats(trace, ts),
+    }
+}
+
+/// Index of the sample closest to time `t` (eq. 6.1).
+fn closest_index(times: &[f64], t: f64) -> Option<usize> {
+    (0..times.len()).min_by(|&a, &b| (times[a] - t).abs().total_cmp(&(times[b] - t).abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Unit step response of ω²/(s² + 2ζωs + ω²) and its rate.
+    fn second_order(t: f64, z: f64, w: f64) -> (f64, f64) {
+        let wd = w * (1.0 - z * z).sqrt();
+        let s = z * w;
+        let e = (-s * t).exp();
+        (
+            1.0 - e * ((wd * t).cos() + s / wd * (wd * t).sin()),
+            w * w / wd * e * (wd * t).sin(),
+        )
+    }
+
+    #[test]
+    fn second_order_step_matches_analytic_values() {
+        let (z, w, ts) = (0.3, 6.0, 1e-4);
+        let n = 100_000; // 10 s
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * ts).collect();
+        let (y, rate): (Vec<f64>, Vec<f64>) = t.iter().map(|&t| second_order(t, z, w)).unzip();
+        let goal = vec![1.0; n];
+        let m = step_metrics(&t, &y, &goal, &rate, 0, n - 1, ts, 1.0).unwrap();
+        // Overshoot exp(−πζ/√(1−ζ²)).
+        let os = (-std::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp() * 100.0;
+        assert!(
+            (m.overshoot_pct - os).abs() < 1e-3,
+            "{} vs {os}",
+            m.overshoot_pct
+        );
+        // Rise 5–95 %: crossing times by bisection on the analytic response (before the peak).
+        let cross = |lvl: f64| {
+            let (mut a, mut b) = (0.0, std::f64::consts::PI / (w * (1.0 - z * z).sqrt()));
+            for _ in 0..100 {
+                let c = 0.5 * (a + b);
+                if second_order(c, z, w).0 < lvl {
+                    a = c
+                } else {
+                    b = c
+                }
+            }
+            a
+        };
+        assert!((m.rise_time - (cross(0.95) - cross(0.05))).abs() < 2.0 * ts);
+        // Settling: last exit from the ±2.5 % band about the (essentially final) value.
+        let ss = y[n - 50..].iter().sum::<f64>() / 50.0;
+        let last_out = (0..n).rev().find(|&k| (y[k] - ss).abs() > 0.025).unwrap();
+        assert!((m.settling_time - t[last_out + 1]).abs() < 1e-12);
+        assert!(
+            m.settling_time > 1.5 && m.settling_time < 2.5,
+            "{}",
+            m.settling_time
+        );
+        assert!(m.steady_state_error < 1e-6);
+        // Oscillations: extrema at kπ/ω_d with |ÿ| = ω² e^{−ζω t_k} above the threshold.
+        let wd = w * (1.0 - z * z).sqrt();
+        let expected = (1..)
+            .map(|k| k as f64 * std::f64::consts::PI / wd)
+            .take_while(|&tk| tk < 10.0)
+            .filter(|&tk| w * w * (-z * w * tk).exp() > 1.0)
+            .count();
+        assert_eq!(m.oscillations, expected);
+    }
+
+    #[test]
+    fn downward_step_and_no_overshoot() {
+        // First-order fall from 1 to 0: no overshoot, rise 5–95 % = τ ln(19).
+        let (tau, ts) = (0.5, 1e-3);
+        let t: Vec<f64> = (0..5000).map(|k| k as f64 * ts).collect();
+        let y: Vec<f64> = t.iter().map(|&t| (-t / tau).exp()).collect();
+        let rate: Vec<f64> = t.iter().map(|&t| -(-t / tau).exp() / tau).collect();
+        let goal = vec![0.0; t.len()];
+        let m = step_metrics(&t, &y, &goal, &rate, 0, t.len() - 1, ts, 0.1).unwrap();
+        assert_eq!(m.overshoot_pct, 0.0);
+        assert!(
+            (m.rise_time - tau * 19f64.ln()).abs() < 2e-3,
+            "{}",
+            m.rise_time
+        );
+        assert_eq!(m.oscillations, 0);
+    }
+
+    #[test]
+    fn integral_criteria() {
+        // e = e^{−t/τ}: ISE = τ/2, IAE = τ, ITAE = τ² (left sums, O(T) error).
+        let info = crate::plant::build("soft-joint", &[])
+            .unwrap()
+            .info()
+            .clone();
+        let (tau, ts) = (0.2, 1e-4);
+        let n = 50_000;
+        let mut tr = Trace::new(info.nx(), 1, 2, n);
+        for k in 0..n {
+            let t = k as f64 * ts;
+            tr.t.push(t);
+            for (i, c) in tr.state.iter_mut().enumerate() {
+                c.push(if i == 0 { -(-t / tau).exp() } else { 0.0 });
+            }
+            tr.output[0].push(0.0);
+            tr.reference[0].push(0.0);
+            tr.input[0].push(2.0);
+            tr.input[1].push(0.0);
+            tr.solve_time_us.push(k as f64);
+            tr.iterations.push(1);
+            tr.deadline_miss.push(false);
+        }
+        let s = SimSettings {
+            control_period: ts,
+            ..Default::default()
+        };
+        let m = compute(&tr, &info, &[], &s);
+        let o = &m.outputs[0];
+        assert!((o.ise - tau / 2.0).abs() < 1e-3 * tau);
+        assert!((o.iae - tau).abs() < 1e-3 * tau);
+        assert!((o.itae - tau * tau).abs() < 1e-3 * tau * tau);
+        assert!((o.max_error - 1.0).abs() < 1e-12);
+        assert!((m.input_energy[0] - 4.0 * n as f64 * ts).abs() < 1e-9);
+        assert!((m.solve_time.p50_us - 25_000.0).abs() <= 1.0);
+        assert_eq!(m.solve_time.max_us, (n - 1) as f64);
+    }
+}

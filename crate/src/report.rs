@@ -1,0 +1,126 @@
+//! The CLI's output contract: one JSON object (or CSV with the same columns) per run.
+
+use crate::config::RunConfig;
+use crate::metrics::{self, Metrics};
+use crate::params::Params;
+use crate::sim::{Simulation, Status, Trace};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+#[derive(Serialize)]
+pub struct Names {
+    pub state: Vec<&'static str>,
+    pub input: Vec<&'static str>,
+    pub output: Vec<&'static str>,
+}
+
+/// A finished run: configuration, record and metrics.
+pub struct RunResult {
+    pub config: RunConfig,
+    pub params: Value,
+    pub names: Names,
+    pub trace: Trace,
+    pub status: Status,
+    pub metrics: Metrics,
+}
+
+impl RunResult {
+    /// Collect a run that has ended (finished or diverged).
+    pub fn from_simulation(config: RunConfig, sim: Simulation) -> Self {
+        let info = sim.plant().info().clone();
+        let s = sim.settings().clone();
+        let mut simj = s.to_json();
+        simj.insert("substeps".into(), json!(s.substeps()));
+        simj.insert(
+            "rk4_step".into(),
+            json!(s.control_period / s.substeps() as f64),
+        );
+        let params = json!({
+            "plant": sim.plant().params_json(),
+            "controller": sim.controller().info_json(),
+            "scenario": sim.scenario().params_json(),
+            "sim": simj,
+        });
+        let steps = sim.scenario().steps().to_vec();
+        let (trace, status) = sim.into_trace();
+        let metrics = metrics::compute(&trace, &info, &steps, &s);
+        Self {
+            config,
+            params,
+            names: Names {
+                state: info.states.iter().map(|s| s.name).collect(),
+                input: info.inputs.iter().map(|s| s.name).collect(),
+                output: info.outputs.iter().map(|s| s.name).collect(),
+            },
+            trace,
+            status,
+            metrics,
+        }
+    }
+
+    fn rows(cols: &[Vec<f64>], n: usize) -> Vec<Vec<f64>> {
+        (0..n).map(|k| Trace::row(cols, k)).collect()
+    }
+
+    pub fn status_json(&self) -> Value {
+        match &self.status {
+            Status::Diverged { t, reason } => {
+                json!({"finished": false, "diverged": true, "t": t, "reason": reason})
+            }
+            s => json!({"finished": *s == Status::Finished, "diverged": false}),
+        }
+    }
+
+    pub fn to_json(&self) -> Value {
+        let n = self.trace.len();
+        json!({
+            "plant": self.config.plant,
+            "controller": self.config.controller,
+            "scenario": self.config.scenario,
+            "params": self.params,
+            "names": self.names,
+            "t": self.trace.t,
+            "state": Self::rows(&self.trace.state, n),
+            "output": Self::rows(&self.trace.output, n),
+            "reference": Self::rows(&self.trace.reference, n),
+            "input": Self::rows(&self.trace.input, n),
+            "solve_time_us": self.trace.solve_time_us,
+            "iterations": self.trace.iterations,
+            "metrics": self.metrics,
+            "status": self.status_json(),
+        })
+    }
+
+    /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, solve time.
+    pub fn to_csv(&self) -> String {
+        let mut head = vec!["t".to_string()];
+        head.extend(self.names.state.iter().map(|s| s.to_string()));
+        head.extend(self.names.output.iter().map(|s| format!("y_{s}")));
+        head.extend(self.names.output.iter().map(|s| format!("r_{s}")));
+        head.extend(self.names.input.iter().map(|s| s.to_string()));
+        head.push("solve_time_us".into());
+        head.push("iterations".into());
+        let mut out = head.join(",");
+        out.push('\n');
+        let tr = &self.trace;
+        for k in 0..tr.len() {
+            let mut row = vec![tr.t[k]];
+            for cols in [&tr.state, &tr.output, &tr.reference, &tr.input] {
+                row.extend(cols.iter().map(|c| c[k]));
+            }
+            row.push(tr.solve_time_us[k]);
+            let mut line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+            line.push(tr.iterations[k].to_string());
+            out.push_str(&line.join(","));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Build, run to the end and collect.
+pub fn run(config: RunConfig) -> Result<RunResult, crate::params::ConfigError> {
+    let mut sim = config.build()?;
+    sim.run();
+    Ok(RunResult::from_simulation(config, sim))
+}

@@ -1,0 +1,53 @@
+//! The run record: one column per signal, sampled at every control step.
+
+use serde::Serialize;
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Trace {
+    /// Time of each control step.
+    pub t: Vec<f64>,
+    /// True state, one column per state.
+    pub state: Vec<Vec<f64>>,
+    /// Measured output (with noise), one column per output.
+    pub output: Vec<Vec<f64>>,
+    /// Reference, one column per output.
+    pub reference: Vec<Vec<f64>>,
+    /// Command applied from this time on (after saturation), one column per input.
+    pub input: Vec<Vec<f64>>,
+    /// Solve time of the command computed at this step (0 where the controller was still busy
+    /// with an earlier solve).
+    pub solve_time_us: Vec<f64>,
+    /// Solver iterations at this step.
+    pub iterations: Vec<u32>,
+    /// Whether the solve took longer than the control period.
+    pub deadline_miss: Vec<bool>,
+}
+
+impl Trace {
+    pub fn new(nx: usize, ny: usize, nu: usize, capacity: usize) -> Self {
+        let col = |n: usize| (0..n).map(|_| Vec::with_capacity(capacity)).collect();
+        Self {
+            t: Vec::with_capacity(capacity),
+            state: col(nx),
+            output: col(ny),
+            reference: col(ny),
+            input: col(nu),
+            solve_time_us: Vec::with_capacity(capacity),
+            iterations: Vec::with_capacity(capacity),
+            deadline_miss: Vec::with_capacity(capacity),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Row `k` of a set of columns.
+    pub fn row(cols: &[Vec<f64>], k: usize) -> Vec<f64> {
+        cols.iter().map(|c| c[k]).collect()
+    }
+}

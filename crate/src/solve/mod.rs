@@ -1,0 +1,5 @@
+//! Numerical kernels that know nothing of plants: discretisation and Riccati equations.
+//! Each file holds one kernel and its tests.
+
+pub mod discretize;
+pub mod riccati;

@@ -1,0 +1,225 @@
+//! Closed-loop scenario tests of the baseline controllers, and runner behaviour (determinism,
+//! deadlines, divergence). Bounds are what the runs must achieve, with margin for tuning.
+
+use control_playground::config::RunConfig;
+use control_playground::report::{run, RunResult};
+use control_playground::sim::Status;
+
+fn go(p: &str, c: &str, s: &str, set: &[(&str, &str)]) -> RunResult {
+    let mut cfg = RunConfig::new(p, c, s);
+    for (k, v) in set {
+        cfg = cfg.with(k, v);
+    }
+    run(cfg).expect("valid configuration")
+}
+
+fn last(col: &[f64]) -> f64 {
+    *col.last().unwrap()
+}
+
+fn max_abs(col: &[f64]) -> f64 {
+    col.iter().fold(0.0, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn lqr_stabilises_triple_pendulum_from_paper2_initial_state() {
+    let r = go("triple-pendulum", "lqr", "regulate", &[]);
+    assert_eq!(r.status, Status::Finished);
+    // Starts at (0.5°, 1°, 2°) …
+    assert!((r.trace.state[2][0].to_degrees() - 2.0).abs() < 1e-9);
+    for i in 0..3 {
+        // … and ends upright and at rest.
+        assert!(
+            last(&r.trace.state[i]).abs() < 1e-5,
+            "theta{} = {}",
+            i + 1,
+            last(&r.trace.state[i])
+        );
+        assert!(last(&r.trace.state[3 + i]).abs() < 1e-4);
+        // Excursions stay far from falling (paper 2 reports overshoots of 6–12°).
+        assert!(max_abs(&r.trace.state[i]).to_degrees() < 20.0);
+    }
+    // Within the ±20 N·m motor limit with margin (paper: start-up torques of about 2 N·m).
+    assert!(max_abs(&r.trace.input[0]) < 10.0 && max_abs(&r.trace.input[1]) < 10.0);
+}
+
+#[test]
+fn lqr_is_robust_to_paper2_parameter_variation_and_noise() {
+    // Section 5.2: I +10 %, C and Cm +15 % on the true plant only; section 5.4: sensor noise.
+    let r = go(
+        "triple-pendulum",
+        "lqr",
+        "regulate",
+        &[
+            ("true.i1", "0.7194"),
+            ("true.i2", "0.1287"),
+            ("true.i3", "0.5885"),
+            ("true.c1", "0.07521"),
+            ("true.c2", "0.02668"),
+            ("true.c3", "0.01012"),
+            ("true.cm1", "0.0025185"),
+            ("true.cm2", "0.00082455"),
+            ("sim.noise", "0.0005"),
+            ("sim.noise_kind", "uniform"),
+        ],
+    );
+    assert_eq!(r.status, Status::Finished);
+    for i in 0..3 {
+        assert!(
+            r.metrics.outputs[i].rms_error < 0.1,
+            "{:?}",
+            r.metrics.outputs[i]
+        );
+        let tail = &r.trace.state[i][r.trace.len() - 500..];
+        assert!(max_abs(tail) < 0.005);
+    }
+}
+
+#[test]
+fn pid_tracks_paper4_step_sequence_on_soft_joint() {
+    let r = go("soft-joint", "pid", "step-sequence", &[]);
+    assert_eq!(r.status, Status::Finished);
+    let o = &r.metrics.outputs[0];
+    assert_eq!(o.steps.len(), 4);
+    for s in &o.steps {
+        assert!(s.overshoot_pct < 5.0, "{s:?}");
+        assert!(s.steady_state_error < 0.01, "{s:?}");
+        assert!(s.settling_time < 6.0, "{s:?}");
+    }
+    // Pressures stay within 0–25 psig.
+    for c in &r.trace.input {
+        assert!(c.iter().all(|&p| (0.0..=25.0).contains(&p)));
+    }
+}
+
+#[test]
+fn pid_tracks_paper1_sine_on_hybrid_actuator() {
+    let r = go("hybrid-pam", "pid", "sine", &[]);
+    assert_eq!(r.status, Status::Finished);
+    assert!(
+        r.metrics.outputs[0].rms_error < 0.05,
+        "{:?}",
+        r.metrics.outputs[0]
+    );
+    // The valve voltage stays in 0–5 V, the motor in ±5 V.
+    assert!(r.trace.input[1].iter().all(|&v| (0.0..=5.0).contains(&v)));
+    assert!(max_abs(&r.trace.input[0]) <= 5.0);
+}
+
+#[test]
+fn pid_and_ctc_reach_paper5_unit_step_within_torque_limits() {
+    for c in ["pid", "ctc-pd"] {
+        let r = go("direct-drive", c, "multi-step", &[]);
+        assert_eq!(r.status, Status::Finished, "{c}");
+        for j in 0..2 {
+            assert!(
+                (last(&r.trace.state[j]) - 1.0).abs() < 2e-3,
+                "{c} q{} = {}",
+                j + 1,
+                last(&r.trace.state[j])
+            );
+        }
+        assert!(
+            max_abs(&r.trace.input[0]) <= 225.4 + 1e-9 && max_abs(&r.trace.input[1]) <= 36.2 + 1e-9
+        );
+    }
+}
+
+#[test]
+fn ctc_follows_paper3_line_closely() {
+    let r = go("scara", "ctc-pd", "line", &[]);
+    assert_eq!(r.status, Status::Finished);
+    for o in &r.metrics.outputs {
+        assert!(o.max_error < 1e-3, "{o:?}");
+    }
+    // With the tip load unknown to the controller, the error grows but stays bounded.
+    let r2 = go("scara", "ctc-pd", "line", &[("model.tip_force", "0")]);
+    let e2 = r2
+        .metrics
+        .outputs
+        .iter()
+        .map(|o| o.max_error)
+        .fold(0.0, f64::max);
+    let e1 = r
+        .metrics
+        .outputs
+        .iter()
+        .map(|o| o.max_error)
+        .fold(0.0, f64::max);
+    assert!(e2 > 10.0 * e1 && e2 < 0.15, "{e1} {e2}");
+}
+
+#[test]
+fn pi_zn_finds_ultimate_gain_and_regulates_soft_joint() {
+    let r = go("direct-drive", "pi-zn", "multi-step", &[]);
+    let ku = r.params["controller"]["ku"][0].as_f64().unwrap();
+    let tu = r.params["controller"]["tu"][0].as_f64().unwrap();
+    // Paper 5: K_u = 2080, T_u = 0.2 s. Our loop at 1 ms: near 2 f_v / T = 2600.
+    assert!((2000.0..3500.0).contains(&ku), "Ku {ku}");
+    assert!((0.15..0.3).contains(&tu), "Tu {tu}");
+    let kp = r.params["controller"]["kp"][0].as_f64().unwrap();
+    assert!((kp - 0.45 * ku).abs() < 1e-9 * ku);
+
+    let r = go("soft-joint", "pi-zn", "step-sequence", &[]);
+    assert_eq!(r.status, Status::Finished);
+    for s in &r.metrics.outputs[0].steps {
+        assert!(s.steady_state_error < 0.01, "{s:?}");
+    }
+}
+
+#[test]
+fn same_seed_same_trace_other_seed_differs() {
+    let set = [("sim.noise", "0.001"), ("sim.duration", "1")];
+    let a = go("soft-joint", "pid", "step", &set);
+    let b = go("soft-joint", "pid", "step", &set);
+    assert_eq!(a.trace.output, b.trace.output);
+    assert_eq!(a.trace.state, b.trace.state);
+    let mut set2 = set.to_vec();
+    set2.push(("sim.seed", "2"));
+    let c = go("soft-joint", "pid", "step", &set2);
+    assert_ne!(a.trace.output, c.trace.output);
+}
+
+#[test]
+fn late_solves_take_effect_late() {
+    // Deterministic timing: 1 iteration × 8 ms on a 3.33 ms loop. Each command then takes
+    // effect 8 ms after its measurement, and the busy controller skips the ticks in between.
+    let base = [
+        ("sim.duration", "2"),
+        ("sim.timing", "iterations"),
+        ("sim.iteration_cost_us", "8000"),
+    ];
+    let mut set = base.to_vec();
+    set.push(("sim.deadline", "true"));
+    let late = go("soft-joint", "pid", "step", &set);
+    let on_time = go("soft-joint", "pid", "step", &base);
+    let tr = &late.trace;
+    let solves: Vec<usize> = (0..tr.len()).filter(|&k| tr.iterations[k] > 0).collect();
+    // Solves at ticks 0, 3, 6, … (8 ms / 3.33 ms → ready during tick 2, next free tick 3).
+    assert!(
+        solves.windows(2).all(|w| w[1] - w[0] == 3),
+        "{:?}",
+        &solves[..6]
+    );
+    assert_eq!(late.metrics.solve_time.deadline_misses, solves.len());
+    assert_eq!(on_time.metrics.solve_time.deadline_misses, tr.len());
+    // The input recorded at a solve tick is still the previous command.
+    let k = solves[10];
+    assert_eq!(tr.input[0][k], tr.input[0][k - 1]);
+    assert!(late.metrics.outputs[0].ise > on_time.metrics.outputs[0].ise);
+}
+
+#[test]
+fn divergence_stops_with_reason_and_keeps_samples() {
+    // Per-joint PID cannot hold the underactuated upright pendulum.
+    let r = go("triple-pendulum", "pid", "regulate", &[]);
+    match &r.status {
+        Status::Diverged { t, reason } => {
+            assert!(reason.contains("fell"), "{reason}");
+            assert!(*t > 0.0 && *t < 5.0);
+        }
+        s => panic!("expected divergence, got {s:?}"),
+    }
+    assert!(r.trace.len() > 10);
+    assert_eq!(r.trace.t.len(), r.trace.input[0].len());
+}
