@@ -223,3 +223,46 @@ fn divergence_stops_with_reason_and_keeps_samples() {
     assert!(r.trace.len() > 10);
     assert_eq!(r.trace.t.len(), r.trace.input[0].len());
 }
+
+#[test]
+fn disturbances_are_applied_and_rejected() {
+    // Paper 2 section 5.3: a 0.1 N·m sine on every link; the LQR keeps the pendulum up and
+    // the angles small.
+    let r = go(
+        "triple-pendulum",
+        "lqr",
+        "regulate",
+        &[
+            ("sim.disturbance", "sine"),
+            ("sim.disturbance_amplitude", "0.1"),
+            ("sim.disturbance_frequency", "1"),
+        ],
+    );
+    assert_eq!(r.status, Status::Finished);
+    let tail = r.trace.len() - 2000;
+    for i in 0..3 {
+        let m = max_abs(&r.trace.state[i][tail..]);
+        assert!(m > 1e-5 && m < 0.03, "theta{} tail {m}", i + 1);
+    }
+    // A step load torque on the soft joint: the PID's integral removes the offset.
+    let r = go(
+        "soft-joint",
+        "pid",
+        "step",
+        &[
+            ("sim.disturbance", "step"),
+            ("sim.disturbance_amplitude", "0.3"),
+            ("sim.disturbance_time", "3"),
+            ("sim.duration", "15"),
+        ],
+    );
+    let y = &r.trace.state[0];
+    let goal = last(&r.trace.reference[0]);
+    let k3 = (3.2 / r.params["sim"]["control_period"].as_f64().unwrap()) as usize;
+    assert!((y[k3] - goal).abs() > 0.01, "the load must push the joint");
+    assert!(
+        (last(y) - goal).abs() < 2e-3,
+        "integral action removes the offset: {}",
+        last(y) - goal
+    );
+}

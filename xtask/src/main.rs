@@ -68,10 +68,19 @@ fn run_counting(mut c: Command) -> (usize, usize) {
         exit(1)
     });
     let (mut passed, mut failed) = (0, 0);
-    for line in BufReader::new(child.stdout.take().expect("piped")).lines().map_while(Result::ok) {
+    for line in BufReader::new(child.stdout.take().expect("piped"))
+        .lines()
+        .map_while(Result::ok)
+    {
         println!("{line}");
         if let Some(rest) = line.strip_prefix("test result: ") {
-            let num = |key: &str| rest.split(';').find_map(|p| p.trim().strip_suffix(key).and_then(|n| n.split_whitespace().last()?.parse::<usize>().ok()));
+            let num = |key: &str| {
+                rest.split(';').find_map(|p| {
+                    p.trim()
+                        .strip_suffix(key)
+                        .and_then(|n| n.split_whitespace().last()?.parse::<usize>().ok())
+                })
+            };
             passed += num("passed").unwrap_or(0);
             failed += num("failed").unwrap_or(0);
         }

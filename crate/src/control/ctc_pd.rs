@@ -7,9 +7,9 @@
 
 use super::{per_joint, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
-use crate::plant::{input_jacobian, Plant};
+use crate::plant::{InputJacobian, Plant};
 use crate::sim::{RefSample, Reference};
-use nalgebra::{DMatrix, DVector};
+use crate::solve::dense::solve_in_place;
 
 crate::params! {
     /// PD gains of the computed-torque law, per joint (one value = all). The defaults place
@@ -31,7 +31,9 @@ pub struct Ctc {
     zero_u: Vec<f64>,
     zero_d: Vec<f64>,
     dx: Vec<f64>,
-    b: Vec<f64>,
+    jac: InputJacobian,
+    bq: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl Controller for Ctc {
@@ -42,27 +44,23 @@ impl Controller for Ctc {
         let info = self.model.info();
         let n = info.joints.len();
         self.model.f(m.x, &self.zero_u, &self.zero_d, &mut self.dx);
-        input_jacobian(
-            self.model.as_ref(),
-            m.x,
-            &self.zero_u,
-            &self.zero_d,
-            &mut self.b,
-        );
+        let b = self
+            .jac
+            .eval(self.model.as_ref(), m.x, &self.zero_u, &self.zero_d);
         let nx = self.dx.len();
-        let mut bq = DMatrix::zeros(n, n);
-        let mut rhs = DVector::zeros(n);
+        let (bq, rhs) = (&mut self.bq, &mut self.rhs);
         for (i, j) in info.joints.iter().enumerate() {
             let e = self.r.y[i] - m.x[j.pos];
             let ed = self.r.dy[i] - m.x[j.vel];
             rhs[i] = self.r.ddy[i] + self.kd[i] * ed + self.kp[i] * e - self.dx[j.vel];
             for k in 0..n {
-                bq[(i, k)] = self.b[k * nx + j.vel];
+                bq[i * n + k] = b[k * nx + j.vel];
             }
         }
-        match bq.lu().solve(&rhs) {
-            Some(tau) => u.copy_from_slice(tau.as_slice()),
-            None => u.fill(f64::NAN), // runner reports a non-finite command
+        if solve_in_place(bq, rhs, n) {
+            u.copy_from_slice(rhs);
+        } else {
+            u.fill(f64::NAN); // the runner reports a non-finite command
         }
         SolveStats { iterations: 1 }
     }
@@ -90,7 +88,9 @@ pub fn build(
         zero_u: vec![0.0; nu],
         zero_d: vec![0.0; nd],
         dx: vec![0.0; nx],
-        b: vec![0.0; nx * nu],
+        jac: InputJacobian::new(info),
+        bq: vec![0.0; n * n],
+        rhs: vec![0.0; n],
         model: ctx.model,
     }))
 }

@@ -48,6 +48,7 @@ pub struct PidLoops {
     dterm: Vec<f64>,
     r: RefSample,
     v: DVector<f64>,
+    e: Vec<f64>,
 }
 
 impl PidLoops {
@@ -86,6 +87,7 @@ impl PidLoops {
             dterm: vec![0.0; ny],
             r: RefSample::new(ny),
             v: DVector::zeros(ny),
+            e: vec![0.0; ny],
         }
     }
 
@@ -98,7 +100,7 @@ impl PidLoops {
         r.sample(m.t, &mut self.r);
         let ts = self.period;
         let ny = self.v.len();
-        let mut e = vec![0.0; ny];
+        let e = &mut self.e;
         for i in 0..ny {
             e[i] = self.r.y[i] - m.y[i];
             let rate_err = self.r.dy[i] - m.x[self.vel[i]];

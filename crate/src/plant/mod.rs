@@ -210,21 +210,50 @@ pub fn jacobian(p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64]) -> (DMatrix<f64>
     (a, b)
 }
 
-/// Input Jacobian B = ∂f/∂u only (one dual evaluation per input), into `b` (nx × nu,
-/// column-major as nalgebra stores it).
-pub fn input_jacobian(p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64], b: &mut [f64]) {
-    let (nx, nu) = (x.len(), u.len());
-    let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from(v)).collect();
-    let mut ud: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
-    let dd: Vec<Dual64> = d.iter().map(|&v| Dual64::from(v)).collect();
-    let mut out = vec![Dual64::from(0.0); nx];
-    for j in 0..nu {
-        ud[j].eps = 1.0;
-        p.f_dual(&xd, &ud, &dd, &mut out);
-        for i in 0..nx {
-            b[j * nx + i] = out[i].eps;
+/// Buffers for [`InputJacobian::eval`], so a controller can take B = ∂f/∂u every step
+/// without allocating.
+pub struct InputJacobian {
+    x: Vec<Dual64>,
+    u: Vec<Dual64>,
+    d: Vec<Dual64>,
+    out: Vec<Dual64>,
+    /// B, column-major (nx × nu).
+    pub b: Vec<f64>,
+}
+
+impl InputJacobian {
+    pub fn new(info: &PlantInfo) -> Self {
+        let z = Dual64::from(0.0);
+        Self {
+            x: vec![z; info.nx()],
+            u: vec![z; info.nu()],
+            d: vec![z; info.nd()],
+            out: vec![z; info.nx()],
+            b: vec![0.0; info.nx() * info.nu()],
         }
-        ud[j].eps = 0.0;
+    }
+
+    /// B = ∂f/∂u at (x, u, d), one dual evaluation per input.
+    pub fn eval(&mut self, p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64]) -> &[f64] {
+        let nx = x.len();
+        for (a, &v) in self.x.iter_mut().zip(x) {
+            *a = Dual64::from(v);
+        }
+        for (a, &v) in self.u.iter_mut().zip(u) {
+            *a = Dual64::from(v);
+        }
+        for (a, &v) in self.d.iter_mut().zip(d) {
+            *a = Dual64::from(v);
+        }
+        for j in 0..u.len() {
+            self.u[j].eps = 1.0;
+            p.f_dual(&self.x, &self.u, &self.d, &mut self.out);
+            for i in 0..nx {
+                self.b[j * nx + i] = self.out[i].eps;
+            }
+            self.u[j].eps = 0.0;
+        }
+        &self.b
     }
 }
 

@@ -1,5 +1,6 @@
 //! Numerical kernels that know nothing of plants: discretisation and Riccati equations.
 //! Each file holds one kernel and its tests.
 
+pub mod dense;
 pub mod discretize;
 pub mod riccati;
