@@ -24,8 +24,10 @@
     clippy::type_complexity
 )]
 
+pub mod chart;
 pub mod config;
 pub mod control;
+pub mod math;
 pub mod metrics;
 pub mod params;
 pub mod plant;
@@ -33,3 +35,5 @@ pub mod report;
 pub mod schema;
 pub mod sim;
 pub mod solve;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

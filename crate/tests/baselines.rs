@@ -1,3 +1,4 @@
+#![cfg(not(target_arch = "wasm32"))]
 //! Closed-loop scenario tests of the baseline controllers, and runner behaviour (determinism,
 //! deadlines, divergence). Bounds are what the runs must achieve, with margin for tuning.
 

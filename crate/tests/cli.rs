@@ -1,3 +1,4 @@
+#![cfg(not(target_arch = "wasm32"))]
 //! The CLI's output contract and its errors.
 
 use std::process::Command;

@@ -92,9 +92,9 @@ pub fn build(
     sys.view_mut((0, 0), (nx, nx)).copy_from(&a);
     sys.view_mut((0, nx), (nx, nu)).copy_from(&b);
     sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-    let pinv = sys
-        .pseudo_inverse(1e-10)
-        .map_err(|e| ConfigError::new("controller", e.to_string()))?;
+    let pinv = crate::solve::dense::pinv(&sys).ok_or_else(|| {
+        ConfigError::new("controller", "steady-state target equations are singular")
+    })?;
     let target = pinv.columns(nx, ny).into_owned();
     let mut y_op = vec![0.0; ny];
     model.output(&x_op, &mut y_op);

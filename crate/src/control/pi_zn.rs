@@ -126,11 +126,11 @@ fn experiment(
     let n = ex.len() as f64;
     let (mt, ml) = (
         ex.iter().map(|e| e.0).sum::<f64>() / n,
-        ex.iter().map(|e| e.1.abs().ln()).sum::<f64>() / n,
+        ex.iter().map(|e| crate::math::ln(e.1.abs())).sum::<f64>() / n,
     );
     let (mut sxy, mut sxx) = (0.0, 0.0);
     for (t, v) in &ex {
-        sxy += (t - mt) * (v.abs().ln() - ml);
+        sxy += (t - mt) * (crate::math::ln(v.abs()) - ml);
         sxx += (t - mt) * (t - mt);
     }
     let half = (ex.last().unwrap().0 - ex[0].0) / (n - 1.0);

@@ -63,10 +63,7 @@ impl PidLoops {
     ) -> Self {
         let info = model.info();
         let e_map = model.effort_map();
-        let e_pinv = e_map
-            .clone()
-            .pseudo_inverse(1e-12)
-            .unwrap_or_else(|_| e_map.transpose());
+        let e_pinv = crate::solve::dense::pinv(&e_map).unwrap_or_else(|| e_map.transpose());
         let (_, u_op) = model.operating_point();
         let (lo, hi) = model.input_limits();
         let ny = info.ny();

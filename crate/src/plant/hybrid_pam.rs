@@ -127,7 +127,7 @@ impl HybridPam {
 
     /// Pressure holding θ at rest against gravity (bisection; τ_p is monotone in P there).
     pub fn holding_pressure(&self, theta: f64) -> f64 {
-        let need = self.p.m * self.p.g * self.p.lc * theta.cos();
+        let need = self.p.m * self.p.g * self.p.lc * crate::math::cos(theta);
         let (mut lo, mut hi) = (0.0, self.p.vp_max / self.p.kvp);
         for _ in 0..100 {
             let mid = 0.5 * (lo + hi);

@@ -18,12 +18,11 @@ pub mod triple_pendulum;
 
 use crate::params::{ConfigError, ParamSpec};
 use nalgebra::{DMatrix, DVector};
-use num_dual::{Dual64, DualNum};
+use num_dual::Dual64;
 use serde::Serialize;
 
-/// The number types the models are generic over (f64 and forward-mode dual numbers).
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+/// The number types the models are generic over (f64 and dual numbers); see crate::math.
+pub use crate::math::Scalar;
 
 /// A named signal with its SI unit and, where the papers use another, a display unit.
 #[derive(Clone, Debug, Serialize)]

@@ -169,8 +169,8 @@ impl Plant for Scara {
     fn forward_kinematics(&self, q: &[f64]) -> Option<[f64; 2]> {
         let (l1, l2) = (self.p.l1, self.p.l2);
         Some([
-            l1 * q[0].cos() + l2 * (q[0] + q[1]).cos(),
-            l1 * q[0].sin() + l2 * (q[0] + q[1]).sin(),
+            l1 * Scalar::cos(q[0]) + l2 * Scalar::cos(q[0] + q[1]),
+            l1 * Scalar::sin(q[0]) + l2 * Scalar::sin(q[0] + q[1]),
         ])
     }
     fn inverse_kinematics_dual2(&self, p: [Dual2_64; 2]) -> Option<Result<[Dual2_64; 2], String>> {

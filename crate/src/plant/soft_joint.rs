@@ -245,7 +245,7 @@ mod tests {
             .iter()
             .find(|e| e.im.abs() > 1.0)
             .expect("oscillatory mode");
-        let zeta = -osc.re / osc.norm();
+        let zeta = -osc.re / (osc.re * osc.re + osc.im * osc.im).sqrt();
         assert!(zeta > 0.05 && zeta < 0.5, "zeta {zeta}");
         assert!(jacobian_fd_error(&p, &[0.5, 0.3, 14.0, 9.0, 0.01], &[20.0, 5.0]) < 1e-5);
     }

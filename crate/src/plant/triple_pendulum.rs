@@ -245,7 +245,7 @@ impl Plant for TriplePendulum {
             2,
             &[self.p.k1, 0.0, -self.p.k1, self.p.k2, 0.0, -self.p.k2],
         );
-        b.pseudo_inverse(1e-12).expect("B_u has full column rank")
+        crate::solve::dense::pinv(&b).expect("B_u has full column rank")
     }
     fn params_json(&self) -> serde_json::Map<String, serde_json::Value> {
         self.p.to_json()

@@ -16,7 +16,6 @@ use super::trace::Trace;
 use crate::control::{Controller, Measurement};
 use crate::plant::Plant;
 use rand::{rngs::StdRng, Rng, SeedableRng};
-use rand_distr::{Distribution, StandardNormal};
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
@@ -125,7 +124,11 @@ impl Simulation {
         }
         match self.s.noise_kind {
             NoiseKind::Gaussian => {
-                let z: f64 = StandardNormal.sample(&mut self.rng);
+                // Box–Muller with libm (rand_distr's ziggurat uses the platform's exp/ln).
+                let u1: f64 = 1.0 - self.rng.random::<f64>(); // (0, 1]
+                let u2: f64 = self.rng.random::<f64>();
+                let z = f64::sqrt(-2.0 * crate::math::ln(u1))
+                    * crate::math::cos(2.0 * std::f64::consts::PI * u2);
                 self.s.noise * z
             }
             NoiseKind::Uniform => self.s.noise * self.rng.random_range(-1.0..=1.0),
@@ -243,6 +246,43 @@ impl Simulation {
         tr.solve_time_us.push(solve_us);
         tr.iterations.push(iters);
         tr.deadline_miss.push(miss);
+    }
+
+    /// Calibrate a per-iteration solve cost on this machine: call the controller on the
+    /// initial measurement until `budget_us` of wall time has passed, then reset it and switch
+    /// the run to the iteration-count clock with that cost. For clocks too coarse to time one
+    /// solve (browsers coarsen `performance.now()` to 5–100 µs). Returns the cost in µs.
+    pub fn calibrate(&mut self, budget_us: f64) -> f64 {
+        let t = self.time();
+        self.scenario.sample(t, &mut self.r);
+        self.xm.copy_from_slice(&self.x);
+        self.plant.output(&self.x, &mut self.y);
+        let (mut calls, mut iters) = (0u64, 0u64);
+        let sw = Stopwatch::start();
+        let mut u = self.u.clone();
+        while calls < 1_000_000 && (calls < 10 || sw.elapsed_us() < budget_us) {
+            let m = Measurement {
+                t,
+                x: &self.xm,
+                y: &self.y,
+            };
+            iters += self
+                .controller
+                .compute(&m, self.scenario.as_ref(), &mut u)
+                .iterations
+                .max(1) as u64;
+            calls += 1;
+        }
+        let cost = sw.elapsed_us() / iters as f64;
+        self.controller.reset(&self.x);
+        self.s.timing = Timing::Iterations;
+        self.s.iteration_cost_us = cost;
+        cost
+    }
+
+    /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).
+    pub fn set_wall_timing(&mut self) {
+        self.s.timing = Timing::Wall;
     }
 
     /// Run at most `n` control steps (for slicing in a worker); returns true while running.

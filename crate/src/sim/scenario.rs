@@ -246,7 +246,7 @@ impl Reference for Sine {
     }
     fn sample(&self, t: f64, out: &mut RefSample) {
         let w = 2.0 * PI * self.p.frequency;
-        let (s, c) = (w * t).sin_cos();
+        let (s, c) = (crate::math::sin(w * t), crate::math::cos(w * t));
         for o in 0..self.centre.len() {
             let a = if self.mask[o] { self.p.amplitude } else { 0.0 };
             out.y[o] = self.centre[o] + a * s;

@@ -100,11 +100,11 @@ impl SimSettings {
                 (DisturbanceKind::Step, true) => amp(i),
                 (DisturbanceKind::Sine, true) => {
                     amp(i)
-                        * (2.0
-                            * std::f64::consts::PI
-                            * self.disturbance_frequency
-                            * (t - self.disturbance_time))
-                            .sin()
+                        * crate::math::sin(
+                            2.0 * std::f64::consts::PI
+                                * self.disturbance_frequency
+                                * (t - self.disturbance_time),
+                        )
                 }
                 _ => 0.0,
             };

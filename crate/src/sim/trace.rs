@@ -1,6 +1,6 @@
 //! The run record: one column per signal, sampled at every control step.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Trace {
@@ -49,5 +49,34 @@ impl Trace {
     /// Row `k` of a set of columns.
     pub fn row(cols: &[Vec<f64>], k: usize) -> Vec<f64> {
         cols.iter().map(|c| c[k]).collect()
+    }
+}
+
+/// Samples [from, to) of a trace, for streaming to the page in batches.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct TraceSlice {
+    pub t: Vec<f64>,
+    pub state: Vec<Vec<f64>>,
+    pub output: Vec<Vec<f64>>,
+    pub reference: Vec<Vec<f64>>,
+    pub input: Vec<Vec<f64>>,
+    pub solve_time_us: Vec<f64>,
+    pub iterations: Vec<u32>,
+}
+
+impl Trace {
+    pub fn slice(&self, from: usize, to: usize) -> TraceSlice {
+        let to = to.min(self.len());
+        let from = from.min(to);
+        let cols = |c: &[Vec<f64>]| c.iter().map(|v| v[from..to].to_vec()).collect();
+        TraceSlice {
+            t: self.t[from..to].to_vec(),
+            state: cols(&self.state),
+            output: cols(&self.output),
+            reference: cols(&self.reference),
+            input: cols(&self.input),
+            solve_time_us: self.solve_time_us[from..to].to_vec(),
+            iterations: self.iterations[from..to].to_vec(),
+        }
     }
 }

@@ -1,4 +1,8 @@
-//! Small dense solves in place (no allocation), for per-step control laws.
+//! Small dense solves in place (no allocation), for per-step control laws, and a
+//! pseudo-inverse from arithmetic only (nalgebra's SVD calls `hypot`, which differs in the
+//! last bit between targets; see crate::math).
+
+use nalgebra::DMatrix;
 
 /// Solve A x = b for a row-major n × n `a` by Gaussian elimination with partial pivoting;
 /// `b` becomes x. Returns false if A is singular to working precision.
@@ -38,6 +42,33 @@ pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     true
 }
 
+/// Moore–Penrose pseudo-inverse of a matrix of full row or column rank, by the normal
+/// equations with a relative ridge of 1e-12 (so a rank-deficient input gives a usable
+/// least-squares / minimum-norm answer rather than a failure). `None` if not finite.
+pub fn pinv(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let tall = m.nrows() >= m.ncols();
+    let g = if tall {
+        m.transpose() * m
+    } else {
+        m * m.transpose()
+    };
+    let k = g.nrows();
+    let ridge = 1e-12
+        * (0..k)
+            .map(|i| g[(i, i)])
+            .sum::<f64>()
+            .max(f64::MIN_POSITIVE)
+        / k as f64;
+    let g = g + DMatrix::identity(k, k) * ridge;
+    let inv = g.lu().try_inverse()?;
+    let p = if tall {
+        inv * m.transpose()
+    } else {
+        m.transpose() * inv
+    };
+    p.iter().all(|v| v.is_finite()).then_some(p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,5 +89,15 @@ mod tests {
         }
         let mut s = [1.0, 2.0, 2.0, 4.0];
         assert!(!solve_in_place(&mut s, &mut [1.0, 1.0], 2));
+    }
+
+    #[test]
+    fn pinv_matches_svd_on_tall_and_wide() {
+        let tall = DMatrix::from_row_slice(3, 2, &[30.72, 0.0, -30.72, 27.0, 0.0, -27.0]);
+        let wide = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.5, -1.0, 0.0, 3.0]);
+        for m in [tall, wide] {
+            let (a, b) = (pinv(&m).unwrap(), m.clone().pseudo_inverse(1e-14).unwrap());
+            assert!((&a - &b).abs().max() < 1e-9 * b.abs().max(), "{a} vs {b}");
+        }
     }
 }

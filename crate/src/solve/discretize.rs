@@ -13,7 +13,7 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f64>, DMatrix
     let mut aug = DMatrix::zeros(n + m, n + m);
     aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
     aug.view_mut((0, n), (n, m)).copy_from(&(b * t));
-    let e = aug.exp();
+    let e = super::expm::expm(&aug);
     (
         e.view((0, 0), (n, n)).into_owned(),
         e.view((0, n), (n, m)).into_owned(),
@@ -66,7 +66,7 @@ mod tests {
         assert!((&az - &at).abs().max() < 1e-6 * 50.0);
         // Tustin maps the stable half-plane into the unit disc.
         for e in at.complex_eigenvalues().iter() {
-            assert!(e.norm() < 1.0);
+            assert!((e.re * e.re + e.im * e.im).sqrt() < 1.0);
         }
     }
 }

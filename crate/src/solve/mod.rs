@@ -3,4 +3,5 @@
 
 pub mod dense;
 pub mod discretize;
+pub mod expm;
 pub mod riccati;

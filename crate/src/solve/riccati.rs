@@ -102,7 +102,7 @@ pub fn dlqr(
     let rho = (a - b * &k)
         .complex_eigenvalues()
         .iter()
-        .map(|e| e.norm())
+        .map(|e| (e.re * e.re + e.im * e.im).sqrt())
         .fold(0.0, f64::max);
     if rho >= 1.0 {
         return Err(RiccatiError::NoSolution(format!(
@@ -143,7 +143,7 @@ mod tests {
         let rho = (&a - &b * &k)
             .complex_eigenvalues()
             .iter()
-            .map(|e| e.norm())
+            .map(|e| (e.re * e.re + e.im * e.im).sqrt())
             .fold(0.0, f64::max);
         assert!(rho < 1.0);
         // X is symmetric positive definite.

@@ -1,0 +1,283 @@
+//! Elementary functions that give the same bits on every target.
+//!
+//! `f64::sin` and friends call the platform's maths library natively (glibc here) but a
+//! compiled-in port of musl's in wasm; the two differ in the last bit now and then, and a
+//! closed loop amplifies that into visibly different runs. Every transcendental function
+//! that can reach a result goes through the pure-Rust `libm` crate instead, so a run in the
+//! browser is bit-identical to the CLI's. Models are generic over [`Scalar`]: f64, and the
+//! num-dual numbers used for exact derivatives (Dual64 for Jacobians, Dual2_64 for the
+//! reference's first and second time derivatives), whose derivative parts are formed here
+//! from the same libm values.
+
+use num_dual::{Dual2_64, Dual64};
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+pub fn sin(x: f64) -> f64 {
+    libm::sin(x)
+}
+pub fn cos(x: f64) -> f64 {
+    libm::cos(x)
+}
+pub fn tanh(x: f64) -> f64 {
+    libm::tanh(x)
+}
+pub fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+pub fn acos(x: f64) -> f64 {
+    libm::acos(x)
+}
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
+/// The number types the models are written over.
+pub trait Scalar:
+    Copy
+    + From<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// The value (real part).
+    fn re(&self) -> f64;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    fn tanh(self) -> Self;
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    fn acos(self) -> Self;
+    fn atan2(self, x: Self) -> Self;
+}
+
+impl Scalar for f64 {
+    fn re(&self) -> f64 {
+        *self
+    }
+    fn sin(self) -> Self {
+        sin(self)
+    }
+    fn cos(self) -> Self {
+        cos(self)
+    }
+    fn tanh(self) -> Self {
+        tanh(self)
+    }
+    fn exp(self) -> Self {
+        exp(self)
+    }
+    fn ln(self) -> Self {
+        ln(self)
+    }
+    fn sqrt(self) -> Self {
+        f64::sqrt(self) // IEEE 754 correctly rounded everywhere
+    }
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    fn acos(self) -> Self {
+        acos(self)
+    }
+    fn atan2(self, x: Self) -> Self {
+        atan2(self, x)
+    }
+}
+
+/// f(a + εa′) = f(a) + ε f′(a) a′.
+fn d1(a: Dual64, f: f64, df: f64) -> Dual64 {
+    Dual64::new(f, df * a.eps)
+}
+
+impl Scalar for Dual64 {
+    fn re(&self) -> f64 {
+        self.re
+    }
+    fn sin(self) -> Self {
+        d1(self, sin(self.re), cos(self.re))
+    }
+    fn cos(self) -> Self {
+        d1(self, cos(self.re), -sin(self.re))
+    }
+    fn tanh(self) -> Self {
+        let t = tanh(self.re);
+        d1(self, t, 1.0 - t * t)
+    }
+    fn exp(self) -> Self {
+        let e = exp(self.re);
+        d1(self, e, e)
+    }
+    fn ln(self) -> Self {
+        d1(self, ln(self.re), 1.0 / self.re)
+    }
+    fn sqrt(self) -> Self {
+        let s = f64::sqrt(self.re);
+        d1(self, s, 0.5 / s)
+    }
+    fn abs(self) -> Self {
+        if self.re < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn acos(self) -> Self {
+        d1(
+            self,
+            acos(self.re),
+            -1.0 / f64::sqrt(1.0 - self.re * self.re),
+        )
+    }
+    fn atan2(self, x: Self) -> Self {
+        let r2 = x.re * x.re + self.re * self.re;
+        Dual64::new(
+            atan2(self.re, x.re),
+            (x.re * self.eps - self.re * x.eps) / r2,
+        )
+    }
+}
+
+/// f(g) to second order: value f, v1 = f′ g′, v2 = f′ g″ + f″ g′².
+fn d2(a: Dual2_64, f: f64, df: f64, ddf: f64) -> Dual2_64 {
+    Dual2_64::new(f, df * a.v1, df * a.v2 + ddf * a.v1 * a.v1)
+}
+
+impl Scalar for Dual2_64 {
+    fn re(&self) -> f64 {
+        self.re
+    }
+    fn sin(self) -> Self {
+        let (s, c) = (sin(self.re), cos(self.re));
+        d2(self, s, c, -s)
+    }
+    fn cos(self) -> Self {
+        let (s, c) = (sin(self.re), cos(self.re));
+        d2(self, c, -s, -c)
+    }
+    fn tanh(self) -> Self {
+        let t = tanh(self.re);
+        d2(self, t, 1.0 - t * t, -2.0 * t * (1.0 - t * t))
+    }
+    fn exp(self) -> Self {
+        let e = exp(self.re);
+        d2(self, e, e, e)
+    }
+    fn ln(self) -> Self {
+        d2(self, ln(self.re), 1.0 / self.re, -1.0 / (self.re * self.re))
+    }
+    fn sqrt(self) -> Self {
+        let s = f64::sqrt(self.re);
+        d2(self, s, 0.5 / s, -0.25 / (s * s * s))
+    }
+    fn abs(self) -> Self {
+        if self.re < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn acos(self) -> Self {
+        let q = 1.0 - self.re * self.re;
+        d2(
+            self,
+            acos(self.re),
+            -1.0 / f64::sqrt(q),
+            -self.re / (q * f64::sqrt(q)),
+        )
+    }
+    fn atan2(self, x: Self) -> Self {
+        let (y0, x0) = (self.re, x.re);
+        let r2 = x0 * x0 + y0 * y0;
+        let (gy, gx) = (x0 / r2, -y0 / r2);
+        let r4 = r2 * r2;
+        let (hyy, hxx, hxy) = (
+            -2.0 * x0 * y0 / r4,
+            2.0 * x0 * y0 / r4,
+            (y0 * y0 - x0 * x0) / r4,
+        );
+        let v1 = gy * self.v1 + gx * x.v1;
+        let v2 = gy * self.v2
+            + gx * x.v2
+            + hyy * self.v1 * self.v1
+            + 2.0 * hxy * self.v1 * x.v1
+            + hxx * x.v1 * x.v1;
+        Dual2_64::new(atan2(y0, x0), v1, v2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::DualNum;
+
+    #[test]
+    fn derivatives_agree_with_num_dual() {
+        let x = 0.37;
+        let d = Dual64::new(x, 1.3);
+        let q = Dual2_64::new(x, 0.7, -0.4);
+        let y = Dual64::new(-0.8, 0.25);
+        let p = Dual2_64::new(-0.8, 0.3, 0.9);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
+        macro_rules! check {
+            ($mine:expr, $theirs:expr) => {{
+                let (m, t) = ($mine, $theirs);
+                assert!(
+                    close(m.re, t.re) && close(m.eps, t.eps),
+                    "{:?} vs {:?}",
+                    m,
+                    t
+                );
+            }};
+        }
+        macro_rules! check2 {
+            ($mine:expr, $theirs:expr) => {{
+                let (m, t) = ($mine, $theirs);
+                assert!(
+                    close(m.re, t.re) && close(m.v1, t.v1) && close(m.v2, t.v2),
+                    "{:?} vs {:?}",
+                    m,
+                    t
+                );
+            }};
+        }
+        check!(Scalar::sin(d), DualNum::sin(&d));
+        check!(Scalar::cos(d), DualNum::cos(&d));
+        check!(Scalar::tanh(d), DualNum::tanh(&d));
+        check!(Scalar::exp(d), DualNum::exp(&d));
+        check!(Scalar::ln(d), DualNum::ln(&d));
+        check!(Scalar::sqrt(d), DualNum::sqrt(&d));
+        check!(Scalar::acos(d), DualNum::acos(&d));
+        check!(Scalar::atan2(y, d), DualNum::atan2(&y, d));
+        check2!(Scalar::sin(q), DualNum::sin(&q));
+        check2!(Scalar::cos(q), DualNum::cos(&q));
+        check2!(Scalar::tanh(q), DualNum::tanh(&q));
+        check2!(Scalar::exp(q), DualNum::exp(&q));
+        check2!(Scalar::ln(q), DualNum::ln(&q));
+        check2!(Scalar::sqrt(q), DualNum::sqrt(&q));
+        check2!(Scalar::acos(q), DualNum::acos(&q));
+        check2!(Scalar::atan2(p, q), DualNum::atan2(&p, q));
+    }
+
+    #[test]
+    fn libm_is_accurate() {
+        for k in 0..1000 {
+            let x = -10.0 + 0.0213 * k as f64;
+            assert!((sin(x) - x.sin()).abs() <= 2.0 * f64::EPSILON);
+            assert!((exp(x) - x.exp()).abs() <= 4.0 * f64::EPSILON * x.exp());
+        }
+    }
+}

@@ -1,0 +1,325 @@
+//! Browser bindings (wasm32 only) — the one module that knows about JavaScript.
+//!
+//! - [`WebRun`]: a run stepped in slices by the Web Worker, streaming [`TraceSlice`] batches
+//!   and finishing with the same JSON/CSV as the CLI.
+//! - [`Charts`](charts::Charts): the page's three plotters-canvas charts (main thread only:
+//!   plotters measures text through the DOM).
+//! - [`catalog`]: the schema of every plant, controller and scenario for the page's forms.
+//!
+//! Every error crosses the boundary as `{ field, message }`; panics are turned into console
+//! errors by `console_error_panic_hook` (and none are expected: inputs are validated first).
+
+pub mod charts;
+
+use crate::config::RunConfig;
+use crate::params::ConfigError;
+use crate::report::RunResult;
+use crate::sim::trace::TraceSlice;
+use crate::sim::{Simulation, Status};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+#[derive(Serialize)]
+struct JsErr<'a> {
+    field: &'a str,
+    message: &'a str,
+}
+
+pub(crate) fn to_js_err(e: &ConfigError) -> JsValue {
+    serde_wasm_bindgen::to_value(&JsErr {
+        field: &e.field,
+        message: &e.message,
+    })
+    .unwrap_or_else(|_| JsValue::from_str(&e.to_string()))
+}
+
+fn plain_err(field: &str, message: impl std::fmt::Display) -> JsValue {
+    to_js_err(&ConfigError::new(field, message.to_string()))
+}
+
+fn ser<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
+    // Maps as plain objects so JSON-shaped values read naturally in JS.
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(|e| plain_err("internal", e))
+}
+
+/// The schema of every plant, controller, scenario and simulation setting.
+#[wasm_bindgen]
+pub fn catalog() -> Result<JsValue, JsValue> {
+    ser(&crate::schema::catalog())
+}
+
+/// Validate a configuration without running it: `null` if valid, else `{ field, message }`.
+#[wasm_bindgen]
+pub fn validate(config: JsValue) -> JsValue {
+    match parse_config(config).and_then(|c| c.build().map_err(|e| to_js_err(&e))) {
+        Ok(_) => JsValue::NULL,
+        Err(e) => e,
+    }
+}
+
+/// Build, run to the end and return the CLI's JSON (for tests and exact comparisons).
+#[wasm_bindgen]
+pub fn run_to_end(config: JsValue) -> Result<String, JsValue> {
+    let cfg = parse_config(config)?;
+    let r = crate::report::run(cfg).map_err(|e| to_js_err(&e))?;
+    Ok(r.to_json().to_string())
+}
+
+fn parse_config(config: JsValue) -> Result<RunConfig, JsValue> {
+    serde_wasm_bindgen::from_value(config)
+        .map_err(|e| plain_err("config", format!("malformed run request: {e}")))
+}
+
+fn set(o: &js_sys::Object, k: &str, v: &JsValue) -> Result<(), JsValue> {
+    js_sys::Reflect::set(o, &k.into(), v).map(|_| ())
+}
+
+fn cols_to_js(cols: &[Vec<f64>]) -> JsValue {
+    cols.iter()
+        .map(|c| JsValue::from(js_sys::Float64Array::from(c.as_slice())))
+        .collect::<js_sys::Array>()
+        .into()
+}
+
+/// A trace slice as plain JS typed arrays.
+pub(crate) fn batch_to_js(b: &TraceSlice) -> Result<JsValue, JsValue> {
+    let o = js_sys::Object::new();
+    set(&o, "t", &js_sys::Float64Array::from(b.t.as_slice()).into())?;
+    set(&o, "state", &cols_to_js(&b.state))?;
+    set(&o, "output", &cols_to_js(&b.output))?;
+    set(&o, "reference", &cols_to_js(&b.reference))?;
+    set(&o, "input", &cols_to_js(&b.input))?;
+    set(
+        &o,
+        "solve_time_us",
+        &js_sys::Float64Array::from(b.solve_time_us.as_slice()).into(),
+    )?;
+    set(
+        &o,
+        "iterations",
+        &js_sys::Uint32Array::from(b.iterations.as_slice()).into(),
+    )?;
+    Ok(o.into())
+}
+
+fn js_f64(v: &JsValue) -> Vec<f64> {
+    if v.is_instance_of::<js_sys::Float64Array>() {
+        js_sys::Float64Array::from(v.clone()).to_vec()
+    } else {
+        // A plain array of numbers (e.g. a batch built by hand).
+        js_sys::Array::from(v)
+            .iter()
+            .map(|x| x.as_f64().unwrap_or(f64::NAN))
+            .collect()
+    }
+}
+
+/// The inverse of [`batch_to_js`].
+pub(crate) fn batch_from_js(v: &JsValue) -> Result<TraceSlice, JsValue> {
+    let get = |k: &str| js_sys::Reflect::get(v, &k.into());
+    let cols = |k: &str| -> Result<Vec<Vec<f64>>, JsValue> {
+        Ok(js_sys::Array::from(&get(k)?)
+            .iter()
+            .map(|c| js_f64(&c))
+            .collect())
+    };
+    let iters = get("iterations")?;
+    Ok(TraceSlice {
+        t: js_f64(&get("t")?),
+        state: cols("state")?,
+        output: cols("output")?,
+        reference: cols("reference")?,
+        input: cols("input")?,
+        solve_time_us: js_f64(&get("solve_time_us")?),
+        iterations: js_f64(&iters).into_iter().map(|x| x as u32).collect(),
+    })
+}
+
+/// Signal description for the page (names, units, display scaling).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SignalMeta {
+    pub name: String,
+    pub unit: String,
+    pub display_unit: String,
+    pub display_scale: f64,
+}
+
+/// What the page needs to draw a run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunMeta {
+    pub plant: String,
+    pub states: Vec<SignalMeta>,
+    pub outputs: Vec<SignalMeta>,
+    pub inputs: Vec<SignalMeta>,
+    pub duration: f64,
+    pub control_period: f64,
+    /// The control-period budget in µs.
+    pub budget_us: f64,
+    /// How the solve times are measured (shown on the chart).
+    pub timing: String,
+    /// Tip position of a planar arm at the initial state, if any (robot drawing scale).
+    pub link_lengths: Vec<f64>,
+}
+
+/// A run stepped by the worker.
+#[wasm_bindgen]
+pub struct WebRun {
+    config: RunConfig,
+    sim: Option<Simulation>,
+    result: Option<RunResult>,
+    sent: usize,
+    timing: String,
+}
+
+#[wasm_bindgen]
+impl WebRun {
+    /// `config`: `{ plant, controller, scenario, set: [[key, value], …] }`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(config: JsValue) -> Result<WebRun, JsValue> {
+        let config = parse_config(config)?;
+        let sim = config.build().map_err(|e| to_js_err(&e))?;
+        let timing = match sim.settings().timing {
+            crate::sim::settings::Timing::Wall => "wall clock per solve".to_string(),
+            crate::sim::settings::Timing::Iterations => {
+                format!("iterations × {} µs", sim.settings().iteration_cost_us)
+            }
+        };
+        Ok(WebRun {
+            config,
+            sim: Some(sim),
+            result: None,
+            sent: 0,
+            timing,
+        })
+    }
+
+    /// Switch solve timing to iterations × a cost calibrated now on this machine; returns the
+    /// cost in µs. Used when the page's clock is too coarse to time single solves.
+    pub fn calibrate(&mut self, budget_ms: f64) -> f64 {
+        match self.sim.as_mut() {
+            Some(s) => {
+                let c = s.calibrate(budget_ms * 1e3);
+                self.timing = format!("calibrated: iterations × {c:.3} µs");
+                c
+            }
+            None => 0.0,
+        }
+    }
+
+    /// Time each solve with the wall clock after all (the page found its clock fine enough);
+    /// `resolution_us` is shown on the chart.
+    pub fn use_wall_timing(&mut self, resolution_us: f64) {
+        if let Some(s) = self.sim.as_mut() {
+            s.set_wall_timing();
+            self.timing = format!("wall clock per solve, resolution {resolution_us:.1} µs");
+        }
+    }
+
+    /// Run at most `max_steps` control steps; true while the run goes on.
+    pub fn advance(&mut self, max_steps: u32) -> bool {
+        self.sim
+            .as_mut()
+            .is_some_and(|s| s.advance(max_steps as usize))
+    }
+
+    pub fn progress(&self) -> f64 {
+        self.sim.as_ref().map_or(1.0, |s| s.progress())
+    }
+
+    pub fn sim_time(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, |s| s.time())
+    }
+
+    /// Description of signals, duration and timing for the charts.
+    pub fn meta(&self) -> Result<JsValue, JsValue> {
+        let s = self
+            .sim
+            .as_ref()
+            .ok_or_else(|| plain_err("run", "already finished"))?;
+        let info = s.plant().info();
+        let sig = |v: &[crate::plant::Signal]| {
+            v.iter()
+                .map(|s| SignalMeta {
+                    name: s.name.into(),
+                    unit: s.unit.into(),
+                    display_unit: s.display_unit.into(),
+                    display_scale: s.display_scale,
+                })
+                .collect()
+        };
+        let st = s.settings();
+        let p = s.plant().params_json();
+        let len = |k: &str| p.get(k).and_then(|v| v.as_f64());
+        let link_lengths = match info.id {
+            "scara" => vec![len("l1").unwrap_or(0.39), len("l2").unwrap_or(0.156)],
+            "soft-arm" => vec![len("l1").unwrap_or(0.36), 0.3],
+            "triple-pendulum" => vec![
+                len("l1").unwrap_or(0.5),
+                len("l2").unwrap_or(0.4),
+                2.0 * len("h3").unwrap_or(0.245),
+            ],
+            "direct-drive" => vec![0.6, 0.4],
+            _ => vec![0.3],
+        };
+        ser(&RunMeta {
+            plant: info.id.into(),
+            states: sig(&info.states),
+            outputs: sig(&info.outputs),
+            inputs: sig(&info.inputs),
+            duration: st.steps() as f64 * st.control_period,
+            control_period: st.control_period,
+            budget_us: st.control_period * 1e6 / st.slowdown,
+            timing: self.timing.clone(),
+            link_lengths,
+        })
+    }
+
+    /// Samples recorded since the last call, as `{ t, state: [..], output: [..], reference:
+    /// [..], input: [..], solve_time_us, iterations }` of Float64Arrays (copied, not boxed
+    /// number by number: batches stay cheap at any rate).
+    pub fn take_batch(&mut self) -> Result<JsValue, JsValue> {
+        let slice = match (&self.sim, &self.result) {
+            (Some(s), _) => s.trace().slice(self.sent, usize::MAX),
+            (None, Some(r)) => r.trace.slice(self.sent, usize::MAX),
+            _ => TraceSlice::default(),
+        };
+        self.sent += slice.t.len();
+        batch_to_js(&slice)
+    }
+
+    /// Finish (also after a stop): metrics and status as `{ metrics, status, params }`.
+    pub fn finish(&mut self) -> Result<JsValue, JsValue> {
+        if let Some(sim) = self.sim.take() {
+            // A stopped run still gets metrics over what was simulated.
+            self.result = Some(RunResult::from_simulation(self.config.clone(), sim));
+        }
+        let r = self
+            .result
+            .as_ref()
+            .ok_or_else(|| plain_err("run", "no result"))?;
+        ser(
+            &serde_json::json!({ "metrics": r.metrics, "status": r.status_json(), "params": r.params, "stopped": r.status == Status::Running }),
+        )
+    }
+
+    /// The whole run as the CLI prints it (after `finish`).
+    pub fn result_json(&self) -> String {
+        self.result
+            .as_ref()
+            .map_or_else(String::new, |r| r.to_json().to_string())
+    }
+
+    /// The whole run as CSV (after `finish`).
+    pub fn result_csv(&self) -> String {
+        self.result
+            .as_ref()
+            .map_or_else(String::new, |r| r.to_csv())
+    }
+}

@@ -1,0 +1,91 @@
+// Simulation worker: steps a WebRun in slices so Stop is answered at once, and streams
+// batches of samples to the page about 30 times a second.
+import init, { WebRun } from './pkg/control_playground.js';
+
+const ready = init();
+let run = null;
+let stopRequested = false;
+let token = 0; // identifies the current run; a new run or stop invalidates older loops
+
+const SLICE_MS = 30;
+
+function errorOf(e) {
+  if (e && typeof e === 'object' && 'field' in e) return { field: e.field, message: e.message };
+  return { field: 'internal', message: String(e && e.message ? e.message : e) };
+}
+
+// Resolution of performance.now(): the smallest non-zero step seen.
+function clockResolutionUs() {
+  let best = Infinity;
+  for (let i = 0; i < 50; i++) {
+    const a = performance.now();
+    let b = a;
+    while (b === a) b = performance.now();
+    best = Math.min(best, (b - a) * 1000);
+  }
+  return best;
+}
+
+self.onmessage = async (ev) => {
+  const msg = ev.data;
+  try {
+    await ready;
+  } catch (e) {
+    self.postMessage({ type: 'error', error: { field: 'wasm', message: 'could not load the module: ' + e } });
+    return;
+  }
+  if (msg.type === 'stop') {
+    stopRequested = true;
+    return;
+  }
+  if (msg.type === 'export') {
+    // Built on request: serialising a long run takes longer than a Stop may.
+    const text = run ? (msg.format === 'csv' ? run.result_csv() : run.result_json()) : '';
+    self.postMessage({ type: 'export', format: msg.format, text });
+    return;
+  }
+  if (msg.type !== 'run') return;
+  token += 1;
+  const mine = token;
+  stopRequested = false;
+  if (run) {
+    try { run.free(); } catch (_) { /* already consumed */ }
+    run = null;
+  }
+  try {
+    run = new WebRun(msg.config);
+  } catch (e) {
+    self.postMessage({ type: 'error', error: errorOf(e) });
+    return;
+  }
+  // Solve times: a single solve here often takes less than the browser's clock step
+  // (≈5 µs when cross-origin isolated, ≈100 µs otherwise). Calibrate a per-iteration cost;
+  // keep per-solve wall-clock timing only if one solve spans many clock steps.
+  const res = clockResolutionUs();
+  const cost = run.calibrate(40);
+  if (self.crossOriginIsolated && cost > 20 * res) run.use_wall_timing(res);
+  const meta = run.meta();
+  self.postMessage({ type: 'meta', meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });
+  const t0 = performance.now();
+  const loop = () => {
+    if (mine !== token) return;
+    let running = true;
+    try {
+      const start = performance.now();
+      while (running && !stopRequested && performance.now() - start < SLICE_MS) running = run.advance(32);
+      const batch = run.take_batch();
+      const wall = (performance.now() - t0) / 1000;
+      const simTime = run.sim_time();
+      self.postMessage({ type: 'batch', batch, progress: run.progress(), simTime, rtf: simTime / Math.max(wall, 1e-9) });
+      if (running && !stopRequested) {
+        setTimeout(loop, 0);
+        return;
+      }
+      const summary = run.finish();
+      self.postMessage({ type: 'done', summary, stopped: stopRequested && running, wall });
+    } catch (e) {
+      self.postMessage({ type: 'error', error: errorOf(e), fatal: true });
+    }
+  };
+  loop();
+};
