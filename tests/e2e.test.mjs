@@ -203,8 +203,8 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
     assert.equal(r.state, 'done', `${plant}: ${JSON.stringify(r.error)}`);
     figures.rtf[plant] = Math.round(r.rtf);
   }
-  // 60 s at 1 kHz while streaming: main-thread frame times.
-  await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'pid', scenario: 'sine', set: [['sim.duration', '60']] }, { autorun: '1' }));
+  // A long run at 1 kHz (300 s, 300 001 samples) while it streams: main-thread frame times.
+  await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'pid', scenario: 'sine', set: [['sim.duration', '300']] }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
   const ft = (await page.evaluate(() => __app.frameTimes)).sort((a, b) => a - b);
   figures.frames = ft.length;

@@ -226,7 +226,19 @@ function newWorker() {
   };
 }
 
-let charts = null, meta = null, states = [], refs = [], drawPending = false, runConfig = null;
+let charts = null, meta = null, drawPending = false, runConfig = null;
+// Recorded states and references, kept as the worker's typed-array chunks (no per-sample
+// objects on the main thread, however long the run).
+let chunks = [], samples = 0;
+function sampleAt(k) {
+  for (const c of chunks) {
+    if (k < c.start + c.t.length) {
+      const i = k - c.start;
+      return [c.state.map((col) => col[i]), c.reference.map((col) => col[i])];
+    }
+  }
+  return [null, null];
+}
 
 function sizeCanvas(c) {
   const dpr = window.devicePixelRatio || 1;
@@ -241,7 +253,7 @@ function scheduleDraw() {
     drawPending = false;
     const t = performance.now();
     try { charts && charts.draw(false); } catch (err) { showError(err); }
-    if (states.length) drawRobot($('robot'), meta, states[states.length - 1], refs[refs.length - 1]);
+    if (samples) drawRobot($('robot'), meta, ...sampleAt(samples - 1));
     app.frameTimes.push(performance.now() - t);
   });
 }
@@ -270,10 +282,10 @@ function onWorker(m) {
   }
   if (m.type === 'batch') {
     charts.append(m.batch);
-    const b = m.batch, n = b.t.length;
-    for (let k = 0; k < n; k++) {
-      states.push(b.state.map((c) => c[k]));
-      refs.push(b.reference.map((c) => c[k]));
+    const b = m.batch;
+    if (b.t.length) {
+      chunks.push({ start: samples, t: b.t, state: b.state, reference: b.reference });
+      samples += b.t.length;
     }
     $('progress-fill').style.width = `${(100 * m.progress).toFixed(1)}%`;
     $('status').textContent = `t = ${m.simTime.toFixed(2)} s · ${m.rtf >= 10 ? m.rtf.toFixed(0) : m.rtf.toFixed(1)}× real time`;
@@ -284,7 +296,7 @@ function onWorker(m) {
   if (m.type === 'done') {
     app.summary = m.summary;
     const st = m.summary.status;
-    $('status').textContent = m.stopped ? `Stopped at t = ${states.length ? (states.length - 1) * meta.control_period : 0} s`
+    $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
       : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
     if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
     renderMetrics(m.summary);
@@ -315,7 +327,7 @@ function run() {
   const err = validate(cfg);
   if (err) { showError(err); return; }
   runConfig = cfg;
-  states = []; refs = []; charts = null;
+  chunks = []; samples = 0; charts = null;
   $('results').hidden = true;
   $('progress-fill').style.width = '0%';
   $('status').textContent = 'Starting…';
@@ -370,16 +382,16 @@ function download(name, text, type) {
 
 let replayTimer = null;
 function replay() {
-  if (!states.length || !meta) return;
+  if (!samples || !meta) return;
   cancelAnimationFrame(replayTimer);
-  const dur = (states.length - 1) * meta.control_period;
+  const dur = (samples - 1) * meta.control_period;
   const speed = Math.max(1, dur / 10);
   const t0 = performance.now();
   const step = () => {
     const t = ((performance.now() - t0) / 1000) * speed;
-    const k = Math.min(states.length - 1, Math.round(t / meta.control_period));
-    drawRobot($('robot'), meta, states[k], refs[k]);
-    if (k < states.length - 1) replayTimer = requestAnimationFrame(step);
+    const k = Math.min(samples - 1, Math.round(t / meta.control_period));
+    drawRobot($('robot'), meta, ...sampleAt(k));
+    if (k < samples - 1) replayTimer = requestAnimationFrame(step);
   };
   step();
 }

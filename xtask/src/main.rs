@@ -227,7 +227,7 @@ fn test() {
 
 fn bench() {
     let mut c = cargo();
-    c.args(["bench", "-p", "control-playground", "--bench", "realtime"]);
+    c.args(["bench", "-p", "control-playground"]);
     run(c);
 }
 

@@ -69,6 +69,29 @@ pub fn pinv(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     p.iter().all(|v| v.is_finite()).then_some(p)
 }
 
+/// Solve the Lyapunov equation Aᵀ X + X A = C (n small) by vectorisation:
+/// (I ⊗ Aᵀ + Aᵀ ⊗ I) vec X = vec C. `None` if A has eigenvalues λi + λj = 0.
+pub fn lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let at = a.transpose();
+    let mut k = DMatrix::zeros(n * n, n * n);
+    // Column-major vec: X[(i, j)] is entry j*n + i.
+    for j in 0..n {
+        for i in 0..n {
+            let row = j * n + i;
+            for l in 0..n {
+                // (Aᵀ X)[(i, j)] = Σ_l Aᵀ[(i, l)] X[(l, j)]
+                k[(row, j * n + l)] += at[(i, l)];
+                // (X A)[(i, j)] = Σ_l X[(i, l)] A[(l, j)]
+                k[(row, l * n + i)] += a[(l, j)];
+            }
+        }
+    }
+    let v = DMatrix::from_column_slice(n * n, 1, c.as_slice());
+    let x = k.lu().solve(&v)?;
+    Some(DMatrix::from_column_slice(n, n, x.as_slice()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,6 +112,14 @@ mod tests {
         }
         let mut s = [1.0, 2.0, 2.0, 4.0];
         assert!(!solve_in_place(&mut s, &mut [1.0, 1.0], 2));
+    }
+
+    #[test]
+    fn lyapunov_residual() {
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.0, 0.0, -3.0, 1.0, 0.5, 0.0, -2.0]);
+        let c = DMatrix::from_row_slice(3, 3, &[-1.0, 0.2, 0.0, 0.2, -2.0, 0.1, 0.0, 0.1, -1.0]);
+        let x = lyapunov(&a, &c).unwrap();
+        assert!((a.transpose() * &x + &x * &a - &c).norm() < 1e-12);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Numerical kernels that know nothing of plants: discretisation and Riccati equations.
 //! Each file holds one kernel and its tests.
 
+pub mod care;
 pub mod dense;
 pub mod discretize;
 pub mod expm;
