@@ -46,6 +46,69 @@ pub fn decimate(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, out: &mu
     }
 }
 
+/// Incremental min/max decimation over a fixed time axis [t0, t1] split into `columns`:
+/// each sample updates its column in O(1), so a chart redraw costs O(columns) however long
+/// the run. `polyline` gives the same points as [`decimate`] over the samples pushed so far.
+#[derive(Clone, Debug)]
+pub struct Decimator {
+    t0: f64,
+    t1: f64,
+    width: f64,
+    /// Per column: (t_min, y_min, t_max, y_max, first sample index of the column's min/max).
+    cols: Vec<Option<[(usize, f64, f64); 2]>>,
+    pushed: usize,
+}
+
+impl Decimator {
+    pub fn new(t0: f64, t1: f64, columns: usize) -> Self {
+        let columns = columns.max(1);
+        Self {
+            t0,
+            t1,
+            width: ((t1 - t0) / columns as f64).max(f64::MIN_POSITIVE),
+            cols: vec![None; columns],
+            pushed: 0,
+        }
+    }
+
+    pub fn columns(&self) -> usize {
+        self.cols.len()
+    }
+
+    pub fn push(&mut self, t: f64, y: f64) {
+        let k = self.pushed;
+        self.pushed += 1;
+        if !y.is_finite() || !(t >= self.t0 && t <= self.t1) {
+            return;
+        }
+        let c = (((t - self.t0) / self.width) as usize).min(self.cols.len() - 1);
+        let e = &mut self.cols[c];
+        match e {
+            None => *e = Some([(k, t, y), (k, t, y)]),
+            Some([lo, hi]) => {
+                if y < lo.2 {
+                    *lo = (k, t, y);
+                }
+                if y > hi.2 {
+                    *hi = (k, t, y);
+                }
+            }
+        }
+    }
+
+    /// The decimated polyline, in time order.
+    pub fn polyline(&self, out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        for [lo, hi] in self.cols.iter().flatten() {
+            let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+            out.push((a.1, a.2));
+            if b.0 != a.0 {
+                out.push((b.1, b.2));
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -73,6 +136,31 @@ mod tests {
             .collect();
         let mx = inside.iter().cloned().fold(f64::MIN, f64::max);
         assert!(out.iter().any(|p| p.1 == mx));
+    }
+
+    #[test]
+    fn incremental_equals_batch() {
+        let n = 20_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                (t * 7.0).sin()
+                    + if (t * 100.0) as i64 % 97 == 0 {
+                        3.0
+                    } else {
+                        0.0
+                    }
+            })
+            .collect();
+        let mut d = Decimator::new(0.0, 20.0, 640);
+        for k in 0..n {
+            d.push(t[k], y[k]);
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        d.polyline(&mut a);
+        decimate(&t, &y, 0.0, 20.0, 640, &mut b);
+        assert_eq!(a, b);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! min/max-decimated to the canvas width (crate::chart), so redraws stay within a frame.
 
 use super::{plain_err, RunMeta};
-use crate::chart::decimate;
+use crate::chart::Decimator;
 use crate::sim::trace::TraceSlice;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
@@ -28,26 +28,15 @@ pub struct Charts {
     buf: Vec<(f64, f64)>,
     /// Which charts have new data since their last draw.
     dirty: [bool; 3],
+    /// Incremental decimators per chart and series, sized to each canvas's width:
+    /// [outputs…, references…], [inputs…], [solve time].
+    dec: [Vec<Decimator>; 3],
+    /// Running value ranges (display units) per chart.
+    range: [(f64, f64); 3],
 }
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> JsValue {
     plain_err("chart", format!("{e:?}"))
-}
-
-/// Range of the finite values over all series, padded by 5 %, never empty.
-fn y_range<'a>(series: impl Iterator<Item = &'a Vec<f64>>, scale: f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in series {
-        for v in s.iter().filter(|v| v.is_finite()) {
-            lo = lo.min(v * scale);
-            hi = hi.max(v * scale);
-        }
-    }
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-6 * hi.abs().max(1.0));
-    (lo - pad, hi + pad)
 }
 
 #[wasm_bindgen]
@@ -71,6 +60,8 @@ impl Charts {
             log: false,
             buf: Vec::new(),
             dirty: [true; 3],
+            dec: [Vec::new(), Vec::new(), Vec::new()],
+            range: [(f64::INFINITY, f64::NEG_INFINITY); 3],
         })
     }
 
@@ -80,6 +71,7 @@ impl Charts {
         if b.t.is_empty() {
             return Ok(());
         }
+        let start = self.data.t.len();
         let d = &mut self.data;
         d.t.extend_from_slice(&b.t);
         for (dst, src) in [
@@ -94,6 +86,7 @@ impl Charts {
         }
         d.solve_time_us.extend_from_slice(&b.solve_time_us);
         d.iterations.extend_from_slice(&b.iterations);
+        self.feed(start);
         self.dirty = [true; 3];
         Ok(())
     }
@@ -131,6 +124,96 @@ impl Charts {
 }
 
 impl Charts {
+    /// Series of chart `c` at sample k, in display units (NaN where there is no value).
+    fn value(&self, c: usize, s: usize, k: usize) -> f64 {
+        let d = &self.data;
+        match c {
+            0 => {
+                let no = d.output.len();
+                let scale = self
+                    .meta
+                    .outputs
+                    .get(s % no.max(1))
+                    .map_or(1.0, |m| m.display_scale);
+                if s < no {
+                    d.output[s][k] * scale
+                } else {
+                    d.reference[s - no][k] * scale
+                }
+            }
+            1 => d.input[s][k],
+            // Steps where no solve ran (controller busy) are not measurements: gaps.
+            _ => {
+                if d.iterations[k] > 0 {
+                    d.solve_time_us[k]
+                } else {
+                    f64::NAN
+                }
+            }
+        }
+    }
+
+    fn series(&self, c: usize) -> usize {
+        match c {
+            0 => 2 * self.data.output.len(),
+            1 => self.data.input.len(),
+            _ => 1,
+        }
+    }
+
+    /// Push samples from `start` on into the decimators and running ranges.
+    fn feed(&mut self, start: usize) {
+        let n = self.data.t.len();
+        for c in 0..3 {
+            for s in 0..self.dec[c].len() {
+                for k in start..n {
+                    let v = self.value(c, s, k);
+                    self.dec[c][s].push(self.data.t[k], v);
+                }
+            }
+            let (mut lo, mut hi) = self.range[c];
+            for s in 0..self.series(c) {
+                for k in start..n {
+                    let v = self.value(c, s, k);
+                    if v.is_finite() && (c < 2 || v > 0.0) {
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                }
+            }
+            self.range[c] = (lo, hi);
+        }
+    }
+
+    /// Make chart c's decimators match `cols` pixel columns (rebuilt from the data once
+    /// after a resize), then write series s's polyline into `self.buf`.
+    fn polyline(&mut self, c: usize, s: usize, cols: usize) {
+        if self.dec[c].first().map(|d| d.columns()) != Some(cols) {
+            let dur = self.meta.duration.max(1e-9);
+            self.dec[c] = (0..self.series(c))
+                .map(|_| Decimator::new(0.0, dur, cols))
+                .collect();
+            let n = self.data.t.len();
+            for si in 0..self.series(c) {
+                for k in 0..n {
+                    let v = self.value(c, si, k);
+                    self.dec[c][si].push(self.data.t[k], v);
+                }
+            }
+        }
+        self.dec[c][s].polyline(&mut self.buf);
+    }
+
+    /// Chart c's value range padded by 5 %, never empty.
+    fn padded(&self, c: usize) -> (f64, f64) {
+        let (lo, hi) = self.range[c];
+        if !(lo <= hi) {
+            return (-1.0, 1.0);
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-6 * hi.abs().max(1.0));
+        (lo - pad, hi + pad)
+    }
+
     fn backend(&self, i: usize) -> Result<CanvasBackend, JsValue> {
         CanvasBackend::new(&self.ids[i])
             .ok_or_else(|| plain_err("chart", format!("no canvas '{}'", self.ids[i])))
@@ -141,55 +224,49 @@ impl Charts {
         let cols = back.get_size().0 as usize;
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let m = &self.meta;
-        let scale = m.outputs.first().map_or(1.0, |s| s.display_scale);
-        let unit = m
+        let unit = self
+            .meta
             .outputs
             .first()
-            .map_or("", |s| s.display_unit.as_str())
-            .to_string();
-        let (lo, hi) = y_range(self.data.output.iter().chain(&self.data.reference), scale);
+            .map_or(String::new(), |s| s.display_unit.clone());
+        let names: Vec<String> = self.meta.outputs.iter().map(|s| s.name.clone()).collect();
+        let (lo, hi) = self.padded(0);
+        let dur = self.meta.duration.max(1e-9);
         let mut chart = ChartBuilder::on(&root)
             .margin(6)
+            .margin_right(18)
             .x_label_area_size(22)
             .y_label_area_size(52)
-            .build_cartesian_2d(0.0..m.duration.max(1e-9), lo..hi)
+            .build_cartesian_2d(0.0..dur, lo..hi)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
             .y_desc(format!("angle [{unit}]"))
-            .light_line_style(RGBColor(235, 235, 235))
+            .light_line_style(RGBColor(240, 240, 240))
+            .max_light_lines(2)
+            .x_labels(8)
+            .y_labels(6)
             .draw()
             .map_err(draw_err)?;
-        for (i, s) in m.outputs.iter().enumerate() {
+        let no = names.len();
+        for (i, name) in names.iter().enumerate() {
             let c = COLORS[i % COLORS.len()];
-            decimate(
-                &self.data.t,
-                &self.data.reference[i],
-                0.0,
-                m.duration,
-                cols,
-                &mut self.buf,
-            );
-            let pts: Vec<_> = self.buf.iter().map(|&(t, y)| (t, y * scale)).collect();
+            self.polyline(0, no + i, cols);
             chart
-                .draw_series(DashedLineSeries::new(pts, 6, 4, c.mix(0.7).stroke_width(1)))
+                .draw_series(DashedLineSeries::new(
+                    self.buf.iter().copied(),
+                    6,
+                    4,
+                    c.mix(0.7).stroke_width(1),
+                ))
                 .map_err(draw_err)?
-                .label(format!("{} ref", s.name))
+                .label(format!("{name} ref"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
-            decimate(
-                &self.data.t,
-                &self.data.output[i],
-                0.0,
-                m.duration,
-                cols,
-                &mut self.buf,
-            );
-            let pts: Vec<_> = self.buf.iter().map(|&(t, y)| (t, y * scale)).collect();
+            self.polyline(0, i, cols);
             chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .draw_series(LineSeries::new(self.buf.iter().copied(), c.stroke_width(2)))
                 .map_err(draw_err)?
-                .label(s.name.clone())
+                .label(name.clone())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
                 });
@@ -208,37 +285,39 @@ impl Charts {
         let cols = back.get_size().0 as usize;
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let m = &self.meta;
-        let (lo, hi) = y_range(self.data.input.iter(), 1.0);
-        let units: Vec<&str> = m.inputs.iter().map(|s| s.unit.as_str()).collect();
-        let mut uniq = units.clone();
-        uniq.dedup();
+        let inputs: Vec<(String, String)> = self
+            .meta
+            .inputs
+            .iter()
+            .map(|s| (s.name.clone(), s.unit.clone()))
+            .collect();
+        let mut units: Vec<String> = inputs.iter().map(|(_, u)| u.clone()).collect();
+        units.dedup();
+        let (lo, hi) = self.padded(1);
+        let dur = self.meta.duration.max(1e-9);
         let mut chart = ChartBuilder::on(&root)
             .margin(6)
+            .margin_right(18)
             .x_label_area_size(22)
             .y_label_area_size(52)
-            .build_cartesian_2d(0.0..m.duration.max(1e-9), lo..hi)
+            .build_cartesian_2d(0.0..dur, lo..hi)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
-            .y_desc(format!("command [{}]", uniq.join(", ")))
-            .light_line_style(RGBColor(235, 235, 235))
+            .y_desc(format!("command [{}]", units.join(", ")))
+            .light_line_style(RGBColor(240, 240, 240))
+            .max_light_lines(2)
+            .x_labels(8)
+            .y_labels(6)
             .draw()
             .map_err(draw_err)?;
-        for (i, s) in m.inputs.iter().enumerate() {
+        for (i, (name, unit)) in inputs.iter().enumerate() {
             let c = COLORS[(i + 2) % COLORS.len()];
-            decimate(
-                &self.data.t,
-                &self.data.input[i],
-                0.0,
-                m.duration,
-                cols,
-                &mut self.buf,
-            );
+            self.polyline(1, i, cols);
             chart
                 .draw_series(LineSeries::new(self.buf.iter().copied(), c.stroke_width(2)))
                 .map_err(draw_err)?
-                .label(format!("{} [{}]", s.name, s.unit))
+                .label(format!("{name} [{unit}]"))
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
                 });
@@ -257,30 +336,24 @@ impl Charts {
         let cols = back.get_size().0 as usize;
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let m = &self.meta;
-        // Steps where no solve ran (controller busy) are not measurements: leave gaps.
-        let times: Vec<f64> = self
-            .data
-            .solve_time_us
-            .iter()
-            .zip(&self.data.iterations)
-            .map(|(&s, &i)| if i > 0 { s } else { f64::NAN })
-            .collect();
-        let tf = |v: f64| if self.log { v.max(1e-3).log10() } else { v };
-        let (mut lo, mut hi) = y_range(std::iter::once(&times), 1.0);
-        hi = hi.max(m.budget_us * 1.1);
-        lo = if self.log {
-            (lo.max(2e-3) * 0.5).min(m.budget_us)
+        let (budget, timing) = (self.meta.budget_us, self.meta.timing.clone());
+        let dur = self.meta.duration.max(1e-9);
+        let log = self.log;
+        let tf = move |v: f64| if log { v.max(1e-3).log10() } else { v };
+        let (lo, hi) = self.padded(2);
+        let hi = hi.max(budget * 1.1);
+        let lo = if log {
+            (lo.max(2e-3) * 0.5).min(budget)
         } else {
             0.0
         };
         let (ylo, yhi) = (tf(lo), tf(hi));
-        let log = self.log;
         let mut chart = ChartBuilder::on(&root)
             .margin(6)
+            .margin_right(18)
             .x_label_area_size(34)
             .y_label_area_size(52)
-            .build_cartesian_2d(0.0..m.duration.max(1e-9), ylo..yhi.max(ylo + 1e-9))
+            .build_cartesian_2d(0.0..dur, ylo..yhi.max(ylo + 1e-9))
             .map_err(draw_err)?;
         let fmt = move |v: &f64| {
             let x = if log { 10f64.powf(*v) } else { *v };
@@ -301,25 +374,31 @@ impl Charts {
                 "solve [µs]"
             })
             .y_label_formatter(&fmt)
-            .light_line_style(RGBColor(235, 235, 235))
+            .light_line_style(RGBColor(240, 240, 240))
+            .max_light_lines(2)
+            .x_labels(8)
+            .y_labels(6)
             .draw()
             .map_err(draw_err)?;
-        decimate(&self.data.t, &times, 0.0, m.duration, cols, &mut self.buf);
-        let pts: Vec<_> = self.buf.iter().map(|&(t, y)| (t, tf(y))).collect();
+        self.polyline(2, 0, cols);
         let blue = COLORS[0];
         chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 1, blue.filled())))
+            .draw_series(
+                self.buf
+                    .iter()
+                    .map(|&(t, y)| Circle::new((t, tf(y)), 1, blue.filled())),
+            )
             .map_err(draw_err)?
-            .label(format!("solve time ({})", m.timing))
+            .label(format!("solve time ({timing})"))
             .legend(move |(x, y)| Circle::new((x + 7, y), 3, blue.filled()));
         let red = COLORS[1];
         chart
             .draw_series(LineSeries::new(
-                vec![(0.0, tf(m.budget_us)), (m.duration, tf(m.budget_us))],
+                vec![(0.0, tf(budget)), (dur, tf(budget))],
                 red.stroke_width(2),
             ))
             .map_err(draw_err)?
-            .label(format!("budget: control period {:.0} µs", m.budget_us))
+            .label(format!("budget: control period {budget:.0} µs"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], red.stroke_width(2)));
         chart
             .configure_series_labels()
