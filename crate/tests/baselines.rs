@@ -267,3 +267,57 @@ fn disturbances_are_applied_and_rejected() {
         last(y) - goal
     );
 }
+
+#[test]
+fn mpc_linear_stabilises_pendulum_and_tracks_arm_within_limits() {
+    let r = go("triple-pendulum", "mpc-linear", "regulate", &[]);
+    assert_eq!(r.status, Status::Finished);
+    for i in 0..3 {
+        assert!(last(&r.trace.state[i]).abs() < 1e-4, "theta{}", i + 1);
+        assert!(max_abs(&r.trace.state[i]).to_degrees() < 20.0);
+    }
+    assert!(max_abs(&r.trace.input[0]) <= 20.0 && max_abs(&r.trace.input[1]) <= 20.0);
+    assert_eq!(r.metrics.solve_time.solves, r.trace.len());
+    let r = go("direct-drive", "mpc-linear", "multi-step", &[]);
+    assert_eq!(r.status, Status::Finished);
+    for j in 0..2 {
+        assert!(
+            (last(&r.trace.state[j]) - 1.0).abs() < 0.02,
+            "q{} = {}",
+            j + 1,
+            last(&r.trace.state[j])
+        );
+    }
+    assert!(
+        max_abs(&r.trace.input[0]) <= 225.4 + 1e-9 && max_abs(&r.trace.input[1]) <= 36.2 + 1e-9
+    );
+}
+
+#[test]
+fn mpc_linear_tracks_paper4_step_sequence_with_the_slew_limit_active() {
+    let r = go("soft-joint", "mpc-linear", "step-sequence", &[]);
+    assert_eq!(r.status, Status::Finished);
+    let slew = r.params["controller"]["slew_max"][0].as_f64().unwrap();
+    assert!(slew > 0.0);
+    // The rate bound holds at every step and is reached (active) at some.
+    let mut active = 0;
+    for c in &r.trace.input {
+        for w in c.windows(2) {
+            let du = (w[1] - w[0]).abs();
+            assert!(du <= slew + 1e-6, "|Δu| = {du} > {slew}");
+            if du >= 0.999 * slew {
+                active += 1;
+            }
+        }
+    }
+    assert!(active > 50, "slew limit active at {active} steps");
+    for s in &r.metrics.outputs[0].steps {
+        assert!(s.steady_state_error < 0.01, "{s:?}");
+        assert!(s.settling_time < 8.0, "{s:?}");
+    }
+    assert!(r
+        .trace
+        .input
+        .iter()
+        .all(|c| c.iter().all(|&p| (0.0..=25.0).contains(&p))));
+}

@@ -38,7 +38,10 @@ fn list_describes_everything() {
             "direct-drive"
         ]
     );
-    assert_eq!(ids("controllers"), ["pid", "pi-zn", "ctc-pd", "lqr"]);
+    assert_eq!(
+        ids("controllers"),
+        ["pid", "pi-zn", "ctc-pd", "lqr", "mpc-linear"]
+    );
     assert_eq!(
         ids("scenarios"),
         [
@@ -256,4 +259,80 @@ fn bad_input_is_one_line_naming_it() {
         let first = err.lines().next().unwrap_or("");
         assert!(first.contains(want), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn export_qp_prints_the_step_k_problem_and_its_solution() {
+    let (code, out, err) = cli(&[
+        "export-qp",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "mpc-linear",
+        "--scenario",
+        "step",
+        "--step",
+        "160",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let (p, a) = (v["P"].as_array().unwrap(), v["A"].as_array().unwrap());
+    let n = v["q"].as_array().unwrap().len();
+    assert_eq!(p.len(), n);
+    assert_eq!(v["x"].as_array().unwrap().len(), n);
+    assert_eq!(a.len(), v["l"].as_array().unwrap().len());
+    // The solution satisfies l ≤ A x ≤ u and the objective is ½xᵀPx + qᵀx.
+    let x: Vec<f64> = v["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_f64().unwrap())
+        .collect();
+    let row = |m: &serde_json::Value| {
+        m.as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e.as_f64().unwrap())
+            .collect::<Vec<f64>>()
+    };
+    for (i, r) in a.iter().enumerate() {
+        let ax: f64 = row(r).iter().zip(&x).map(|(a, x)| a * x).sum();
+        assert!(
+            ax >= v["l"][i].as_f64().unwrap() - 1e-7 && ax <= v["u"][i].as_f64().unwrap() + 1e-7
+        );
+    }
+    let q = row(&v["q"]);
+    let mut obj: f64 = q.iter().zip(&x).map(|(q, x)| q * x).sum();
+    for (i, r) in p.iter().enumerate() {
+        obj += 0.5 * x[i] * row(r).iter().zip(&x).map(|(p, x)| p * x).sum::<f64>();
+    }
+    assert!((obj - v["objective"].as_f64().unwrap()).abs() < 1e-9 * obj.abs().max(1.0));
+    assert!(v["iterations"].as_u64().unwrap() >= 1 && v["solve_time_us"].as_f64().unwrap() > 0.0);
+    // Only the MPC has a QP; a step past the end is named.
+    let (code, _, err) = cli(&[
+        "export-qp",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "pid",
+        "--scenario",
+        "step",
+        "--step",
+        "3",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("controller"), "{err}");
+    let (code, _, err) = cli(&[
+        "export-qp",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "mpc-linear",
+        "--scenario",
+        "step",
+        "--step",
+        "999999",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--step"), "{err}");
 }

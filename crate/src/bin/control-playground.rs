@@ -4,6 +4,7 @@
 //! control-playground run --plant ID --controller ID --scenario ID [--set key=value]...
 //!                        [--seed N] [--duration S] [--format json|csv]
 //! control-playground linearize --plant ID [--set key=value]... [--set x=..,u=..]
+//! control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...
 //!
 //! Errors print one line naming the offending id, key or value and exit with status 2.
 
@@ -16,7 +17,8 @@ use std::io::Write;
 const USAGE: &str = "usage:
   control-playground list
   control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
-  control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]";
+  control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
+  control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...";
 
 struct Args {
     plant: Option<String>,
@@ -24,6 +26,7 @@ struct Args {
     scenario: Option<String>,
     set: Vec<(String, String)>,
     format: String,
+    step: Option<usize>,
 }
 
 fn parse(args: &[String]) -> Result<Args, ConfigError> {
@@ -33,6 +36,7 @@ fn parse(args: &[String]) -> Result<Args, ConfigError> {
         scenario: None,
         set: Vec::new(),
         format: "json".into(),
+        step: None,
     };
     let mut i = 0;
     while i < args.len() {
@@ -47,6 +51,15 @@ fn parse(args: &[String]) -> Result<Args, ConfigError> {
             "--controller" => a.controller = Some(value(i)?),
             "--scenario" => a.scenario = Some(value(i)?),
             "--set" => a.set.push(parse_assignment(&value(i)?)?),
+            "--step" => {
+                let v = value(i)?;
+                a.step = Some(v.parse().map_err(|_| {
+                    ConfigError::new(
+                        "--step",
+                        format!("expected a non-negative integer, got '{v}'"),
+                    )
+                })?);
+            }
             "--seed" => a.set.push(("sim.seed".into(), value(i)?)),
             "--duration" => a.set.push(("sim.duration".into(), value(i)?)),
             "--format" => {
@@ -140,6 +153,59 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                     .collect::<Vec<_>>()
             };
             Ok(serde_json::json!({ "A": rows(&a), "B": rows(&b), "x": x, "u": u }).to_string())
+        }
+        "export-qp" => {
+            let cfg = RunConfig {
+                plant: need(rest.plant, "--plant")?,
+                controller: need(rest.controller, "--controller")?,
+                scenario: need(rest.scenario, "--scenario")?,
+                set: rest.set,
+            };
+            let k = rest
+                .step
+                .ok_or_else(|| ConfigError::new("--step", "is required"))?;
+            let mut sim = cfg.build()?;
+            let mpc = |sim: &control_playground::sim::Simulation| {
+                sim.controller()
+                    .as_any()
+                    .and_then(|a| {
+                        a.downcast_ref::<control_playground::control::mpc_linear::MpcLinear>()
+                    })
+                    .is_some()
+            };
+            if !mpc(&sim) {
+                return Err(ConfigError::new(
+                    "controller",
+                    format!(
+                        "'{}' solves no QP; export-qp needs mpc-linear",
+                        cfg.controller
+                    ),
+                ));
+            }
+            for i in 0..=k {
+                let more = sim.step();
+                if !more && i < k {
+                    return Err(ConfigError::new(
+                        "--step",
+                        format!("the run ended after {} control steps", sim.trace().len()),
+                    ));
+                }
+            }
+            let ctrl = sim
+                .controller()
+                .as_any()
+                .and_then(|a| {
+                    a.downcast_ref::<control_playground::control::mpc_linear::MpcLinear>()
+                })
+                .expect("checked");
+            let e = ctrl
+                .export()
+                .ok_or_else(|| ConfigError::new("--step", "no QP was solved at that step"))?;
+            let mut j = serde_json::to_value(&e).expect("serialisable");
+            j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
+            j["step"] = serde_json::json!(k);
+            j["t"] = serde_json::json!(sim.trace().t[k]);
+            Ok(j.to_string())
         }
         "help" | "--help" | "-h" => Ok(USAGE.to_string()),
         other => Err(ConfigError::new(

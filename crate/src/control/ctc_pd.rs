@@ -37,7 +37,7 @@ pub struct Ctc {
 }
 
 impl Controller for Ctc {
-    fn reset(&mut self, _x0: &[f64]) {}
+    fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         r.sample(m.t, &mut self.r);

@@ -44,7 +44,7 @@ pub struct Lqr {
 }
 
 impl Controller for Lqr {
-    fn reset(&mut self, _x0: &[f64]) {}
+    fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         r.sample(m.t, &mut self.r);

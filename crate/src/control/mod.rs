@@ -4,6 +4,7 @@
 
 pub mod ctc_pd;
 pub mod lqr;
+pub mod mpc_linear;
 pub mod pi_zn;
 pub mod pid;
 
@@ -27,12 +28,17 @@ pub struct SolveStats {
 }
 
 pub trait Controller: Send {
-    /// Prepare for a run starting from (measured) state x0: clear integrators, warm starts.
-    fn reset(&mut self, x0: &[f64]);
+    /// Prepare for a run starting from (measured) state x0 held by command u0: clear
+    /// integrators and warm starts.
+    fn reset(&mut self, x0: &[f64], u0: &[f64]);
     /// Command u for the measurement and reference (u is pre-filled with the last command).
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats;
     /// Resolved settings and derived values (gains found by tuning, Riccati gains).
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value>;
+    /// Downcasting hook for tools that inspect a controller (e.g. the CLI's `export-qp`).
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
 }
 
 /// What a controller is built from.
@@ -101,6 +107,13 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
         specs: lqr::LqrParams::specs,
         supports: any_plant,
         build: lqr::build,
+    },
+    ControllerEntry {
+        id: "mpc-linear",
+        name: "Linear MPC (condensed QP, constraints)",
+        specs: mpc_linear::MpcLinearParams::specs,
+        supports: any_plant,
+        build: mpc_linear::build,
     },
 ];
 

@@ -189,7 +189,7 @@ pub struct PiZn {
 }
 
 impl Controller for PiZn {
-    fn reset(&mut self, _x0: &[f64]) {
+    fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {
         self.loops.reset();
     }
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {

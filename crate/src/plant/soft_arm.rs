@@ -214,6 +214,8 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("pid.kp", "10"),
         ("pid.ki", "15"),
         ("pid.kd", "1.0"),
+        ("mpc-linear.ki", "2"),
+        ("mpc-linear.slew_max", "0.05"),
     ],
 };
 

@@ -220,6 +220,11 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("pid.kd", "0.8"),
         ("lqr.q_pos", "3000"),
         ("lqr.r", "0.01"),
+        // Linear MPC: integral action against model mismatch; slew 0.05 psi per 1/300 s step
+        // (15 psi/s, our choice: the thesis names ΔP_max without a value); |θ| ≤ 70°.
+        ("mpc-linear.ki", "2"),
+        ("mpc-linear.slew_max", "0.05"),
+        ("mpc-linear.y_max", "1.2217304763960306"),
     ],
 };
 

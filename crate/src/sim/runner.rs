@@ -63,9 +63,9 @@ impl Simulation {
     ) -> Self {
         let info = plant.info().clone();
         let x = scenario.initial_state().to_vec();
-        controller.reset(&x);
+        let u0 = scenario.initial_input().to_vec();
+        controller.reset(&x, &u0);
         let n_steps = s.steps();
-        let (_, u0) = plant.operating_point();
         Self {
             rng: StdRng::seed_from_u64(s.seed),
             rk: Rk4::new(info.nx()),
@@ -274,7 +274,8 @@ impl Simulation {
             calls += 1;
         }
         let cost = sw.elapsed_us() / iters as f64;
-        self.controller.reset(&self.x);
+        let u0 = self.scenario.initial_input().to_vec();
+        self.controller.reset(&self.x, &u0);
         self.s.timing = Timing::Iterations;
         self.s.iteration_cost_us = cost;
         cost

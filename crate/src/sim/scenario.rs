@@ -46,6 +46,8 @@ pub struct StepEvent {
 
 pub trait Scenario: Reference + Send {
     fn initial_state(&self) -> &[f64];
+    /// The command that holds the initial state (what the actuators did before t = 0).
+    fn initial_input(&self) -> &[f64];
     /// Steps of the reference after t = 0 (empty for non-step scenarios).
     fn steps(&self) -> &[StepEvent];
     fn params_json(&self) -> serde_json::Map<String, serde_json::Value>;
@@ -59,6 +61,7 @@ struct Piecewise {
     /// Per output: (time, value) with times ascending; first time is −∞.
     levels: Vec<Vec<(f64, f64)>>,
     x0: Vec<f64>,
+    u0: Vec<f64>,
     steps: Vec<StepEvent>,
     params: serde_json::Map<String, serde_json::Value>,
 }
@@ -71,7 +74,7 @@ impl Piecewise {
         prefix: &str,
     ) -> Result<Self, ConfigError> {
         let y0: Vec<f64> = levels.iter().map(|l| l[0].1).collect();
-        let (x0, _) = trim(plant, &y0)
+        let (x0, u0) = trim(plant, &y0)
             .map_err(|e| ConfigError::new(prefix, format!("cannot start at rest: {e}")))?;
         let mut steps = Vec::new();
         for (o, l) in levels.iter().enumerate() {
@@ -88,6 +91,7 @@ impl Piecewise {
         Ok(Self {
             levels,
             x0,
+            u0,
             steps,
             params,
         })
@@ -115,6 +119,9 @@ impl Reference for Piecewise {
 impl Scenario for Piecewise {
     fn initial_state(&self) -> &[f64] {
         &self.x0
+    }
+    fn initial_input(&self) -> &[f64] {
+        &self.u0
     }
     fn steps(&self) -> &[StepEvent] {
         &self.steps
@@ -238,6 +245,7 @@ struct Sine {
     centre: Vec<f64>,
     mask: Vec<bool>,
     x0: Vec<f64>,
+    u0: Vec<f64>,
 }
 
 impl Reference for Sine {
@@ -260,6 +268,9 @@ impl Scenario for Sine {
     fn initial_state(&self) -> &[f64] {
         &self.x0
     }
+    fn initial_input(&self) -> &[f64] {
+        &self.u0
+    }
     fn steps(&self) -> &[StepEvent] {
         &[]
     }
@@ -272,6 +283,7 @@ struct Regulate {
     p: RegulateParams,
     y_op: Vec<f64>,
     x0: Vec<f64>,
+    u0: Vec<f64>,
 }
 
 impl Reference for Regulate {
@@ -289,6 +301,9 @@ impl Scenario for Regulate {
     fn initial_state(&self) -> &[f64] {
         &self.x0
     }
+    fn initial_input(&self) -> &[f64] {
+        &self.u0
+    }
     fn steps(&self) -> &[StepEvent] {
         &[]
     }
@@ -304,6 +319,7 @@ struct Line {
     p: LineParams,
     plant: Box<dyn Plant>,
     x0: Vec<f64>,
+    u0: Vec<f64>,
 }
 
 impl Line {
@@ -337,6 +353,9 @@ impl Reference for Line {
 impl Scenario for Line {
     fn initial_state(&self) -> &[f64] {
         &self.x0
+    }
+    fn initial_input(&self) -> &[f64] {
+        &self.u0
     }
     fn steps(&self) -> &[StepEvent] {
         &[]
@@ -471,7 +490,7 @@ fn build_sine(
         per_output("scenario.offset", &p.offset, n)?
     };
     let mask = moves("scenario.joint", p.joint, n)?;
-    let (x0, _) = trim(plant, &centre)
+    let (x0, u0) = trim(plant, &centre)
         .map_err(|e| ConfigError::new("scenario.offset", format!("cannot start at rest: {e}")))?;
     // The peaks must be reachable steady states too, or the task is infeasible by design.
     for sign in [1.0, -1.0] {
@@ -487,6 +506,7 @@ fn build_sine(
         centre,
         mask,
         x0,
+        u0,
     }))
 }
 
@@ -506,7 +526,8 @@ fn build_regulate(
     if let Some(r) = plant.check_state(&x0) {
         return Err(ConfigError::new("scenario.initial", r));
     }
-    Ok(Box::new(Regulate { p, y_op, x0 }))
+    let (_, u0) = plant.operating_point();
+    Ok(Box::new(Regulate { p, y_op, x0, u0 }))
 }
 
 fn build_line(
@@ -533,6 +554,7 @@ fn build_line(
         p,
         plant: spare,
         x0: Vec::new(),
+        u0: Vec::new(),
     };
     // Every point of the line must be reachable.
     for k in 0..=100 {
@@ -550,9 +572,9 @@ fn build_line(
     }
     let mut r = RefSample::new(2);
     line.sample(0.0, &mut r);
-    let (x0, _) = trim(plant, &r.y)
+    let (x0, u0) = trim(plant, &r.y)
         .map_err(|e| ConfigError::new("scenario.start", format!("cannot start at rest: {e}")))?;
-    Ok(Box::new(Line { x0, ..line }))
+    Ok(Box::new(Line { x0, u0, ..line }))
 }
 
 /// The scenario registry.

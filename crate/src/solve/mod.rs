@@ -5,4 +5,5 @@ pub mod care;
 pub mod dense;
 pub mod discretize;
 pub mod expm;
+pub mod qp;
 pub mod riccati;

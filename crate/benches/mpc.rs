@@ -1,0 +1,92 @@
+//! Solve times of the linear MPC's QP on paper 4's problem size: the soft joint at 300 Hz,
+//! horizon 20 (41 variables: 2 inputs × 20 + one slack), input, slew and soft angle bounds,
+//! over the whole 50 s step sequence. Prints the in-loop median and p99 (warm-started, as the
+//! controller runs) and, on a sample of the same QPs, the time Clarabel (a general interior-
+//! point solver) needs, with the ratio.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::*;
+use control_playground::config::RunConfig;
+use control_playground::control::mpc_linear::MpcLinear;
+use control_playground::solve::qp::INF;
+use web_time::Instant;
+
+fn csc(rows: &[Vec<f64>], upper: bool) -> CscMatrix<f64> {
+    let (r, c) = (rows.len(), rows[0].len());
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for j in 0..c {
+        for (i, row) in rows.iter().enumerate() {
+            if (!upper || i <= j) && row[j] != 0.0 {
+                rowval.push(i);
+                nzval.push(row[j]);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(r, c, colptr, rowval, nzval)
+}
+
+fn clarabel_us(p: &[Vec<f64>], q: &[f64], a: &[Vec<f64>], l: &[f64], u: &[f64]) -> f64 {
+    let mut rows = Vec::new();
+    let mut b = Vec::new();
+    for i in 0..l.len() {
+        if u[i] < INF {
+            rows.push(a[i].clone());
+            b.push(u[i]);
+        }
+        if l[i] > -INF {
+            rows.push(a[i].iter().map(|v| -v).collect());
+            b.push(-l[i]);
+        }
+    }
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
+    let cones = [NonnegativeConeT(rows.len())];
+    let t = Instant::now();
+    let mut s =
+        DefaultSolver::new(&csc(p, true), q, &csc(&rows, false), &b, &cones, settings).unwrap();
+    s.solve();
+    t.elapsed().as_secs_f64() * 1e6
+}
+
+fn pct(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((p / 100.0) * (v.len() - 1) as f64).round() as usize]
+}
+
+fn main() {
+    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step-sequence");
+    let mut sim = cfg.build().unwrap();
+    let mut ours = Vec::new();
+    let mut theirs = Vec::new();
+    let mut iters = Vec::new();
+    let mut k = 0;
+    while sim.step() {
+        ours.push(sim.trace().solve_time_us[k]);
+        iters.push(sim.trace().iterations[k] as f64);
+        if k % 25 == 0 {
+            let m = sim
+                .controller()
+                .as_any()
+                .unwrap()
+                .downcast_ref::<MpcLinear>()
+                .unwrap();
+            let e = m.export().unwrap();
+            theirs.push(clarabel_us(&e.p, &e.q, &e.a, &e.l, &e.u));
+        }
+        k += 1;
+    }
+    let (m50, m99, mx) = (
+        pct(&mut ours.clone(), 50.0),
+        pct(&mut ours.clone(), 99.0),
+        pct(&mut ours, 100.0),
+    );
+    let c50 = pct(&mut theirs, 50.0);
+    println!("linear MPC QP, soft joint, N = 20 at 300 Hz, {k} solves (native)");
+    println!("  ours (warm-started ADMM + polish): median {m50:.1} µs, p99 {m99:.1} µs, max {mx:.1} µs, median iterations {:.0}", pct(&mut iters, 50.0));
+    println!("  Clarabel on every 25th QP:         median {c50:.1} µs");
+    println!("  ratio Clarabel / ours (medians):   {:.1}×", c50 / m50);
+    println!("  budget: control period 3333 µs");
+}

@@ -1,0 +1,832 @@
+//! Dense convex QP solver for MPC: minimise ½ xᵀPx + qᵀx subject to l ≤ Ax ≤ u.
+//!
+//! Operator splitting (ADMM) in the form of OSQP (Stellato et al., 2020), specialised to the
+//! small dense problems a condensed MPC produces:
+//! - the matrix K = P + σI + Aᵀ diag(ρ) A is factored once (Cholesky) and reused while the
+//!   matrices stay the same — an MPC with a fixed model only changes q, l and u between
+//!   steps ([`QpSolver::update_vectors`]), and re-factors only when ρ adapts;
+//! - equality rows (l = u) get a 10³ larger ρ, as OSQP does;
+//! - warm start from any (x, y), e.g. the previous step's solution shifted by one stage;
+//! - primal and dual infeasibility detected from the iterate differences (certificates);
+//! - Ruiz equilibration of [P Aᵀ; A 0] and cost scaling, as OSQP does, so badly scaled MPC
+//!   problems (tiny tracking Hessians next to unit slew rows and heavy slack prices) converge;
+//!   iterations run on the scaled problem, residuals and polishing on the original;
+//! - solution polishing: guess the active set from the duals, solve the equality-constrained
+//!   QP on it exactly (with iterative refinement) and keep it if it is primal and dual
+//!   feasible — which turns ADMM's moderate accuracy into a vertex-exact answer.
+//!
+//! Why condensed dense rather than a stage-wise Riccati recursion: at paper 4's size (40
+//! decision variables, 4 states, horizon 20) a dense 40×40 Cholesky is ~20 k flops, done once,
+//! and each ADMM step is two triangular solves and one product with A — fewer operations
+//! than a Riccati sweep over 20 stages with its per-stage factorisations; the benchmark
+//! prints the figures.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Bounds at or beyond this magnitude count as infinite.
+pub const INF: f64 = 1e20;
+
+#[derive(Clone, Debug)]
+pub struct QpSettings {
+    pub rho: f64,
+    pub sigma: f64,
+    /// Over-relaxation α ∈ (0, 2).
+    pub alpha: f64,
+    pub eps_abs: f64,
+    pub eps_rel: f64,
+    pub eps_infeasible: f64,
+    pub max_iter: usize,
+    /// Residuals are checked (and ρ adapted) every this many iterations.
+    pub check_every: usize,
+    pub adaptive_rho: bool,
+    pub polish: bool,
+}
+
+impl Default for QpSettings {
+    fn default() -> Self {
+        Self {
+            rho: 0.1,
+            sigma: 1e-6,
+            alpha: 1.6,
+            eps_abs: 1e-6,
+            eps_rel: 1e-6,
+            eps_infeasible: 1e-7,
+            max_iter: 4000,
+            check_every: 5,
+            adaptive_rho: true,
+            polish: true,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QpStatus {
+    Solved,
+    PrimalInfeasible,
+    DualInfeasible,
+    IterationLimit,
+}
+
+#[derive(Clone, Debug)]
+pub struct QpResult {
+    pub x: DVector<f64>,
+    /// Constraint multipliers (y > 0 at an upper bound, y < 0 at a lower bound).
+    pub y: DVector<f64>,
+    pub status: QpStatus,
+    pub iterations: usize,
+    /// ‖Ax − Π(Ax)‖∞ after the solve (constraint violation).
+    pub prim_res: f64,
+    /// ‖Px + q + Aᵀy‖∞.
+    pub dual_res: f64,
+    pub objective: f64,
+    pub polished: bool,
+}
+
+pub struct QpSolver {
+    p: DMatrix<f64>,
+    q: DVector<f64>,
+    a: DMatrix<f64>,
+    l: DVector<f64>,
+    u: DVector<f64>,
+    // Scaled problem: P̄ = c D P D, q̄ = c D q, Ā = E A D, l̄ = E l, ū = E u.
+    d: DVector<f64>,
+    e: DVector<f64>,
+    c: f64,
+    ps: DMatrix<f64>,
+    qs: DVector<f64>,
+    as_: DMatrix<f64>,
+    ls: DVector<f64>,
+    us: DVector<f64>,
+    s: QpSettings,
+    rho: DVector<f64>,
+    rho_scalar: f64,
+    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    x: DVector<f64>,
+    z: DVector<f64>,
+    y: DVector<f64>,
+    // Work vectors.
+    rhs: DVector<f64>,
+    ztil: DVector<f64>,
+    w: DVector<f64>,
+    /// Āᵀ, kept so the loop does not transpose.
+    ast: DMatrix<f64>,
+}
+
+fn inf_norm(v: &DVector<f64>) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+impl QpSolver {
+    /// Set up for P (n×n, symmetric PSD), q, A (m×n), l, u. Errors on mismatched sizes,
+    /// l > u, or a non-finite entry.
+    pub fn new(
+        p: DMatrix<f64>,
+        q: DVector<f64>,
+        a: DMatrix<f64>,
+        l: DVector<f64>,
+        u: DVector<f64>,
+        s: QpSettings,
+    ) -> Result<Self, String> {
+        let (n, m) = (q.len(), l.len());
+        if p.shape() != (n, n) || a.shape() != (m, n) || u.len() != m {
+            return Err(format!(
+                "inconsistent sizes: P {:?}, q {}, A {:?}, l {}, u {}",
+                p.shape(),
+                n,
+                a.shape(),
+                m,
+                u.len()
+            ));
+        }
+        if p.iter()
+            .chain(q.iter())
+            .chain(a.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err("P, q and A must be finite".into());
+        }
+        let rho_scalar = s.rho;
+        let (d, e, c, ps, as_) = ruiz(&p, &a, &q);
+        let mut me = Self {
+            qs: &q * c,
+            ls: l.clone(),
+            us: u.clone(),
+            d,
+            e,
+            c,
+            ps,
+            as_,
+            chol: nalgebra::Cholesky::new(DMatrix::identity(n, n)).expect("identity"),
+            rho: DVector::zeros(m),
+            rho_scalar,
+            x: DVector::zeros(n),
+            z: DVector::zeros(m),
+            y: DVector::zeros(m),
+            rhs: DVector::zeros(n),
+            ztil: DVector::zeros(m),
+            w: DVector::zeros(m),
+            ast: DMatrix::zeros(0, 0),
+            p,
+            q,
+            a,
+            l: l.clone(),
+            u: u.clone(),
+            s,
+        };
+        me.ast = me.as_.transpose();
+        me.update_vectors(None, Some(l), Some(u))?;
+        Ok(me)
+    }
+
+    pub fn n(&self) -> usize {
+        self.q.len()
+    }
+
+    /// Change q, l, u (same matrices; the factorisation is kept unless the set of equality
+    /// rows changes).
+    pub fn update_vectors(
+        &mut self,
+        q: Option<DVector<f64>>,
+        l: Option<DVector<f64>>,
+        u: Option<DVector<f64>>,
+    ) -> Result<(), String> {
+        if let Some(q) = q {
+            if q.len() != self.q.len() || q.iter().any(|v| !v.is_finite()) {
+                return Err("q: wrong size or not finite".into());
+            }
+            self.q = q;
+        }
+        if let Some(l) = l {
+            self.l = l.map(|v| v.max(-INF));
+        }
+        if let Some(u) = u {
+            self.u = u.map(|v| v.min(INF));
+        }
+        self.qs = DVector::from_fn(self.q.len(), |j, _| self.c * self.d[j] * self.q[j]);
+        let scale = |v: f64, e: f64| if v.abs() >= INF { v } else { v * e };
+        self.ls = DVector::from_fn(self.l.len(), |i, _| scale(self.l[i], self.e[i]));
+        self.us = DVector::from_fn(self.u.len(), |i, _| scale(self.u[i], self.e[i]));
+        if self.l.len() != self.u.len() || self.l.len() != self.a.nrows() {
+            return Err("l, u: wrong size".into());
+        }
+        for i in 0..self.l.len() {
+            if self.l[i].is_nan() || self.u[i].is_nan() || self.l[i] > self.u[i] {
+                return Err(format!(
+                    "bounds of row {i}: l = {} > u = {}",
+                    self.l[i], self.u[i]
+                ));
+            }
+        }
+        let rho = self.rho_vector(self.rho_scalar);
+        if rho != self.rho || self.chol.l_dirty().nrows() != self.q.len() {
+            self.rho = rho;
+            self.factor()?;
+        }
+        Ok(())
+    }
+
+    fn rho_vector(&self, rho: f64) -> DVector<f64> {
+        DVector::from_iterator(
+            self.l.len(),
+            (0..self.l.len()).map(|i| {
+                if self.l[i] <= -INF && self.u[i] >= INF {
+                    1e-6 // free row: barely weighted
+                } else if self.u[i] - self.l[i] < 1e-4 * (1.0 + self.u[i].abs()) {
+                    1e3 * rho // equality row
+                } else {
+                    rho
+                }
+            }),
+        )
+    }
+
+    fn factor(&mut self) -> Result<(), String> {
+        let n = self.q.len();
+        let mut k = &self.ps + DMatrix::identity(n, n) * self.s.sigma;
+        let ra = DMatrix::from_fn(self.as_.nrows(), n, |i, j| self.rho[i] * self.as_[(i, j)]);
+        k += self.as_.transpose() * ra;
+        self.chol = nalgebra::Cholesky::new(k).ok_or("P is not positive semidefinite")?;
+        Ok(())
+    }
+
+    /// Start the next solve from (x, y) of the original problem (z = Ax projected).
+    pub fn warm_start(&mut self, x: &DVector<f64>, y: &DVector<f64>) {
+        if x.len() == self.x.len() && y.len() == self.y.len() {
+            self.x = DVector::from_fn(x.len(), |j, _| x[j] / self.d[j]);
+            self.y = DVector::from_fn(y.len(), |i, _| self.c * y[i] / self.e[i]);
+            self.z = &self.as_ * &self.x;
+            self.project_z();
+        }
+    }
+
+    fn project_z(&mut self) {
+        for i in 0..self.z.len() {
+            self.z[i] = self.z[i].clamp(self.ls[i], self.us[i]);
+        }
+    }
+
+    /// Iterates mapped back to the original problem: x = D x̄, y = E ȳ / c.
+    fn unscaled(&self) -> (DVector<f64>, DVector<f64>) {
+        (
+            DVector::from_fn(self.x.len(), |j, _| self.d[j] * self.x[j]),
+            DVector::from_fn(self.y.len(), |i, _| self.e[i] * self.y[i] / self.c),
+        )
+    }
+
+    fn objective(&self, x: &DVector<f64>) -> f64 {
+        0.5 * x.dot(&(&self.p * x)) + self.q.dot(x)
+    }
+
+    /// Primal and dual residuals of the original problem at (x, y) with z = Π(Ax), and their
+    /// tolerances.
+    fn residuals(&self, x: &DVector<f64>, y: &DVector<f64>) -> (f64, f64, f64, f64) {
+        let ax = &self.a * x;
+        let mut rp: f64 = 0.0;
+        let mut nz: f64 = 0.0;
+        for i in 0..ax.len() {
+            let zi = ax[i].clamp(self.l[i], self.u[i]);
+            rp = rp.max((ax[i] - zi).abs());
+            nz = nz.max(zi.abs());
+        }
+        let px = &self.p * x;
+        let aty = self.a.transpose() * y;
+        let rd = inf_norm(&(&px + &self.q + &aty));
+        let tol_p = self.s.eps_abs + self.s.eps_rel * inf_norm(&ax).max(nz);
+        let tol_d = self.s.eps_abs
+            + self.s.eps_rel * inf_norm(&px).max(inf_norm(&aty)).max(inf_norm(&self.q));
+        (rp, rd, tol_p, tol_d)
+    }
+
+    pub fn solve(&mut self) -> QpResult {
+        let (n, m) = (self.n(), self.l.len());
+        let a = self.s.alpha;
+        let (mut x_prev, mut y_prev) = (self.x.clone(), self.y.clone());
+        let mut status = QpStatus::IterationLimit;
+        let mut iters = 0;
+        for k in 1..=self.s.max_iter {
+            iters = k;
+            // x̃ = K⁻¹ (σ x − q + Aᵀ(ρ∘z − y)), in place (no allocation per iteration).
+            for i in 0..m {
+                self.w[i] = self.rho[i] * self.z[i] - self.y[i];
+            }
+            // rhs = σx − q̄ + Āᵀw
+            self.rhs.copy_from(&self.qs);
+            self.rhs.axpy(self.s.sigma, &self.x, -1.0);
+            self.rhs.gemv(1.0, &self.ast, &self.w, 1.0);
+            self.chol.solve_mut(&mut self.rhs);
+            self.ztil.gemv(1.0, &self.as_, &self.rhs, 0.0);
+            x_prev.copy_from(&self.x);
+            y_prev.copy_from(&self.y);
+            self.x.axpy(a, &self.rhs, 1.0 - a);
+            for i in 0..m {
+                let zr = a * self.ztil[i] + (1.0 - a) * self.z[i];
+                let zn = (zr + self.y[i] / self.rho[i]).clamp(self.ls[i], self.us[i]);
+                self.y[i] += self.rho[i] * (zr - zn);
+                self.z[i] = zn;
+            }
+            if k % self.s.check_every != 0 && k != self.s.max_iter {
+                continue;
+            }
+            let (xo, yo) = self.unscaled();
+            let (rp, rd, tp, td) = self.residuals(&xo, &yo);
+            if rp <= tp && rd <= td {
+                status = QpStatus::Solved;
+                break;
+            }
+            // Infeasibility certificates from the iterate differences, in original units.
+            let dy = DVector::from_fn(m, |i, _| self.e[i] * (self.y[i] - y_prev[i]) / self.c);
+            let ndy = inf_norm(&dy);
+            if ndy > 1e-30 {
+                let atdy = inf_norm(&(self.a.transpose() * &dy));
+                let mut support = 0.0;
+                let mut unbounded_dir = false;
+                for i in 0..m {
+                    if dy[i] > 0.0 {
+                        if self.u[i] >= INF {
+                            unbounded_dir = true
+                        } else {
+                            support += self.u[i] * dy[i]
+                        }
+                    } else if dy[i] < 0.0 {
+                        if self.l[i] <= -INF {
+                            unbounded_dir = true
+                        } else {
+                            support += self.l[i] * dy[i]
+                        }
+                    }
+                }
+                if !unbounded_dir
+                    && atdy <= self.s.eps_infeasible * ndy
+                    && support < -self.s.eps_infeasible * ndy
+                {
+                    status = QpStatus::PrimalInfeasible;
+                    break;
+                }
+            }
+            let dx = DVector::from_fn(n, |j, _| self.d[j] * (self.x[j] - x_prev[j]));
+            let ndx = inf_norm(&dx);
+            if ndx > 1e-30 {
+                let pdx = inf_norm(&(&self.p * &dx));
+                let qdx = self.q.dot(&dx);
+                let adx = &self.a * &dx;
+                let ok_dir = (0..m).all(|i| {
+                    let e = self.s.eps_infeasible * ndx;
+                    (self.u[i] >= INF || adx[i] <= e) && (self.l[i] <= -INF || adx[i] >= -e)
+                });
+                if ok_dir
+                    && pdx <= self.s.eps_infeasible * ndx
+                    && qdx < -self.s.eps_infeasible * ndx
+                {
+                    status = QpStatus::DualInfeasible;
+                    break;
+                }
+            }
+            // Adapt ρ to balance the scaled residuals (OSQP's rule), re-factoring when it
+            // moves a lot.
+            if self.s.adaptive_rho {
+                let ax = &self.as_ * &self.x;
+                let px = &self.ps * &self.x;
+                let aty = self.as_.transpose() * &self.y;
+                let mut rps: f64 = 0.0;
+                for i in 0..m {
+                    rps = rps.max((ax[i] - self.z[i]).abs());
+                }
+                let rds = inf_norm(&(&px + &self.qs + &aty));
+                let np = rps / inf_norm(&ax).max(inf_norm(&self.z)).max(1e-30);
+                let nd = rds
+                    / inf_norm(&px)
+                        .max(inf_norm(&aty))
+                        .max(inf_norm(&self.qs))
+                        .max(1e-30);
+                let new = (self.rho_scalar * (np / nd.max(1e-30)).sqrt()).clamp(1e-6, 1e6);
+                if new > 5.0 * self.rho_scalar || new < 0.2 * self.rho_scalar {
+                    self.rho_scalar = new;
+                    self.rho = self.rho_vector(new);
+                    if self.factor().is_err() {
+                        break;
+                    }
+                }
+            }
+        }
+        let (mut xo, mut yo) = self.unscaled();
+        let mut polished = false;
+        if status == QpStatus::Solved && self.s.polish {
+            if let Some((xp, yp)) = self.polish(&xo, &yo) {
+                let (rp0, rd0, _, _) = self.residuals(&xo, &yo);
+                let (rp1, rd1, _, _) = self.residuals(&xp, &yp);
+                if rp1 <= rp0.max(1e-9) && rd1 <= rd0.max(1e-9) {
+                    xo = xp;
+                    yo = yp;
+                    self.warm_start(&xo.clone(), &yo.clone());
+                    polished = true;
+                }
+            }
+        }
+        let (rp, rd, _, _) = self.residuals(&xo, &yo);
+        QpResult {
+            objective: self.objective(&xo),
+            x: xo,
+            y: yo,
+            status,
+            iterations: iters,
+            prim_res: rp,
+            dual_res: rd,
+            polished,
+        }
+    }
+
+    /// Solve the KKT system on the active set guessed from the ADMM iterate.
+    fn polish(&self, x: &DVector<f64>, y: &DVector<f64>) -> Option<(DVector<f64>, DVector<f64>)> {
+        let (n, m) = (self.n(), self.l.len());
+        let ax = &self.a * x;
+        // Lower-active where z − l < −y, upper-active where u − z < y (OSQP's rule).
+        let act: Vec<(usize, f64)> = (0..m)
+            .filter_map(|i| {
+                if self.l[i] > -INF && ax[i] - self.l[i] < -y[i] {
+                    Some((i, self.l[i]))
+                } else if self.u[i] < INF && self.u[i] - ax[i] < y[i] {
+                    Some((i, self.u[i]))
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let k = act.len();
+        let delta = 1e-9;
+        let mut kkt = DMatrix::zeros(n + k, n + k);
+        kkt.view_mut((0, 0), (n, n))
+            .copy_from(&(&self.p + DMatrix::identity(n, n) * delta));
+        for (r, &(i, _)) in act.iter().enumerate() {
+            for j in 0..n {
+                kkt[(n + r, j)] = self.a[(i, j)];
+                kkt[(j, n + r)] = self.a[(i, j)];
+            }
+            kkt[(n + r, n + r)] = -delta;
+        }
+        let mut rhs = DVector::zeros(n + k);
+        for j in 0..n {
+            rhs[j] = -self.q[j];
+        }
+        for (r, &(_, b)) in act.iter().enumerate() {
+            rhs[n + r] = b;
+        }
+        let lu = kkt.clone().lu();
+        let mut sol = lu.solve(&rhs)?;
+        // Iterative refinement against the unregularised system.
+        let mut exact = kkt;
+        for j in 0..n {
+            exact[(j, j)] -= delta;
+        }
+        for r in 0..k {
+            exact[(n + r, n + r)] = 0.0;
+        }
+        for _ in 0..3 {
+            let res = &rhs - &exact * &sol;
+            sol += lu.solve(&res)?;
+        }
+        let x = sol.rows(0, n).into_owned();
+        let mut y = DVector::zeros(m);
+        for (r, &(i, _)) in act.iter().enumerate() {
+            y[i] = sol[n + r];
+        }
+        // Multipliers must have the right signs for the bounds they hold.
+        for &(i, b) in &act {
+            let at_upper = b == self.u[i] && b != self.l[i];
+            let at_lower = b == self.l[i] && b != self.u[i];
+            if (at_upper && y[i] < -1e-9) || (at_lower && y[i] > 1e-9) {
+                return None;
+            }
+        }
+        Some((x, y))
+    }
+}
+
+/// Ruiz equilibration (10 passes) of [P Aᵀ; A 0] and a cost scale c (OSQP §5.1).
+/// Returns (D, E, c, c·D P D, E A D).
+fn ruiz(
+    p: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    q: &DVector<f64>,
+) -> (DVector<f64>, DVector<f64>, f64, DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (p.nrows(), a.nrows());
+    let (mut d, mut e) = (DVector::from_element(n, 1.0), DVector::from_element(m, 1.0));
+    let (mut ps, mut as_) = (p.clone(), a.clone());
+    let safe = |v: f64| {
+        if v < 1e-4 {
+            1.0
+        } else if v > 1e4 {
+            1e-2
+        } else {
+            1.0 / v.sqrt()
+        }
+    };
+    for _ in 0..10 {
+        let dj: Vec<f64> = (0..n)
+            .map(|j| {
+                let mut v: f64 = 0.0;
+                for i in 0..n {
+                    v = v.max(ps[(i, j)].abs());
+                }
+                for i in 0..m {
+                    v = v.max(as_[(i, j)].abs());
+                }
+                safe(v)
+            })
+            .collect();
+        let ei: Vec<f64> = (0..m)
+            .map(|i| safe((0..n).fold(0.0f64, |v, j| v.max(as_[(i, j)].abs()))))
+            .collect();
+        for j in 0..n {
+            for i in 0..n {
+                ps[(i, j)] *= dj[i] * dj[j];
+            }
+            for i in 0..m {
+                as_[(i, j)] *= ei[i] * dj[j];
+            }
+            d[j] *= dj[j];
+        }
+        for i in 0..m {
+            e[i] *= ei[i];
+        }
+    }
+    // Cost scale: bring the mean column norm of P̄ or ‖D q‖∞ to about one.
+    let mean_col = (0..n)
+        .map(|j| (0..n).fold(0.0f64, |v, i| v.max(ps[(i, j)].abs())))
+        .sum::<f64>()
+        / n.max(1) as f64;
+    let qn = (0..n).fold(0.0f64, |v, j| v.max((d[j] * q[j]).abs()));
+    let c = 1.0 / mean_col.max(qn).clamp(1e-4, 1e4);
+    (d, e, c, ps * c, as_)
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+pub(crate) mod oracle {
+    //! Clarabel (interior point, conic form) as an independent reference.
+    use super::INF;
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::*;
+    use nalgebra::{DMatrix, DVector};
+
+    fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
+        let (r, c) = m.shape();
+        let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+        for j in 0..c {
+            for i in 0..r {
+                if (!upper_only || i <= j) && m[(i, j)] != 0.0 {
+                    rowval.push(i);
+                    nzval.push(m[(i, j)]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        CscMatrix::new(r, c, colptr, rowval, nzval)
+    }
+
+    /// (status solved?, x, objective).
+    pub fn solve(
+        p: &DMatrix<f64>,
+        q: &DVector<f64>,
+        a: &DMatrix<f64>,
+        l: &DVector<f64>,
+        u: &DVector<f64>,
+    ) -> (bool, DVector<f64>, f64) {
+        let n = q.len();
+        let mut eq_rows = Vec::new();
+        let mut ineq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        for i in 0..l.len() {
+            let row: Vec<f64> = (0..n).map(|j| a[(i, j)]).collect();
+            if (u[i] - l[i]).abs() <= 1e-12 {
+                eq_rows.push((row, u[i]));
+                continue;
+            }
+            if u[i] < INF {
+                ineq_rows.push((row.clone(), u[i]));
+            }
+            if l[i] > -INF {
+                ineq_rows.push((row.iter().map(|v| -v).collect(), -l[i]));
+            }
+        }
+        let rows: Vec<&(Vec<f64>, f64)> = eq_rows.iter().chain(ineq_rows.iter()).collect();
+        let am = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
+        let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
+        let mut cones = Vec::new();
+        if !eq_rows.is_empty() {
+            cones.push(ZeroConeT(eq_rows.len()));
+        }
+        if !ineq_rows.is_empty() {
+            cones.push(NonnegativeConeT(ineq_rows.len()));
+        }
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .tol_gap_abs(1e-12)
+            .tol_gap_rel(1e-12)
+            .tol_feas(1e-12)
+            .build()
+            .unwrap();
+        let mut s = DefaultSolver::new(
+            &csc(p, true),
+            q.as_slice(),
+            &csc(&am, false),
+            &b,
+            &cones,
+            settings,
+        )
+        .unwrap();
+        s.solve();
+        let ok = matches!(
+            s.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        );
+        (
+            ok,
+            DVector::from_vec(s.solution.x.clone()),
+            s.solution.obj_val,
+        )
+    }
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    fn random_qp(
+        rng: &mut StdRng,
+        n: usize,
+        m: usize,
+    ) -> (
+        DMatrix<f64>,
+        DVector<f64>,
+        DMatrix<f64>,
+        DVector<f64>,
+        DVector<f64>,
+    ) {
+        let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let p = &g * g.transpose() + DMatrix::identity(n, n) * 0.1;
+        let q = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let a = DMatrix::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
+        // Feasible by construction: bounds around A x0.
+        let x0 = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let ax0 = &a * &x0;
+        let l = DVector::from_fn(m, |i, _| {
+            if rng.random_bool(0.2) {
+                -INF
+            } else {
+                ax0[i] - rng.random_range(0.0..1.0)
+            }
+        });
+        let u = DVector::from_fn(m, |i, _| {
+            if rng.random_bool(0.2) {
+                INF
+            } else {
+                ax0[i] + rng.random_range(0.0..1.0)
+            }
+        });
+        (p, q, a, l, u)
+    }
+
+    fn check_against_oracle(
+        p: DMatrix<f64>,
+        q: DVector<f64>,
+        a: DMatrix<f64>,
+        l: DVector<f64>,
+        u: DVector<f64>,
+    ) {
+        let (ok, _, obj) = oracle::solve(&p, &q, &a, &l, &u);
+        assert!(ok, "oracle failed");
+        let mut s =
+            QpSolver::new(p, q, a.clone(), l.clone(), u.clone(), QpSettings::default()).unwrap();
+        let r = s.solve();
+        assert_eq!(r.status, QpStatus::Solved);
+        assert!(
+            (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
+            "objective {} vs oracle {obj}",
+            r.objective
+        );
+        let ax = &a * &r.x;
+        for i in 0..ax.len() {
+            assert!(
+                ax[i] >= l[i] - 1e-7 && ax[i] <= u[i] + 1e-7,
+                "row {i}: {} ∉ [{}, {}]",
+                ax[i],
+                l[i],
+                u[i]
+            );
+        }
+    }
+
+    #[test]
+    fn random_feasible_qps_match_clarabel() {
+        let mut rng = StdRng::seed_from_u64(7);
+        for k in 0..40 {
+            let (n, m) = (2 + k % 13, 1 + (k * 7) % 25);
+            let (p, q, a, l, u) = random_qp(&mut rng, n, m);
+            check_against_oracle(p, q, a, l, u);
+        }
+    }
+
+    #[test]
+    fn degenerate_qps_match_clarabel() {
+        let mut rng = StdRng::seed_from_u64(11);
+        // LP (P = 0) with a bounded box, redundant duplicated rows and equalities.
+        let n = 5;
+        let p = DMatrix::zeros(n, n);
+        let q = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let mut a = DMatrix::zeros(2 * n + 2, n);
+        for i in 0..n {
+            a[(i, i)] = 1.0;
+            a[(n + i, i)] = 1.0; // duplicate of the box row
+        }
+        for j in 0..n {
+            a[(2 * n, j)] = 1.0;
+            a[(2 * n + 1, j)] = 2.0; // parallel to the previous: degenerate
+        }
+        let mut l = DVector::from_element(2 * n + 2, -1.0);
+        let mut u = DVector::from_element(2 * n + 2, 1.0);
+        l[2 * n] = 0.5;
+        u[2 * n] = 0.5; // equality
+        l[2 * n + 1] = 1.0;
+        u[2 * n + 1] = 1.0; // the same equality, scaled
+        check_against_oracle(p, q, a, l, u);
+        // Semidefinite P (rank 1) with some free rows.
+        let v = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let p = &v * v.transpose();
+        let a = DMatrix::identity(n, n);
+        let l = DVector::from_fn(n, |i, _| if i == 0 { -INF } else { -2.0 });
+        let u = DVector::from_element(n, 2.0);
+        check_against_oracle(
+            p,
+            DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
+            a,
+            l,
+            u,
+        );
+    }
+
+    #[test]
+    fn infeasible_and_unbounded_are_detected() {
+        // x ≥ 1 and x ≤ −1 through two rows.
+        let p = DMatrix::identity(2, 2);
+        let q = DVector::zeros(2);
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 1.0, 0.0]);
+        let l = DVector::from_vec(vec![1.0, -INF]);
+        let u = DVector::from_vec(vec![INF, -1.0]);
+        let r = QpSolver::new(p, q, a, l, u, QpSettings::default())
+            .unwrap()
+            .solve();
+        assert_eq!(r.status, QpStatus::PrimalInfeasible);
+        // min −x with x free: unbounded below.
+        let r = QpSolver::new(
+            DMatrix::zeros(1, 1),
+            DVector::from_vec(vec![-1.0]),
+            DMatrix::from_row_slice(1, 1, &[1.0]),
+            DVector::from_vec(vec![0.0]),
+            DVector::from_vec(vec![INF]),
+            QpSettings::default(),
+        )
+        .unwrap()
+        .solve();
+        assert_eq!(r.status, QpStatus::DualInfeasible);
+        // Bad input is an error, not a panic.
+        assert!(QpSolver::new(
+            DMatrix::zeros(1, 1),
+            DVector::zeros(1),
+            DMatrix::zeros(1, 1),
+            DVector::from_vec(vec![1.0]),
+            DVector::from_vec(vec![0.0]),
+            QpSettings::default()
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn warm_start_cuts_iterations() {
+        let mut rng = StdRng::seed_from_u64(3);
+        let (p, q, a, l, u) = random_qp(&mut rng, 12, 20);
+        let mut s = QpSolver::new(
+            p,
+            q.clone(),
+            a,
+            l,
+            u,
+            QpSettings {
+                polish: false,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let cold = s.solve();
+        // A slightly changed q, warm-started from the previous solution.
+        s.update_vectors(Some(&q * 1.01), None, None).unwrap();
+        s.warm_start(&cold.x, &cold.y);
+        let warm = s.solve();
+        assert_eq!(warm.status, QpStatus::Solved);
+        assert!(
+            warm.iterations < cold.iterations,
+            "warm {} vs cold {}",
+            warm.iterations,
+            cold.iterations
+        );
+    }
+}
