@@ -109,8 +109,18 @@ pub struct QpSolver {
     rhs: DVector<f64>,
     ztil: DVector<f64>,
     w: DVector<f64>,
-    /// Āᵀ, kept so the loop does not transpose.
+    /// Āᵀ and Aᵀ, kept so the loop and the checks do not transpose.
     ast: DMatrix<f64>,
+    at: DMatrix<f64>,
+    /// Polishing's KKT factorisation for the last active set (an MPC's active set rarely
+    /// changes between steps, so the factorisation is mostly reused).
+    polish_cache: Option<PolishCache>,
+}
+
+struct PolishCache {
+    active: Vec<(usize, bool)>,
+    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    exact: DMatrix<f64>,
 }
 
 fn inf_norm(v: &DVector<f64>) -> f64 {
@@ -167,6 +177,8 @@ impl QpSolver {
             ztil: DVector::zeros(m),
             w: DVector::zeros(m),
             ast: DMatrix::zeros(0, 0),
+            at: DMatrix::zeros(0, 0),
+            polish_cache: None,
             p,
             q,
             a,
@@ -175,6 +187,7 @@ impl QpSolver {
             s,
         };
         me.ast = me.as_.transpose();
+        me.at = me.a.transpose();
         me.update_vectors(None, Some(l), Some(u))?;
         Ok(me)
     }
@@ -290,7 +303,7 @@ impl QpSolver {
             nz = nz.max(zi.abs());
         }
         let px = &self.p * x;
-        let aty = self.a.transpose() * y;
+        let aty = &self.at * y;
         let rd = inf_norm(&(&px + &self.q + &aty));
         let tol_p = self.s.eps_abs + self.s.eps_rel * inf_norm(&ax).max(nz);
         let tol_d = self.s.eps_abs
@@ -338,7 +351,7 @@ impl QpSolver {
             let dy = DVector::from_fn(m, |i, _| self.e[i] * (self.y[i] - y_prev[i]) / self.c);
             let ndy = inf_norm(&dy);
             if ndy > 1e-30 {
-                let atdy = inf_norm(&(self.a.transpose() * &dy));
+                let atdy = inf_norm(&(&self.at * &dy));
                 let mut support = 0.0;
                 let mut unbounded_dir = false;
                 for i in 0..m {
@@ -387,7 +400,7 @@ impl QpSolver {
             if self.s.adaptive_rho {
                 let ax = &self.as_ * &self.x;
                 let px = &self.ps * &self.x;
-                let aty = self.as_.transpose() * &self.y;
+                let aty = &self.ast * &self.y;
                 let mut rps: f64 = 0.0;
                 for i in 0..m {
                     rps = rps.max((ax[i] - self.z[i]).abs());
@@ -437,7 +450,11 @@ impl QpSolver {
     }
 
     /// Solve the KKT system on the active set guessed from the ADMM iterate.
-    fn polish(&self, x: &DVector<f64>, y: &DVector<f64>) -> Option<(DVector<f64>, DVector<f64>)> {
+    fn polish(
+        &mut self,
+        x: &DVector<f64>,
+        y: &DVector<f64>,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
         let (n, m) = (self.n(), self.l.len());
         let ax = &self.a * x;
         // Lower-active where z − l < −y, upper-active where u − z < y (OSQP's rule).
@@ -453,17 +470,7 @@ impl QpSolver {
             })
             .collect();
         let k = act.len();
-        let delta = 1e-9;
-        let mut kkt = DMatrix::zeros(n + k, n + k);
-        kkt.view_mut((0, 0), (n, n))
-            .copy_from(&(&self.p + DMatrix::identity(n, n) * delta));
-        for (r, &(i, _)) in act.iter().enumerate() {
-            for j in 0..n {
-                kkt[(n + r, j)] = self.a[(i, j)];
-                kkt[(j, n + r)] = self.a[(i, j)];
-            }
-            kkt[(n + r, n + r)] = -delta;
-        }
+        let key: Vec<(usize, bool)> = act.iter().map(|&(i, b)| (i, b == self.u[i])).collect();
         let mut rhs = DVector::zeros(n + k);
         for j in 0..n {
             rhs[j] = -self.q[j];
@@ -471,19 +478,15 @@ impl QpSolver {
         for (r, &(_, b)) in act.iter().enumerate() {
             rhs[n + r] = b;
         }
-        let lu = kkt.clone().lu();
-        let mut sol = lu.solve(&rhs)?;
+        if self.polish_cache.as_ref().map(|c| &c.active) != Some(&key) {
+            self.polish_cache = Some(self.polish_factor(&act, key)?);
+        }
+        let cache = self.polish_cache.as_ref()?;
+        let mut sol = cache.lu.solve(&rhs)?;
         // Iterative refinement against the unregularised system.
-        let mut exact = kkt;
-        for j in 0..n {
-            exact[(j, j)] -= delta;
-        }
-        for r in 0..k {
-            exact[(n + r, n + r)] = 0.0;
-        }
         for _ in 0..3 {
-            let res = &rhs - &exact * &sol;
-            sol += lu.solve(&res)?;
+            let res = &rhs - &cache.exact * &sol;
+            sol += cache.lu.solve(&res)?;
         }
         let x = sol.rows(0, n).into_owned();
         let mut y = DVector::zeros(m);
@@ -499,6 +502,36 @@ impl QpSolver {
             }
         }
         Some((x, y))
+    }
+
+    /// Regularised KKT matrix of the active set, its LU, and the exact matrix for refinement.
+    fn polish_factor(&self, act: &[(usize, f64)], key: Vec<(usize, bool)>) -> Option<PolishCache> {
+        let n = self.n();
+        let k = act.len();
+        let delta = 1e-9;
+        let mut kkt = DMatrix::zeros(n + k, n + k);
+        kkt.view_mut((0, 0), (n, n))
+            .copy_from(&(&self.p + DMatrix::identity(n, n) * delta));
+        for (r, &(i, _)) in act.iter().enumerate() {
+            for j in 0..n {
+                kkt[(n + r, j)] = self.a[(i, j)];
+                kkt[(j, n + r)] = self.a[(i, j)];
+            }
+            kkt[(n + r, n + r)] = -delta;
+        }
+        let lu = kkt.clone().lu();
+        let mut exact = kkt;
+        for j in 0..n {
+            exact[(j, j)] -= delta;
+        }
+        for r in 0..k {
+            exact[(n + r, n + r)] = 0.0;
+        }
+        Some(PolishCache {
+            active: key,
+            lu,
+            exact,
+        })
     }
 }
 
