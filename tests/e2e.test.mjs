@@ -209,6 +209,12 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   const ft = (await page.evaluate(() => __app.frameTimes)).sort((a, b) => a - b);
   figures.frames = ft.length;
   figures.frame_p95_ms = ft[Math.floor(0.95 * (ft.length - 1))];
+  // The linear MPC on paper 4's problem in the browser: solve times as the page measures them.
+  await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence' }, { autorun: '1' }));
+  const mpc = await waitEnd(page, 120000);
+  assert.equal(mpc.state, 'done');
+  const st = mpc.summary.metrics.solve_time;
+  figures.wasm_mpc = { timing: await page.evaluate(() => document.getElementById('timing-note').textContent), p50_us: st.p50_us, p99_us: st.p99_us, max_us: st.max_us, misses: st.deadline_misses };
   const wasm = readFileSync(join(WWW, 'pkg', readdirSync(join(WWW, 'pkg')).find((f) => f.endsWith('.wasm'))));
   figures.wasm_kb = Math.round(wasm.length / 1024);
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);

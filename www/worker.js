@@ -60,10 +60,10 @@ self.onmessage = async (ev) => {
   }
   // Solve times: a single solve here often takes less than the browser's clock step
   // (≈5 µs when cross-origin isolated, ≈100 µs otherwise). Calibrate a per-iteration cost;
-  // keep per-solve wall-clock timing only if one solve spans many clock steps.
+  // keep per-solve wall-clock timing when one solve spans ten clock steps or more (an MPC).
   const res = clockResolutionUs();
   const cost = run.calibrate(40);
-  if (self.crossOriginIsolated && cost > 20 * res) run.use_wall_timing(res);
+  if (self.crossOriginIsolated && run.calibrated_solve_us() > 10 * res) run.use_wall_timing(res);
   const meta = run.meta();
   self.postMessage({ type: 'meta', meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });
   const t0 = performance.now();

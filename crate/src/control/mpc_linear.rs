@@ -77,25 +77,16 @@ pub struct QpExport {
 pub struct MpcLinear {
     p: MpcLinearParams,
     n: usize,
-    nx: usize,
     nu: usize,
     ny: usize,
     x_op: DVector<f64>,
     u_op: DVector<f64>,
     y_op: DVector<f64>,
-    /// Steady state for a reference offset: [δx_s; δu_s] = T (r − y_op).
-    target: DMatrix<f64>,
-    /// Stacked predictions: X = Φ δx₀ + Γ U (rows k = 1..N, nx each).
-    phi: DMatrix<f64>,
-    gamma: DMatrix<f64>,
-    c: DMatrix<f64>,
-    pf: DMatrix<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
     slew: Vec<f64>,
     solver: QpSolver,
-    /// Row layout of A: inputs, rates, outputs (2 per output per stage if bounded), slack.
-    rows_rate: usize,
+    /// Output-bound rows of A (2 per output per stage when y_max > 0).
     rows_out: usize,
     u_prev: DVector<f64>,
     warm: Option<(DVector<f64>, DVector<f64>)>,
@@ -111,6 +102,21 @@ pub struct MpcLinear {
     period_s: f64,
     /// Integral-action shift of the reference.
     integ: DVector<f64>,
+    pre: Precomputed,
+}
+
+/// Products fixed by the model and weights, so each step is a few matrix–vector products.
+struct Precomputed {
+    /// [CΦ₁; …; CΦ_N] (N·ny × nx).
+    cphi: DMatrix<f64>,
+    /// [CΓ₁; …; CΓ_N]ᵀ (N·nu × N·ny).
+    cgt: DMatrix<f64>,
+    /// Γ_Nᵀ P and Γ_Nᵀ P Φ_N.
+    gnpf: DMatrix<f64>,
+    gnpf_phi: DMatrix<f64>,
+    /// Steady-state target rows for δx and δu.
+    tx: DMatrix<f64>,
+    tu: DMatrix<f64>,
 }
 
 impl MpcLinear {
@@ -118,58 +124,49 @@ impl MpcLinear {
         self.n * self.nu + 1
     }
 
-    /// q, l, u of this step's QP.
+    /// q, l, u of this step's QP, from matrices precomputed at build time (allocation-light:
+    /// a handful of matrix–vector products per step).
     fn vectors(
         &mut self,
         m: &Measurement,
         refs: &dyn Reference,
         period: f64,
     ) -> (DVector<f64>, DVector<f64>, DVector<f64>) {
-        let (n, nx, nu, ny) = (self.n, self.nx, self.nu, self.ny);
+        let (n, nu, ny) = (self.n, self.nu, self.ny);
+        let pc = &self.pre;
         let dx0 = DVector::from_column_slice(m.x) - &self.x_op;
-        let free = &self.phi * &dx0; // predicted δx with U = 0
-        let nz = self.nz();
-        let mut q = DVector::zeros(nz);
-        // Output tracking: Σ q‖C(free_k + Γ_k U) + y_op − r_k‖².
-        let mut r_last = DVector::zeros(ny);
-        for k in 1..=n {
+        // References at stages 0..=N (shifted by the integral action), as offsets from y_op.
+        let mut roff = DVector::zeros((n + 1) * ny);
+        for k in 0..=n {
             refs.sample(m.t + k as f64 * period, &mut self.r);
-            let rk = DVector::from_column_slice(&self.r.y) + &self.integ;
-            let yk_free = &self.c * free.rows((k - 1) * nx, nx) + &self.y_op;
-            let e = yk_free - &rk;
-            let g = self.c.clone() * self.gamma.rows((k - 1) * nx, nx);
-            q.rows_mut(0, n * nu)
-                .axpy(2.0 * self.p.q, &(g.transpose() * e), 1.0);
-            if k == n {
-                r_last = rk;
+            for o in 0..ny {
+                roff[k * ny + o] = self.r.y[o] + self.integ[o] - self.y_op[o];
             }
         }
-        // Input deviation from the steady state of each stage's reference.
-        for k in 0..n {
-            refs.sample(m.t + k as f64 * period, &mut self.r);
-            let s =
-                &self.target * (DVector::from_column_slice(&self.r.y) + &self.integ - &self.y_op);
-            let us = s.rows(nx, nu);
-            q.rows_mut(k * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
+        // Free response of the outputs (offsets from y_op) at stages 1..=N.
+        let yfree = &pc.cphi * &dx0;
+        let nz = self.nz();
+        let mut q = DVector::zeros(nz);
+        {
+            let e = &yfree - roff.rows(ny, n * ny);
+            let mut qu = q.rows_mut(0, n * nu);
+            qu.gemv(2.0 * self.p.q, &pc.cgt, &e, 0.0);
+            for k in 0..n {
+                let us = &pc.tu * roff.rows(k * ny, ny);
+                qu.rows_mut(k * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
+            }
+            let du_prev = &self.u_prev - &self.u_op;
+            qu.rows_mut(0, nu).axpy(-2.0 * self.p.s, &du_prev, 1.0);
+            let xs = &pc.tx * roff.rows(n * ny, ny);
+            qu.gemv(2.0, &pc.gnpf_phi, &dx0, 1.0);
+            qu.gemv(-2.0, &pc.gnpf, &xs, 1.0);
         }
-        // Rate penalty on the first move, against the last applied command.
-        let du_prev = &self.u_prev - &self.u_op;
-        q.rows_mut(0, nu).axpy(-2.0 * self.p.s, &du_prev, 1.0);
-        // Terminal: ‖x_N − x_s(r_N)‖²_P.
-        let s_n = &self.target * (r_last - &self.y_op);
-        let xs = s_n.rows(0, nx).into_owned();
-        let e_n = free.rows((n - 1) * nx, nx) - xs;
-        let g_n = self.gamma.rows((n - 1) * nx, nx).into_owned();
-        q.rows_mut(0, n * nu)
-            .axpy(2.0, &(g_n.transpose() * (&self.pf * e_n)), 1.0);
-        // Slack: linear price.
         q[nz - 1] = if self.rows_out > 0 {
             self.p.soft_weight
         } else {
             0.0
         };
 
-        // Bounds.
         let mrows = self.a_mat.nrows();
         let (mut l, mut u) = (
             DVector::from_element(mrows, -INF),
@@ -186,21 +183,24 @@ impl MpcLinear {
             for j in 0..nu {
                 if self.slew[j] > 0.0 {
                     // Row: δu_k − δu_{k−1}; for k = 0 the previous move is a constant.
-                    let off = if k == 0 { du_prev[j] } else { 0.0 };
+                    let off = if k == 0 {
+                        self.u_prev[j] - self.u_op[j]
+                    } else {
+                        0.0
+                    };
                     l[row] = -self.slew[j] + off;
                     u[row] = self.slew[j] + off;
                     row += 1;
                 }
             }
         }
-        debug_assert_eq!(row, n * nu + self.rows_rate);
         if self.rows_out > 0 {
-            for k in 1..=n {
-                let yk_free = &self.c * free.rows((k - 1) * nx, nx) + &self.y_op;
+            for k in 0..n {
                 for o in 0..ny {
-                    // C Γ_k U − ε ≤ y_max − y_free, C Γ_k U + ε ≥ −y_max − y_free.
-                    u[row] = self.p.y_max - yk_free[o];
-                    l[row + 1] = -self.p.y_max - yk_free[o];
+                    // y = y_op + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free.
+                    let yf = self.y_op[o] + yfree[k * ny + o];
+                    u[row] = self.p.y_max - yf;
+                    l[row + 1] = -self.p.y_max - yf;
                     row += 2;
                 }
             }
@@ -447,24 +447,35 @@ pub fn build(
     .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
     let mut y_op = vec![0.0; ny];
     model.output(&x_op, &mut y_op);
+    let mut cphi = DMatrix::zeros(n * ny, nx);
+    let mut cg = DMatrix::zeros(n * ny, n * nu);
+    for k in 0..n {
+        cphi.view_mut((k * ny, 0), (ny, nx))
+            .copy_from(&(&c * phi.rows(k * nx, nx)));
+        cg.view_mut((k * ny, 0), (ny, n * nu))
+            .copy_from(&(&c * gamma.rows(k * nx, nx)));
+    }
+    let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
+    let gnpf = g_n.transpose() * &pf;
+    let pre = Precomputed {
+        gnpf_phi: &gnpf * phi.rows((n - 1) * nx, nx),
+        gnpf,
+        cphi,
+        cgt: cg.transpose(),
+        tx: target.rows(0, nx).into_owned(),
+        tu: target.rows(nx, nu).into_owned(),
+    };
     Ok(Box::new(MpcLinear {
         n,
-        nx,
         nu,
         ny,
         x_op: DVector::from_vec(x_op),
         u_op: DVector::from_vec(u_op.clone()),
         y_op: DVector::from_vec(y_op),
-        target,
-        phi,
-        gamma,
-        c,
-        pf,
         lo: lo.to_vec(),
         hi: hi.to_vec(),
         slew,
         solver,
-        rows_rate,
         rows_out,
         u_prev: DVector::from_vec(u_op),
         warm: None,
@@ -474,6 +485,7 @@ pub fn build(
         a_mat: am,
         period_s: ctx.period,
         integ: DVector::zeros(ny),
+        pre,
         p,
     }))
 }

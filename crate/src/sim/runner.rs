@@ -45,6 +45,7 @@ pub struct Simulation {
     n_steps: usize,
     status: Status,
     trace: Trace,
+    calibrated_solve_us: f64,
     // Buffers reused every step.
     xm: Vec<f64>,
     y: Vec<f64>,
@@ -82,6 +83,7 @@ impl Simulation {
             k: 0,
             n_steps,
             status: Status::Running,
+            calibrated_solve_us: 0.0,
             plant,
             controller,
             scenario,
@@ -273,12 +275,19 @@ impl Simulation {
                 .max(1) as u64;
             calls += 1;
         }
-        let cost = sw.elapsed_us() / iters as f64;
+        let total = sw.elapsed_us();
+        let cost = total / iters as f64;
+        self.calibrated_solve_us = total / calls as f64;
         let u0 = self.scenario.initial_input().to_vec();
         self.controller.reset(&self.x, &u0);
         self.s.timing = Timing::Iterations;
         self.s.iteration_cost_us = cost;
         cost
+    }
+
+    /// Mean duration of one solve seen by the last [`Self::calibrate`].
+    pub fn calibrated_solve_us(&self) -> f64 {
+        self.calibrated_solve_us
     }
 
     /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).

@@ -317,6 +317,8 @@ impl QpSolver {
         let (mut x_prev, mut y_prev) = (self.x.clone(), self.y.clone());
         let mut status = QpStatus::IterationLimit;
         let mut iters = 0;
+        let mut last_polish_try = 0usize;
+        let mut early: Option<(DVector<f64>, DVector<f64>)> = None;
         for k in 1..=self.s.max_iter {
             iters = k;
             // x̃ = K⁻¹ (σ x − q + Aᵀ(ρ∘z − y)), in place (no allocation per iteration).
@@ -346,6 +348,25 @@ impl QpSolver {
             if rp <= tp && rd <= td {
                 status = QpStatus::Solved;
                 break;
+            }
+            // Early polish: once ADMM is within 10³ of the tolerance, its active set is
+            // usually right; an exact solve on it that meets the full tolerance ends the
+            // solve many iterations sooner (tried at most every 25 iterations).
+            if self.s.polish
+                && rp <= 1e3 * tp
+                && rd <= 1e3 * td
+                && (last_polish_try == 0 || k >= last_polish_try + 25)
+            {
+                last_polish_try = k;
+                if let Some((xp, yp)) = self.polish(&xo, &yo) {
+                    let (rp1, rd1, _, _) = self.residuals(&xp, &yp);
+                    if rp1 <= tp.min(1e-9 + 1e-3 * tp) && rd1 <= td {
+                        self.warm_start(&xp, &yp);
+                        status = QpStatus::Solved;
+                        early = Some((xp, yp));
+                        break;
+                    }
+                }
             }
             // Infeasibility certificates from the iterate differences, in original units.
             let dy = DVector::from_fn(m, |i, _| self.e[i] * (self.y[i] - y_prev[i]) / self.c);
@@ -424,7 +445,11 @@ impl QpSolver {
         }
         let (mut xo, mut yo) = self.unscaled();
         let mut polished = false;
-        if status == QpStatus::Solved && self.s.polish {
+        if let Some((xp, yp)) = early {
+            xo = xp;
+            yo = yp;
+            polished = true;
+        } else if status == QpStatus::Solved && self.s.polish {
             if let Some((xp, yp)) = self.polish(&xo, &yo) {
                 let (rp0, rd0, _, _) = self.residuals(&xo, &yo);
                 let (rp1, rd1, _, _) = self.residuals(&xp, &yp);

@@ -213,6 +213,11 @@ impl WebRun {
         }
     }
 
+    /// Mean duration of one solve measured by `calibrate`, in µs.
+    pub fn calibrated_solve_us(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, |s| s.calibrated_solve_us())
+    }
+
     /// Time each solve with the wall clock after all (the page found its clock fine enough);
     /// `resolution_us` is shown on the chart.
     pub fn use_wall_timing(&mut self, resolution_us: f64) {
