@@ -23,6 +23,8 @@
     clippy::too_many_arguments,
     clippy::type_complexity
 )]
+// `!(x <= tol)` is deliberate: it is also true when x is NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod chart;
 pub mod config;

@@ -6,8 +6,8 @@
 //! N, X = Φ δx₀ + Γ U with U = [δu₀ … δu_{N−1}].
 //!
 //! Cost (paper 4 eq. 4.1 in spirit: output error Q, input R, input rate S):
-//! Σ_{k=1..N} q‖y_k − r_k‖² + Σ_{k=0..N−1} r‖u_k − u_s(r_k)‖² + s‖u_k − u_{k−1}‖²
-//! + ‖x_N − x_s(r_N)‖²_P, where (x_s, u_s) is the steady state that holds the reference
+//! Σ_{k=1..N} q‖y_k − r_k‖² + Σ_{k=0..N−1} r‖u_k − u_s(r_k)‖² + s‖u_k − u_{k−1}‖² plus
+//! ‖x_N − x_s(r_N)‖²_P, where (x_s, u_s) is the steady state that holds the reference
 //! (as in [`super::lqr`]) and P solves the DARE, so the horizon's tail is priced as the LQR
 //! would finish it. The reference is previewed over the horizon.
 //!
@@ -326,8 +326,7 @@ pub fn build(
     let model = ctx.model.as_ref();
     let info = model.info();
     let (nx, nu, ny, n) = (info.nx(), info.nu(), info.ny(), p.horizon);
-    let slew = super::per_joint("controller.slew_max", &p.slew_max, nu)
-        .map_err(|e| ConfigError::new(e.field, e.message.replace("per joint", "per input")))?;
+    let slew = super::per_item("controller.slew_max", &p.slew_max, nu, "input")?;
     let (x_op, u_op) = model.operating_point();
     let (ac, bc) = super::design_linearization(model, p.friction_rate);
     let (a, b) = zoh(&ac, &bc, ctx.period);

@@ -254,6 +254,50 @@ mod tests {
         assert!(dx[2].abs() > 1e-3, "shoulder sees the elbow: {}", dx[2]);
     }
 
+    /// Spring potential of a soft joint at constant pressures: V(θ) = ∫₀^θ K_s(s) s ds.
+    fn spring_potential(a: &SoftActuator, theta: f64, psum: f64) -> f64 {
+        let n = 2000;
+        let h = theta / n as f64;
+        // Simpson's rule on the torque K_s(s) s (P0 = P1 so the bladder torques cancel).
+        let f = |s: f64| a.stiffness(s, psum / 2.0, psum / 2.0) * s;
+        let mut acc = f(0.0) + f(theta);
+        for k in 1..n {
+            acc += f(k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        acc * h / 3.0
+    }
+
+    #[test]
+    fn energy_conserved_without_damping_and_decays_with_it() {
+        // Damping off and hysteresis negligible; bladders held at equal constant pressures.
+        let pr = SoftArmParams {
+            k_d: vec![0.0, 0.0],
+            hyst_sigma: 1e-6,
+            ..Default::default()
+        };
+        let p = SoftArm::new(pr.clone()).unwrap();
+        let (mut x0, u0) = p.operating_point();
+        x0[0] = 0.4;
+        x0[1] = -0.3;
+        x0[2] = 0.5;
+        let energy = |x: &[f64]| {
+            let ke = p.arm.kinetic_energy(x[1], [x[2], x[3]]);
+            let g = -(pr.m1 * pr.c1 + pr.m2 * pr.l1) * pr.g * x[0].cos()
+                - pr.m2 * pr.c2 * pr.g * (x[0] + x[1]).cos();
+            let psum = x[4] + x[5];
+            ke + g
+                + spring_potential(&p.act[0], x[0], psum)
+                + spring_potential(&p.act[1], x[1], psum)
+        };
+        let x1 = integrate(&p, &x0, &u0, 3.0, 1e-4);
+        let (e0, e1) = (energy(&x0), energy(&x1));
+        assert!((e1 - e0).abs() < 1e-6 * e0.abs().max(1.0), "{e0} -> {e1}");
+        // With the default damping the same motion loses energy.
+        let q = plant();
+        let x2 = integrate(&q, &x0, &u0, 3.0, 1e-4);
+        assert!(energy(&x2) < e0 - 0.01, "{} vs {e0}", energy(&x2));
+    }
+
     #[test]
     fn length_checked() {
         let e = SoftArm::new(SoftArmParams {

@@ -288,6 +288,40 @@ mod tests {
     }
 
     #[test]
+    fn energy_conserved_without_damping() {
+        // K_d = 0, hysteresis negligible, bladders at equal constant pressure: the joint is a
+        // conservative (stiffening) spring, E = ½Iθ̇² + ∫₀^θ K_s(s) s ds.
+        let pr = SoftJointParams {
+            k_d: 0.0,
+            hyst_sigma: 1e-6,
+            ..Default::default()
+        };
+        let p = SoftJoint::new(pr).unwrap();
+        let (mut x0, u0) = p.operating_point();
+        x0[0] = 0.6; // beyond 15°: the stiffening part of eq. (3.15) is exercised
+        let a = p.actuator();
+        let v = |th: f64| {
+            let n = 2000;
+            let h = th / n as f64;
+            let f = |s: f64| a.stiffness(s, 12.5, 12.5) * s;
+            let mut acc = f(0.0) + f(th);
+            for k in 1..n {
+                acc += f(k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            acc * h / 3.0
+        };
+        let energy = |x: &[f64]| 0.5 * 0.025 * x[1] * x[1] + v(x[0]);
+        let x1 = integrate(&p, &x0, &u0, 3.0, 1e-4);
+        // The residual hysteresis (σ = 1e-6) still dissipates a few ppm.
+        assert!(
+            (energy(&x1) - energy(&x0)).abs() < 1e-5 * energy(&x0),
+            "{} -> {}",
+            energy(&x0),
+            energy(&x1)
+        );
+    }
+
+    #[test]
     fn validation() {
         let e = SoftJointParams::from_overrides("plant", &[("a".into(), "-3".into())]).unwrap_err();
         assert_eq!(e.field, "plant.a");
