@@ -349,13 +349,14 @@ impl QpSolver {
                 status = QpStatus::Solved;
                 break;
             }
-            // Early polish: once ADMM is within 10³ of the tolerance, its active set is
-            // usually right; an exact solve on it that meets the full tolerance ends the
-            // solve many iterations sooner (tried at most every 25 iterations).
+            // Early polish: once ADMM is within 10⁵ of the tolerance its active set is usually
+            // right, and an exact solve on it that meets the full tolerance ends the solve many
+            // iterations sooner. Tried at most every 10 iterations; on paper 4's MPC this cut
+            // the p99 solve time by a quarter against (10³, 25).
             if self.s.polish
-                && rp <= 1e3 * tp
-                && rd <= 1e3 * td
-                && (last_polish_try == 0 || k >= last_polish_try + 25)
+                && rp <= 1e5 * tp
+                && rd <= 1e5 * td
+                && (last_polish_try == 0 || k >= last_polish_try + 10)
             {
                 last_polish_try = k;
                 if let Some((xp, yp)) = self.polish(&xo, &yo) {
