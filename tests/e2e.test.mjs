@@ -171,6 +171,14 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
   assert.match(csv[0], /^t,theta1,theta2,theta3,/);
   assert.equal(csv.filter((l) => l).length, want.t.length + 1);
   assert.equal(await page.inputValue('input[data-key="true.i1"]'), '0.7194');
+  // Angles are shown in degrees but carried in rad: a link's value round-trips exactly.
+  const ang = { plant: 'soft-joint', controller: 'pid', scenario: 'step', set: [['scenario.size', '0.3'], ['sim.duration', '2']] };
+  await page.goto(base + '/?' + qs(ang, { autorun: '1' }));
+  assert.equal((await waitEnd(page)).state, 'done');
+  assert.equal(await page.inputValue('input[data-key="scenario.size"]'), '17.1887338539');
+  assert.match(await page.textContent('.param[data-key="scenario.size"] label'), /\[deg\]/);
+  await checkAgainstCli(page, ang);
+  assert.match(page.url(), /scenario\.size=0\.3(&|$)/);
   for (const [q, want] of [
     ['plant=robot&autorun=1', /plant: unknown plant 'robot'/],
     ['plant=soft-joint&controller=pid&scenario=step&plant.inertia=abc&autorun=1', /plant\.inertia/],

@@ -62,17 +62,30 @@ function specOf(key) {
   return list ? list.find((s) => s.key === k) : undefined;
 }
 
-// Client-side check mirroring the core's (the core validates again on Run).
+// Angles are SI (rad) in the core, the CLI and links; the form shows degrees, as the papers do.
+const DEG = 180 / Math.PI;
+const angular = (spec) => spec.unit === 'rad' || spec.unit === 'rad/s';
+const shownUnit = (spec) => (spec.unit === 'rad' ? 'deg' : spec.unit === 'rad/s' ? 'deg/s' : spec.unit);
+const tidy = (x) => String(Number(x.toPrecision(12)));
+const mapNumbers = (text, f) => text.replace(/^\[|\]$/g, '').split(',').map((p) => (p.trim() !== '' && Number.isFinite(Number(p)) ? f(Number(p)) : p)).join(',');
+const toShown = (spec, si) => (angular(spec) && si.trim() !== '' ? mapNumbers(si, (v) => tidy(v * DEG)) : si);
+const toSI = (spec, shown) => (angular(spec) && shown.trim() !== '' ? mapNumbers(shown, (v) => String(v / DEG)) : shown);
+const shownRange = (spec) => (angular(spec) ? [tidy(spec.min * DEG), tidy(spec.max * DEG)] : [spec.min, spec.max]);
+
+// Client-side check mirroring the core's (the core validates again on Run); `text` is in the
+// units shown.
 function check(spec, text) {
   const t = text.trim();
-  const inRange = (v) => Number.isFinite(v) && v >= spec.min && v <= spec.max;
+  const k = angular(spec) ? 1 / DEG : 1;
+  const inRange = (v) => Number.isFinite(v) && v * k >= spec.min && v * k <= spec.max;
   const num = (s) => (s.trim() === '' ? NaN : Number(s));
+  const [lo, hi] = shownRange(spec);
   switch (spec.type) {
-    case 'real': { const v = num(t); return inRange(v) ? null : !Number.isFinite(v) ? 'must be a finite number' : `${v} is outside the valid range [${spec.min}, ${spec.max}]`; }
-    case 'integer': { const v = num(t); return Number.isInteger(v) && inRange(v) ? null : `expected an integer in [${spec.min}, ${spec.max}]`; }
+    case 'real': { const v = num(t); return inRange(v) ? null : !Number.isFinite(v) ? 'must be a finite number' : `${v} is outside the valid range [${lo}, ${hi}]`; }
+    case 'integer': { const v = num(t); return Number.isInteger(v) && inRange(v) ? null : `expected an integer in [${lo}, ${hi}]`; }
     case 'vector': {
       if (t === '') return null;
-      for (const p of t.replace(/^\[|\]$/g, '').split(',')) { const v = num(p); if (!inRange(v)) return `'${p.trim()}' must be a number in [${spec.min}, ${spec.max}]`; }
+      for (const p of t.replace(/^\[|\]$/g, '').split(',')) { const v = num(p); if (!inRange(v)) return `'${p.trim()}' must be a number in [${lo}, ${hi}]`; }
       return null;
     }
     default: return null;
@@ -85,8 +98,13 @@ function paramRow(key, spec, value, def) {
   row.dataset.key = key;
   const name = document.createElement('label');
   name.className = 'name';
-  name.textContent = spec.key + (spec.unit ? ` [${spec.unit}]` : '');
-  name.title = `${spec.doc}${spec.min !== undefined ? `\nrange [${spec.min}, ${spec.max}]` : ''}\ndefault ${def}`;
+  const unit = shownUnit(spec);
+  const [lo, hi] = shownRange(spec);
+  // Shown in degrees where the core works in rad; the SI text is kept until the field is edited,
+  // so links round-trip exactly.
+  const shownValue = toShown(spec, value), shownDef = toShown(spec, def);
+  name.textContent = spec.key + (unit ? ` [${unit}]` : '');
+  name.title = `${spec.doc}${spec.min !== undefined ? `\nrange [${lo}, ${hi}]` : ''}\ndefault ${shownDef}`;
   let input;
   if (spec.type === 'choice' || spec.type === 'bool') {
     input = document.createElement('select');
@@ -96,9 +114,12 @@ function paramRow(key, spec, value, def) {
     input.type = 'text';
     input.inputMode = spec.type === 'vector' ? 'text' : 'decimal';
   }
-  input.value = value;
+  input.value = shownValue;
   input.dataset.key = key;
-  input.dataset.default = def;
+  input.dataset.default = shownDef;
+  input.dataset.si = value;
+  input.dataset.shown = shownValue;
+  input.spec = spec;
   input.setAttribute('aria-label', key);
   name.htmlFor = input.id = 'p-' + key.replace(/\./g, '-');
   const msg = document.createElement('div');
@@ -108,7 +129,7 @@ function paramRow(key, spec, value, def) {
     const err = check(spec, input.value);
     msg.textContent = err ? `${key}: ${err}` : '';
     row.classList.toggle('invalid', !!err);
-    row.classList.toggle('changed', input.value.trim() !== def);
+    row.classList.toggle('changed', input.value.trim() !== shownDef);
   };
   input.refresh = refresh;
   input.addEventListener('input', () => { refresh(); updateUrl(); });
@@ -159,7 +180,8 @@ function overrides() {
   for (const input of $('params').querySelectorAll('[data-key]')) {
     if (input.tagName === 'DIV') continue;
     const v = input.value.trim();
-    if (v !== input.dataset.default) set.push([input.dataset.key, v]);
+    if (v === input.dataset.default) continue;
+    set.push([input.dataset.key, v === input.dataset.shown ? input.dataset.si : toSI(input.spec, v)]);
   }
   return set;
 }
