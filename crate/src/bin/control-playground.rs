@@ -82,6 +82,16 @@ fn need(v: Option<String>, flag: &str) -> Result<String, ConfigError> {
     v.ok_or_else(|| ConfigError::new(flag, "is required"))
 }
 
+/// The run named by --plant, --controller, --scenario and the --set overrides.
+fn run_config(a: &Args) -> Result<RunConfig, ConfigError> {
+    Ok(RunConfig {
+        plant: need(a.plant.clone(), "--plant")?,
+        controller: need(a.controller.clone(), "--controller")?,
+        scenario: need(a.scenario.clone(), "--scenario")?,
+        set: a.set.clone(),
+    })
+}
+
 fn run(args: &[String]) -> Result<String, ConfigError> {
     let Some(cmd) = args.first() else {
         return Err(ConfigError::new("command", format!("missing\n{USAGE}")));
@@ -90,12 +100,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
     match cmd.as_str() {
         "list" => Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable")),
         "run" => {
-            let cfg = RunConfig {
-                plant: need(rest.plant, "--plant")?,
-                controller: need(rest.controller, "--controller")?,
-                scenario: need(rest.scenario, "--scenario")?,
-                set: rest.set,
-            };
+            let cfg = run_config(&rest)?;
             let r = report::run(cfg)?;
             Ok(if rest.format == "csv" {
                 r.to_csv()
@@ -155,12 +160,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             Ok(serde_json::json!({ "A": rows(&a), "B": rows(&b), "x": x, "u": u }).to_string())
         }
         "export-qp" => {
-            let cfg = RunConfig {
-                plant: need(rest.plant, "--plant")?,
-                controller: need(rest.controller, "--controller")?,
-                scenario: need(rest.scenario, "--scenario")?,
-                set: rest.set,
-            };
+            let cfg = run_config(&rest)?;
             let k = rest
                 .step
                 .ok_or_else(|| ConfigError::new("--step", "is required"))?;

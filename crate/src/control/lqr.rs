@@ -41,19 +41,31 @@ pub struct Lqr {
     y_op: DVector<f64>,
     nx: usize,
     r: RefSample,
+    // Work buffers (no allocation per step).
+    dr: DVector<f64>,
+    s: DVector<f64>,
+    ex: DVector<f64>,
+    cmd: DVector<f64>,
 }
 
 impl Controller for Lqr {
     fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+        // u = u_op + δu_s − K (x − x_op − δx_s), in the preallocated buffers.
         r.sample(m.t, &mut self.r);
-        let dr = DVector::from_column_slice(&self.r.y) - &self.y_op;
-        let s = &self.target * dr;
-        let xs = &self.x_op + s.rows(0, self.nx);
-        let us = &self.u_op + s.rows(self.nx, self.u_op.len());
-        let cmd = us - &self.k * (DVector::from_column_slice(m.x) - xs);
-        u.copy_from_slice(cmd.as_slice());
+        for i in 0..self.dr.len() {
+            self.dr[i] = self.r.y[i] - self.y_op[i];
+        }
+        self.s.gemv(1.0, &self.target, &self.dr, 0.0);
+        let nx = self.nx;
+        for i in 0..nx {
+            self.ex[i] = m.x[i] - self.x_op[i] - self.s[i];
+        }
+        self.cmd.copy_from(&self.u_op);
+        self.cmd += self.s.rows(nx, self.u_op.len());
+        self.cmd.gemv(-1.0, &self.k, &self.ex, 1.0);
+        u.copy_from_slice(self.cmd.as_slice());
         SolveStats { iterations: 1 }
     }
 
@@ -107,5 +119,9 @@ pub fn build(
         y_op: DVector::from_vec(y_op),
         nx,
         r: RefSample::new(ny),
+        dr: DVector::zeros(ny),
+        s: DVector::zeros(nx + nu),
+        ex: DVector::zeros(nx),
+        cmd: DVector::zeros(nu),
     }))
 }

@@ -66,7 +66,7 @@ fn experiment(
     dt: f64,
 ) -> Result<(f64, Option<f64>), String> {
     let info = model.info();
-    let (_, u_op) = model.operating_point();
+    // Start at rest at the operating point's outputs, held by the trim input u0.
     let mut y = vec![0.0; info.ny()];
     let (x_op, _) = model.operating_point();
     model.output(&x_op, &mut y);
@@ -99,7 +99,7 @@ fn experiment(
         history[0] = e;
         let v = gain * history[p.delay_samples];
         for j in 0..u.len() {
-            u[j] = u_op[j] + e_map[(j, joint)] * v;
+            u[j] = u0[j] + e_map[(j, joint)] * v;
         }
         for _ in 0..n_sub {
             rk.step(model, &mut x, &u, &d, h);
@@ -111,7 +111,6 @@ fn experiment(
             return Ok((f64::INFINITY, None));
         }
     }
-    let _ = u0;
     // Ignore the first extremum (the step's own overshoot shape); fit log|e| over the next few.
     let ex: Vec<_> = extrema
         .iter()

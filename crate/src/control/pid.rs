@@ -49,6 +49,8 @@ pub struct PidLoops {
     r: RefSample,
     v: DVector<f64>,
     e: Vec<f64>,
+    du: DVector<f64>,
+    v_sat: DVector<f64>,
 }
 
 impl PidLoops {
@@ -63,6 +65,7 @@ impl PidLoops {
     ) -> Self {
         let info = model.info();
         let e_map = model.effort_map();
+        let nu = e_map.nrows();
         let e_pinv = crate::solve::dense::pinv(&e_map).unwrap_or_else(|| e_map.transpose());
         let (_, u_op) = model.operating_point();
         let (lo, hi) = model.input_limits();
@@ -85,6 +88,8 @@ impl PidLoops {
             r: RefSample::new(ny),
             v: DVector::zeros(ny),
             e: vec![0.0; ny],
+            du: DVector::zeros(nu),
+            v_sat: DVector::zeros(ny),
         }
     }
 
@@ -106,16 +111,17 @@ impl PidLoops {
             self.dterm[i] = a * self.dterm[i] + (1.0 - a) * self.kd[i] * rate_err;
             self.v[i] = self.kp[i] * e[i] + self.integ[i] + self.dterm[i];
         }
-        let mut uu = &self.u_op + &self.e_map * &self.v;
-        for j in 0..uu.len() {
-            uu[j] = uu[j].clamp(self.lo[j], self.hi[j]);
-            u[j] = uu[j];
+        // u = u_op + E v, saturated; du = u_sat − u_op (buffers, no allocation per step).
+        self.du.gemv(1.0, &self.e_map, &self.v, 0.0);
+        for j in 0..self.du.len() {
+            u[j] = (self.u_op[j] + self.du[j]).clamp(self.lo[j], self.hi[j]);
+            self.du[j] = u[j] - self.u_op[j];
         }
         // Effort actually delivered after saturation, for back-calculation.
-        let v_sat = &self.e_pinv * (uu - &self.u_op);
+        self.v_sat.gemv(1.0, &self.e_pinv, &self.du, 0.0);
         for i in 0..ny {
             if self.ki[i] > 0.0 {
-                self.integ[i] += ts * (self.ki[i] * e[i] + (v_sat[i] - self.v[i]) / self.tt);
+                self.integ[i] += ts * (self.ki[i] * e[i] + (self.v_sat[i] - self.v[i]) / self.tt);
             }
         }
     }

@@ -1,6 +1,6 @@
 //! The run record: one column per signal, sampled at every control step.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Trace {
@@ -52,24 +52,13 @@ impl Trace {
     }
 }
 
-/// Samples [from, to) of a trace, for streaming to the page in batches.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct TraceSlice {
-    pub t: Vec<f64>,
-    pub state: Vec<Vec<f64>>,
-    pub output: Vec<Vec<f64>>,
-    pub reference: Vec<Vec<f64>>,
-    pub input: Vec<Vec<f64>>,
-    pub solve_time_us: Vec<f64>,
-    pub iterations: Vec<u32>,
-}
-
 impl Trace {
-    pub fn slice(&self, from: usize, to: usize) -> TraceSlice {
+    /// Samples [from, to), for streaming to the page in batches.
+    pub fn slice(&self, from: usize, to: usize) -> Trace {
         let to = to.min(self.len());
         let from = from.min(to);
         let cols = |c: &[Vec<f64>]| c.iter().map(|v| v[from..to].to_vec()).collect();
-        TraceSlice {
+        Trace {
             t: self.t[from..to].to_vec(),
             state: cols(&self.state),
             output: cols(&self.output),
@@ -77,6 +66,25 @@ impl Trace {
             input: cols(&self.input),
             solve_time_us: self.solve_time_us[from..to].to_vec(),
             iterations: self.iterations[from..to].to_vec(),
+            deadline_miss: self.deadline_miss[from..to].to_vec(),
         }
+    }
+
+    /// Append another trace's samples (same signals).
+    pub fn extend(&mut self, other: &Trace) {
+        self.t.extend_from_slice(&other.t);
+        for (dst, src) in [
+            (&mut self.state, &other.state),
+            (&mut self.output, &other.output),
+            (&mut self.reference, &other.reference),
+            (&mut self.input, &other.input),
+        ] {
+            for (c, s) in dst.iter_mut().zip(src) {
+                c.extend_from_slice(s);
+            }
+        }
+        self.solve_time_us.extend_from_slice(&other.solve_time_us);
+        self.iterations.extend_from_slice(&other.iterations);
+        self.deadline_miss.extend_from_slice(&other.deadline_miss);
     }
 }

@@ -5,7 +5,7 @@
 
 use super::{plain_err, RunMeta};
 use crate::chart::Decimator;
-use crate::sim::trace::TraceSlice;
+use crate::sim::Trace;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use wasm_bindgen::prelude::*;
@@ -23,7 +23,7 @@ const COLORS: [RGBColor; 6] = [
 pub struct Charts {
     ids: [String; 3],
     meta: RunMeta,
-    data: TraceSlice,
+    data: Trace,
     log: bool,
     buf: Vec<(f64, f64)>,
     /// Which charts have new data since their last draw.
@@ -33,6 +33,41 @@ pub struct Charts {
     dec: [Vec<Decimator>; 3],
     /// Running value ranges (display units) per chart.
     range: [(f64, f64); 3],
+}
+
+type Chart<'a> = ChartContext<
+    'a,
+    CanvasBackend,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A solid line with its legend entry.
+fn line(
+    chart: &mut Chart,
+    pts: &[(f64, f64)],
+    style: ShapeStyle,
+    label: String,
+) -> Result<(), JsValue> {
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), style))
+        .map_err(draw_err)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+    Ok(())
+}
+
+/// Legend box, then show the frame.
+fn finish(
+    chart: &mut Chart,
+    root: &DrawingArea<CanvasBackend, plotters::coord::Shift>,
+) -> Result<(), JsValue> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .draw()
+        .map_err(draw_err)?;
+    root.present().map_err(draw_err)
 }
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> JsValue {
@@ -46,7 +81,7 @@ impl Charts {
     pub fn new(angles: &str, inputs: &str, solve: &str, meta: JsValue) -> Result<Charts, JsValue> {
         let meta: RunMeta =
             serde_wasm_bindgen::from_value(meta).map_err(|e| plain_err("chart", e))?;
-        let data = TraceSlice {
+        let data = Trace {
             state: vec![Vec::new(); meta.states.len()],
             output: vec![Vec::new(); meta.outputs.len()],
             reference: vec![Vec::new(); meta.outputs.len()],
@@ -72,20 +107,7 @@ impl Charts {
             return Ok(());
         }
         let start = self.data.t.len();
-        let d = &mut self.data;
-        d.t.extend_from_slice(&b.t);
-        for (dst, src) in [
-            (&mut d.state, &b.state),
-            (&mut d.output, &b.output),
-            (&mut d.reference, &b.reference),
-            (&mut d.input, &b.input),
-        ] {
-            for (c, s) in dst.iter_mut().zip(src) {
-                c.extend_from_slice(s);
-            }
-        }
-        d.solve_time_us.extend_from_slice(&b.solve_time_us);
-        d.iterations.extend_from_slice(&b.iterations);
+        self.data.extend(&b);
         self.feed(start);
         self.dirty = [true; 3];
         Ok(())
@@ -263,21 +285,9 @@ impl Charts {
                 .label(format!("{name} ref"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
             self.polyline(0, i, cols);
-            chart
-                .draw_series(LineSeries::new(self.buf.iter().copied(), c.stroke_width(2)))
-                .map_err(draw_err)?
-                .label(name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
-                });
+            line(&mut chart, &self.buf, c.stroke_width(2), name.clone())?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .draw()
-            .map_err(draw_err)?;
-        root.present().map_err(draw_err)
+        finish(&mut chart, &root)
     }
 
     fn draw_inputs(&mut self) -> Result<(), JsValue> {
@@ -314,21 +324,14 @@ impl Charts {
         for (i, (name, unit)) in inputs.iter().enumerate() {
             let c = COLORS[(i + 2) % COLORS.len()];
             self.polyline(1, i, cols);
-            chart
-                .draw_series(LineSeries::new(self.buf.iter().copied(), c.stroke_width(2)))
-                .map_err(draw_err)?
-                .label(format!("{name} [{unit}]"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
-                });
+            line(
+                &mut chart,
+                &self.buf,
+                c.stroke_width(2),
+                format!("{name} [{unit}]"),
+            )?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .draw()
-            .map_err(draw_err)?;
-        root.present().map_err(draw_err)
+        finish(&mut chart, &root)
     }
 
     fn draw_solve(&mut self) -> Result<(), JsValue> {
@@ -391,21 +394,13 @@ impl Charts {
             .map_err(draw_err)?
             .label(format!("solve time ({timing})"))
             .legend(move |(x, y)| Circle::new((x + 7, y), 3, blue.filled()));
-        let red = COLORS[1];
-        chart
-            .draw_series(LineSeries::new(
-                vec![(0.0, tf(budget)), (dur, tf(budget))],
-                red.stroke_width(2),
-            ))
-            .map_err(draw_err)?
-            .label(format!("budget: control period {budget:.0} µs"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], red.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .draw()
-            .map_err(draw_err)?;
-        root.present().map_err(draw_err)
+        let budget_line = [(0.0, tf(budget)), (dur, tf(budget))];
+        line(
+            &mut chart,
+            &budget_line,
+            COLORS[1].stroke_width(2),
+            format!("budget: control period {budget:.0} µs"),
+        )?;
+        finish(&mut chart, &root)
     }
 }

@@ -1,6 +1,6 @@
 //! Browser bindings (wasm32 only) — the one module that knows about JavaScript.
 //!
-//! - [`WebRun`]: a run stepped in slices by the Web Worker, streaming [`TraceSlice`] batches
+//! - [`WebRun`]: a run stepped in slices by the Web Worker, streaming [`Trace`] slices as batches
 //!   and finishing with the same JSON/CSV as the CLI.
 //! - [`Charts`](charts::Charts): the page's three plotters-canvas charts (main thread only:
 //!   plotters measures text through the DOM).
@@ -14,8 +14,7 @@ pub mod charts;
 use crate::config::RunConfig;
 use crate::params::ConfigError;
 use crate::report::RunResult;
-use crate::sim::trace::TraceSlice;
-use crate::sim::{Simulation, Status};
+use crate::sim::{Simulation, Status, Trace};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -89,7 +88,7 @@ fn cols_to_js(cols: &[Vec<f64>]) -> JsValue {
 }
 
 /// A trace slice as plain JS typed arrays.
-pub(crate) fn batch_to_js(b: &TraceSlice) -> Result<JsValue, JsValue> {
+pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
     let o = js_sys::Object::new();
     set(&o, "t", &js_sys::Float64Array::from(b.t.as_slice()).into())?;
     set(&o, "state", &cols_to_js(&b.state))?;
@@ -105,6 +104,12 @@ pub(crate) fn batch_to_js(b: &TraceSlice) -> Result<JsValue, JsValue> {
         &o,
         "iterations",
         &js_sys::Uint32Array::from(b.iterations.as_slice()).into(),
+    )?;
+    let miss: Vec<u8> = b.deadline_miss.iter().map(|&m| m as u8).collect();
+    set(
+        &o,
+        "deadline_miss",
+        &js_sys::Uint8Array::from(miss.as_slice()).into(),
     )?;
     Ok(o.into())
 }
@@ -122,7 +127,7 @@ fn js_f64(v: &JsValue) -> Vec<f64> {
 }
 
 /// The inverse of [`batch_to_js`].
-pub(crate) fn batch_from_js(v: &JsValue) -> Result<TraceSlice, JsValue> {
+pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
     let get = |k: &str| js_sys::Reflect::get(v, &k.into());
     let cols = |k: &str| -> Result<Vec<Vec<f64>>, JsValue> {
         Ok(js_sys::Array::from(&get(k)?)
@@ -131,8 +136,15 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<TraceSlice, JsValue> {
             .collect())
     };
     let iters = get("iterations")?;
-    Ok(TraceSlice {
-        t: js_f64(&get("t")?),
+    let miss = get("deadline_miss")?;
+    let t = js_f64(&get("t")?);
+    Ok(Trace {
+        deadline_miss: if miss.is_undefined() {
+            vec![false; t.len()]
+        } else {
+            js_f64(&miss).into_iter().map(|x| x != 0.0).collect()
+        },
+        t,
         state: cols("state")?,
         output: cols("output")?,
         reference: cols("reference")?,
@@ -293,7 +305,7 @@ impl WebRun {
         let slice = match (&self.sim, &self.result) {
             (Some(s), _) => s.trace().slice(self.sent, usize::MAX),
             (None, Some(r)) => r.trace.slice(self.sent, usize::MAX),
-            _ => TraceSlice::default(),
+            _ => Trace::default(),
         };
         self.sent += slice.t.len();
         batch_to_js(&slice)
