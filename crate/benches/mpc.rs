@@ -1,8 +1,8 @@
 //! Solve times of the linear MPC's QP on paper 4's problem size: the soft joint at 300 Hz,
 //! horizon 20 (41 variables: 2 inputs × 20 + one slack), input, slew and soft angle bounds,
-//! over the whole 50 s step sequence. Prints the in-loop median and p99 (warm-started, as the
-//! controller runs) and, on a sample of the same QPs, the time Clarabel (a general interior-
-//! point solver) needs, with the ratio.
+//! over the whole 50 s step sequence. Prints, for both of the controller's solvers, the in-loop
+//! median and p99 (warm-started, as the controller runs) and, on a sample of the same QPs, the
+//! time Clarabel (a general interior-point solver) needs, with the ratio.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::*;
@@ -56,12 +56,12 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
     v[((p / 100.0) * (v.len() - 1) as f64).round() as usize]
 }
 
-fn main() {
-    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step-sequence");
+/// In-loop solve times (µs), iterations, and Clarabel's times on every 25th QP.
+fn run(solver: &str) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step-sequence")
+        .with("controller.solver", solver);
     let mut sim = cfg.build().unwrap();
-    let mut ours = Vec::new();
-    let mut theirs = Vec::new();
-    let mut iters = Vec::new();
+    let (mut ours, mut iters, mut theirs) = (Vec::new(), Vec::new(), Vec::new());
     let mut k = 0;
     while sim.step() {
         ours.push(sim.trace().solve_time_us[k]);
@@ -78,15 +78,31 @@ fn main() {
         }
         k += 1;
     }
-    let (m50, m99, mx) = (
-        pct(&mut ours.clone(), 50.0),
-        pct(&mut ours.clone(), 99.0),
-        pct(&mut ours, 100.0),
-    );
-    let c50 = pct(&mut theirs, 50.0);
-    println!("linear MPC QP, soft joint, N = 20 at 300 Hz, {k} solves (native)");
-    println!("  ours (warm-started ADMM + polish): median {m50:.1} µs, p99 {m99:.1} µs, max {mx:.1} µs, median iterations {:.0}", pct(&mut iters, 50.0));
-    println!("  Clarabel on every 25th QP:         median {c50:.1} µs");
-    println!("  ratio Clarabel / ours (medians):   {:.1}×", c50 / m50);
+    (ours, iters, theirs)
+}
+
+fn main() {
+    println!("linear MPC QP, soft joint, N = 20 at 300 Hz, 50 s step sequence (native)");
+    let mut c50 = 0.0;
+    for (solver, label) in [
+        ("active-set", "dual active set (Goldfarb–Idnani), warm"),
+        ("admm", "ADMM + polish, warm"),
+    ] {
+        let (mut t, mut it, mut cl) = run(solver);
+        let n = t.len();
+        let (m50, m99, mx) = (
+            pct(&mut t.clone(), 50.0),
+            pct(&mut t.clone(), 99.0),
+            pct(&mut t, 100.0),
+        );
+        let (i50, i99) = (pct(&mut it.clone(), 50.0), pct(&mut it, 99.0));
+        c50 = pct(&mut cl, 50.0);
+        println!(
+            "  {label:<42} {n} solves: median {m50:.1} µs, p99 {m99:.1} µs, max {mx:.1} µs; \
+             iterations median {i50:.0}, p99 {i99:.0}; Clarabel/ours (medians) {:.0}×",
+            c50 / m50
+        );
+    }
+    println!("  Clarabel (interior point) on every 25th QP: median {c50:.1} µs");
     println!("  budget: control period 3333 µs");
 }

@@ -307,7 +307,11 @@ fn export_qp_prints_the_step_k_problem_and_its_solution() {
         obj += 0.5 * x[i] * row(r).iter().zip(&x).map(|(p, x)| p * x).sum::<f64>();
     }
     assert!((obj - v["objective"].as_f64().unwrap()).abs() < 1e-9 * obj.abs().max(1.0));
-    assert!(v["iterations"].as_u64().unwrap() >= 1 && v["solve_time_us"].as_f64().unwrap() > 0.0);
+    // Solved to rounding by the (default) active-set solver; a warm start that is already
+    // optimal takes zero iterations, so only the field's presence is checked.
+    assert_eq!(v["status"], "solved");
+    assert!(v["dual_res"].as_f64().unwrap() <= 1e-8 && v["prim_res"].as_f64().unwrap() <= 1e-9);
+    assert!(v["iterations"].is_u64() && v["solve_time_us"].as_f64().unwrap() > 0.0);
     // Only the MPC has a QP; a step past the end is named.
     let (code, _, err) = cli(&[
         "export-qp",

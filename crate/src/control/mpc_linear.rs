@@ -14,17 +14,60 @@
 //! Constraints: input bounds, input-rate bounds |u_k − u_{k−1}| ≤ Δu_max (paper 4's
 //! |ΔP_D| ≤ ΔP_max, paper 5's ΔU), and output bounds |y_k| ≤ y_max made soft by one slack
 //! ε ≥ 0 priced linearly and quadratically, so a disturbed state never makes the QP
-//! infeasible. The QP's matrices are fixed, so the solver's factorisation is reused; q, l, u
-//! change per step, and each solve is warm-started from the previous solution shifted by
-//! one stage.
+//! infeasible. The QP's matrices are fixed, so the solver's factorisations are reused; q, l,
+//! u change per step, and each solve is warm-started from the previous solution (and active
+//! set) shifted by one stage. Solver: the dual active-set method of
+//! [`crate::solve::qp_active_set`] by default, ADMM ([`crate::solve::qp`]) as the option.
 
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::output_matrix;
 use crate::sim::{RefSample, Reference};
-use crate::solve::qp::{QpSettings, QpSolver, QpStatus, INF};
+use crate::solve::qp::{QpResult, QpSettings, QpSolver, QpStatus, INF};
+use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
 use crate::solve::{discretize::zoh, riccati::dare};
 use nalgebra::{DMatrix, DVector};
+
+crate::choice! {
+    /// The QP solver behind the MPC (`cargo bench --bench mpc` prints both on paper 4's problem).
+    pub enum QpMethod {
+        /// Dual active set (Goldfarb–Idnani) on the fixed P and A, warm-started from the
+        /// previous step's active set: exact, and fastest at these sizes.
+        ActiveSet = "active-set",
+        /// ADMM (OSQP-style) with polishing: the first-order alternative, for comparison.
+        Admm = "admm",
+    }
+}
+
+/// The two solvers behind one interface: only q, l, u change between steps.
+enum Backend {
+    ActiveSet(ActiveSetQp),
+    Admm(QpSolver),
+}
+
+impl Backend {
+    fn update(&mut self, q: &DVector<f64>, l: &DVector<f64>, u: &DVector<f64>) -> Result<(), String> {
+        let v = (Some(q.clone()), Some(l.clone()), Some(u.clone()));
+        match self {
+            Backend::ActiveSet(s) => s.update_vectors(v.0, v.1, v.2),
+            Backend::Admm(s) => s.update_vectors(v.0, v.1, v.2),
+        }
+    }
+
+    fn warm_start(&mut self, x: &DVector<f64>, y: &DVector<f64>) {
+        match self {
+            Backend::ActiveSet(s) => s.warm_start(y),
+            Backend::Admm(s) => s.warm_start(x, y),
+        }
+    }
+
+    fn solve(&mut self) -> QpResult {
+        match self {
+            Backend::ActiveSet(s) => s.solve(),
+            Backend::Admm(s) => s.solve(),
+        }
+    }
+}
 
 crate::params! {
     /// Linear MPC settings.
@@ -45,9 +88,11 @@ crate::params! {
         soft_weight: f64 = 1e4, "", [0.0, 1e12];
         /// Joint rate for linearising friction (see design_linearization).
         friction_rate: f64 = 0.5, "rad/s", [0.0, 100.0];
-        /// Most ADMM iterations per solve.
+        /// QP solver.
+        solver: QpMethod = QpMethod::ActiveSet, "", [0.0, 0.0];
+        /// Most solver iterations per solve (ADMM steps, or active-set changes).
         max_iter: usize = 4000, "", [1, 1000000];
-        /// Solver tolerance (absolute and relative).
+        /// ADMM tolerance (absolute and relative); the active set solves to rounding.
         eps: f64 = 1e-6, "", [1e-12, 1e-1];
         /// Integral action (paper 4 eq. 4.4–4.6 in spirit): the previewed reference is shifted
         /// by k_i ∫(r − y) dt, frozen while an input saturates (anti-windup). Removes the
@@ -85,7 +130,7 @@ pub struct MpcLinear {
     lo: Vec<f64>,
     hi: Vec<f64>,
     slew: Vec<f64>,
-    solver: QpSolver,
+    solver: Backend,
     /// Output-bound rows of A (2 per output per stage when y_max > 0).
     rows_out: usize,
     u_prev: DVector<f64>,
@@ -95,7 +140,7 @@ pub struct MpcLinear {
         DVector<f64>,
         DVector<f64>,
         DVector<f64>,
-        crate::solve::qp::QpResult,
+        QpResult,
     )>,
     h: DMatrix<f64>,
     a_mat: DMatrix<f64>,
@@ -247,11 +292,7 @@ impl Controller for MpcLinear {
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         let period = self.period();
         let (q, l, uu) = self.vectors(m, r, period);
-        if self
-            .solver
-            .update_vectors(Some(q.clone()), Some(l.clone()), Some(uu.clone()))
-            .is_err()
-        {
+        if self.solver.update(&q, &l, &uu).is_err() {
             u.fill(f64::NAN);
             return SolveStats { iterations: 0 };
         }
@@ -278,7 +319,7 @@ impl Controller for MpcLinear {
                     xs[k * nu + j] = res.x[(k + 1) * nu + j];
                 }
             }
-            self.warm = Some((xs, res.y.clone()));
+            self.warm = Some((xs, self.shift_duals(&res.y)));
         } else {
             u.copy_from_slice(self.u_prev.as_slice());
             self.warm = None;
@@ -315,6 +356,24 @@ impl Controller for MpcLinear {
 impl MpcLinear {
     fn period(&self) -> f64 {
         self.period_s
+    }
+
+    /// The multipliers moved one stage earlier within each block of rows (inputs, rates,
+    /// outputs), the last stage repeated: the active set the next step most likely has.
+    fn shift_duals(&self, y: &DVector<f64>) -> DVector<f64> {
+        let n = self.n;
+        let rates = self.slew.iter().filter(|&&s| s > 0.0).count();
+        let mut out = y.clone();
+        let mut start = 0;
+        for stride in [self.nu, rates, if self.rows_out > 0 { 2 * self.ny } else { 0 }] {
+            for k in 0..n.saturating_sub(1) {
+                for j in 0..stride {
+                    out[start + k * stride + j] = y[start + (k + 1) * stride + j];
+                }
+            }
+            start += n * stride;
+        }
+        out
     }
 }
 
@@ -435,14 +494,21 @@ pub fn build(
         max_iter: p.max_iter,
         ..Default::default()
     };
-    let solver = QpSolver::new(
-        h.clone(),
+    let (q0, l0, u0) = (
         DVector::zeros(nz),
-        am.clone(),
         DVector::from_element(mrows, -INF),
         DVector::from_element(mrows, INF),
-        settings,
-    )
+    );
+    let solver = match p.solver {
+        QpMethod::ActiveSet => {
+            let s = ActiveSetSettings {
+                max_iter: p.max_iter,
+                ..Default::default()
+            };
+            ActiveSetQp::new(h.clone(), q0, am.clone(), l0, u0, s).map(Backend::ActiveSet)
+        }
+        QpMethod::Admm => QpSolver::new(h.clone(), q0, am.clone(), l0, u0, settings).map(Backend::Admm),
+    }
     .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
     let mut y_op = vec![0.0; ny];
     model.output(&x_op, &mut y_op);
@@ -497,8 +563,15 @@ mod tests {
 
     #[test]
     fn every_qp_of_a_run_matches_clarabel() {
+        for solver in QpMethod::OPTIONS {
+            qps_of_a_run_match_clarabel(solver);
+        }
+    }
+
+    fn qps_of_a_run_match_clarabel(solver: &str) {
         // Soft joint with slew and (soft) angle bounds active during a 30° step.
         let cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
+            .with("controller.solver", solver)
             .with("controller.slew_max", "0.05")
             .with("controller.y_max", "0.6")
             .with("sim.duration", "0.3");
@@ -526,7 +599,7 @@ mod tests {
             assert_eq!(e.status, QpStatus::Solved);
             assert!(
                 (e.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
-                "step {checked}: {} vs {obj}",
+                "{solver}, step {checked}: {} vs {obj}",
                 e.objective
             );
             let ax = &a * DVector::from_vec(e.x.clone());

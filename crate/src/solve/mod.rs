@@ -6,4 +6,5 @@ pub mod dense;
 pub mod discretize;
 pub mod expm;
 pub mod qp;
+pub mod qp_active_set;
 pub mod riccati;

@@ -624,6 +624,7 @@ pub(crate) mod oracle {
     //! Clarabel (interior point, conic form) as an independent reference.
     use super::INF;
     use clarabel::algebra::CscMatrix;
+    use rand::Rng;
     use clarabel::solver::*;
     use nalgebra::{DMatrix, DVector};
 
@@ -640,6 +641,43 @@ pub(crate) mod oracle {
             colptr.push(rowval.len());
         }
         CscMatrix::new(r, c, colptr, rowval, nzval)
+    }
+
+    /// A random QP with P ≻ 0 (P = GGᵀ + 0.1 I), feasible by construction (bounds around
+    /// A x₀), about a fifth of its bounds infinite.
+    pub fn random_qp(
+        rng: &mut rand::rngs::StdRng,
+        n: usize,
+        m: usize,
+    ) -> (
+        DMatrix<f64>,
+        DVector<f64>,
+        DMatrix<f64>,
+        DVector<f64>,
+        DVector<f64>,
+    ) {
+        let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let p = &g * g.transpose() + DMatrix::identity(n, n) * 0.1;
+        let q = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let a = DMatrix::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
+        // Feasible by construction: bounds around A x0.
+        let x0 = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let ax0 = &a * &x0;
+        let l = DVector::from_fn(m, |i, _| {
+            if rng.random_bool(0.2) {
+                -INF
+            } else {
+                ax0[i] - rng.random_range(0.0..1.0)
+            }
+        });
+        let u = DVector::from_fn(m, |i, _| {
+            if rng.random_bool(0.2) {
+                INF
+            } else {
+                ax0[i] + rng.random_range(0.0..1.0)
+            }
+        });
+        (p, q, a, l, u)
     }
 
     /// (status solved?, x, objective).
@@ -707,43 +745,9 @@ pub(crate) mod oracle {
 
 #[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
+    use super::oracle::random_qp;
     use super::*;
     use rand::{rngs::StdRng, Rng, SeedableRng};
-
-    fn random_qp(
-        rng: &mut StdRng,
-        n: usize,
-        m: usize,
-    ) -> (
-        DMatrix<f64>,
-        DVector<f64>,
-        DMatrix<f64>,
-        DVector<f64>,
-        DVector<f64>,
-    ) {
-        let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
-        let p = &g * g.transpose() + DMatrix::identity(n, n) * 0.1;
-        let q = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-        let a = DMatrix::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
-        // Feasible by construction: bounds around A x0.
-        let x0 = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-        let ax0 = &a * &x0;
-        let l = DVector::from_fn(m, |i, _| {
-            if rng.random_bool(0.2) {
-                -INF
-            } else {
-                ax0[i] - rng.random_range(0.0..1.0)
-            }
-        });
-        let u = DVector::from_fn(m, |i, _| {
-            if rng.random_bool(0.2) {
-                INF
-            } else {
-                ax0[i] + rng.random_range(0.0..1.0)
-            }
-        });
-        (p, q, a, l, u)
-    }
 
     fn check_against_oracle(
         p: DMatrix<f64>,
