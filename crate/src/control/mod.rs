@@ -151,19 +151,32 @@ pub fn design_linearization(
     model: &dyn Plant,
     rate: f64,
 ) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
-    let info = model.info();
     let (x, u) = model.operating_point();
+    linearization_at(model, &x, &u, rate)
+}
+
+/// [`design_linearization`] about any state and input (x, u), as a successive-linearisation
+/// MPC needs at every step: the velocity columns are averaged over q̇ ± `rate` about x's own
+/// rates (exact for terms linear in q̇, such as Coriolis' derivatives; it smooths only the
+/// rounded Coulomb corner).
+pub fn linearization_at(
+    model: &dyn Plant,
+    x: &[f64],
+    u: &[f64],
+    rate: f64,
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let info = model.info();
     let d = vec![0.0; info.nd()];
-    let (mut a, b) = crate::plant::jacobian(model, &x, &u, &d);
+    let (mut a, b) = crate::plant::jacobian(model, x, u, &d);
     if rate > 0.0 {
         let pos: Vec<usize> = info.joints.iter().map(|j| j.pos).collect();
         let mut avg = nalgebra::DMatrix::zeros(info.nx(), info.nx());
         for s in [rate, -rate] {
-            let mut xs = x.clone();
+            let mut xs = x.to_vec();
             for j in &info.joints {
                 xs[j.vel] += s;
             }
-            avg += crate::plant::jacobian(model, &xs, &u, &d).0 * 0.5;
+            avg += crate::plant::jacobian(model, &xs, u, &d).0 * 0.5;
         }
         for c in (0..info.nx()).filter(|c| !pos.contains(c)) {
             a.set_column(c, &avg.column(c));

@@ -1,9 +1,16 @@
 //! Linear MPC about an operating point (every plant), condensed into one dense QP per step.
 //!
-//! Model: the nominal model's Jacobians at its operating point (friction at a moving rate,
-//! see [`super::design_linearization`]), discretised by zero-order hold at the control
-//! period, in deviations δx = x − x_op, δu = u − u_op: δx⁺ = A δx + B δu. Over the horizon
-//! N, X = Φ δx₀ + Γ U with U = [δu₀ … δu_{N−1}].
+//! Model: the nominal model's Jacobians at a linearisation point (x̄, ū) (friction at a
+//! moving rate, see [`super::linearization_at`]), discretised by zero-order hold at the
+//! control period, in deviations δx = x − x̄, δu = u − ū: δx⁺ = A δx + B δu + d, where the
+//! drift d is f(x̄, ū) held over one period (zero at an equilibrium). Over the horizon N,
+//! X = Φ δx₀ + Γ U + D with U = [δu₀ … δu_{N−1}].
+//!
+//! The point is the model's operating point, fixed (the QP's matrices never change), or —
+//! with `relinearize` — the measured state and the input that holds the current reference,
+//! at every step: paper 5's successive linearisation ("MPC-NSL"), which rebuilds the QP each
+//! step (~0.1–1 ms). The terminal weight and the steady-state target then stay those of the
+//! operating point (see `Design::new` for why).
 //!
 //! Cost (paper 4 eq. 4.1 in spirit: output error Q, input R, input rate S):
 //! Σ_{k=1..N} q‖y_k − r_k‖² + Σ_{k=0..N−1} r‖u_k − u_s(r_k)‖² + s‖u_k − u_{k−1}‖² plus
@@ -21,7 +28,7 @@
 
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
-use crate::plant::output_matrix;
+use crate::plant::{output_matrix, Plant};
 use crate::sim::{RefSample, Reference};
 use crate::solve::qp::{QpResult, QpSettings, QpSolver, QpStatus, INF};
 use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
@@ -39,14 +46,32 @@ crate::choice! {
     }
 }
 
+crate::choice! {
+    /// The input about which `relinearize` linearises (the state is always the measured one).
+    pub enum RelinInput {
+        /// The steady-state input that holds the current reference: the input the plan
+        /// settles to, so the model is right where the horizon ends.
+        Target = "target",
+        /// The command in force (u_{k−1}). A transient command is a poor centre when the
+        /// input's effect depends on the state (the pendulum's M(q)⁻¹τ: at the −4/−5 N·m of
+        /// its first corrections A differs by 20%, and the loop falls within 2 s).
+        Last = "last",
+    }
+}
+
 /// The two solvers behind one interface: only q, l, u change between steps.
 enum Backend {
-    ActiveSet(ActiveSetQp),
-    Admm(QpSolver),
+    ActiveSet(Box<ActiveSetQp>),
+    Admm(Box<QpSolver>),
 }
 
 impl Backend {
-    fn update(&mut self, q: &DVector<f64>, l: &DVector<f64>, u: &DVector<f64>) -> Result<(), String> {
+    fn update(
+        &mut self,
+        q: &DVector<f64>,
+        l: &DVector<f64>,
+        u: &DVector<f64>,
+    ) -> Result<(), String> {
         let v = (Some(q.clone()), Some(l.clone()), Some(u.clone()));
         match self {
             Backend::ActiveSet(s) => s.update_vectors(v.0, v.1, v.2),
@@ -86,6 +111,12 @@ crate::params! {
         y_max: f64 = 0.0, "rad", [0.0, 100.0];
         /// Price of violating the output bound (quadratic and linear in the slack).
         soft_weight: f64 = 1e4, "", [0.0, 1e12];
+        /// Re-linearise about the measured state and the command in force at every step
+        /// (paper 5's successive linearisation; the QP's matrices are then rebuilt each
+        /// step) instead of once about the operating point.
+        relinearize: bool = false, "", [0, 0];
+        /// The input a re-linearised design linearises about.
+        relin_input: RelinInput = RelinInput::Target, "", [0.0, 0.0];
         /// Joint rate for linearising friction (see design_linearization).
         friction_rate: f64 = 0.5, "rad/s", [0.0, 100.0];
         /// QP solver.
@@ -121,47 +152,252 @@ pub struct QpExport {
 
 pub struct MpcLinear {
     p: MpcLinearParams,
+    /// The controller's nominal model (re-linearised at every step when asked).
+    model: Box<dyn Plant>,
     n: usize,
     nu: usize,
     ny: usize,
-    x_op: DVector<f64>,
-    u_op: DVector<f64>,
-    y_op: DVector<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
     slew: Vec<f64>,
+    period_s: f64,
+    /// The design at the operating point, and the one in use (the same unless re-linearising).
+    op: Design,
+    d: Design,
     solver: Backend,
     /// Output-bound rows of A (2 per output per stage when y_max > 0).
     rows_out: usize,
     u_prev: DVector<f64>,
+    /// Warm start: the shifted previous solution in absolute inputs (so it survives a change
+    /// of linearisation point) and its shifted multipliers.
     warm: Option<(DVector<f64>, DVector<f64>)>,
     r: RefSample,
-    last: Option<(
-        DVector<f64>,
-        DVector<f64>,
-        DVector<f64>,
-        QpResult,
-    )>,
-    h: DMatrix<f64>,
-    a_mat: DMatrix<f64>,
-    period_s: f64,
+    last: Option<(DVector<f64>, DVector<f64>, DVector<f64>, QpResult)>,
     /// Integral-action shift of the reference.
     integ: DVector<f64>,
-    pre: Precomputed,
 }
 
-/// Products fixed by the model and weights, so each step is a few matrix–vector products.
-struct Precomputed {
-    /// [CΦ₁; …; CΦ_N] (N·ny × nx).
+/// One linearisation point (x̄, ū), its discrete affine model δx⁺ = A δx + B δu + d
+/// (δx = x − x̄, δu = u − ū, d the drift f(x̄, ū) held over a period; d = 0 at an equilibrium),
+/// the condensed QP's matrices, and the products each step's q, l, u need.
+#[derive(Clone)]
+struct Design {
+    /// Terminal weight P (DARE).
+    pf: DMatrix<f64>,
+    x_lin: DVector<f64>,
+    u_lin: DVector<f64>,
+    y_lin: DVector<f64>,
+    /// Hessian (½ zᵀ H z form) and constraint matrix of the QP.
+    h: DMatrix<f64>,
+    am: DMatrix<f64>,
+    /// [CΦ₁; …; CΦ_N] (N·ny × nx) and the outputs' response to the drift [CD₁; …; CD_N].
     cphi: DMatrix<f64>,
+    cdrift: DVector<f64>,
     /// [CΓ₁; …; CΓ_N]ᵀ (N·nu × N·ny).
     cgt: DMatrix<f64>,
-    /// Γ_Nᵀ P and Γ_Nᵀ P Φ_N.
+    /// Γ_Nᵀ P, Γ_Nᵀ P Φ_N and the drift's share of the terminal state D_N.
     gnpf: DMatrix<f64>,
     gnpf_phi: DMatrix<f64>,
-    /// Steady-state target rows for δx and δu.
+    dn: DVector<f64>,
+    /// Steady state holding reference offset ρ = r − ȳ: δx_s = tx ρ + sx, δu_s = tu ρ + su.
     tx: DMatrix<f64>,
     tu: DMatrix<f64>,
+    sx: DVector<f64>,
+    su: DVector<f64>,
+}
+
+impl Design {
+    /// Linearise `model` at (x̄, ū) and condense the MPC problem over the horizon. A
+    /// re-linearised design passes the operating point's design as `anchor`: the terminal
+    /// weight and the steady-state target describe where the plant is going — the tail
+    /// beyond N plays out near the target — so they keep the operating point's model, while
+    /// the local model predicts the transient over the horizon. (Taking both from a
+    /// linearisation at a transient state and command tips the pendulum over within 2 s:
+    /// its DARE weight, ~10⁵, magnifies the local model's extrapolation error in the target.)
+    fn new(
+        model: &dyn Plant,
+        p: &MpcLinearParams,
+        slew: &[f64],
+        period: f64,
+        x_lin: &[f64],
+        u_lin: &[f64],
+        anchor: Option<&Design>,
+    ) -> Result<Self, String> {
+        let info = model.info();
+        let (nx, nu, ny, n) = (info.nx(), info.nu(), info.ny(), p.horizon);
+        let (ac, bc) = super::linearization_at(model, x_lin, u_lin, p.friction_rate);
+        let mut fbar = vec![0.0; nx];
+        model.f(x_lin, u_lin, &vec![0.0; info.nd()], &mut fbar);
+        let fbar = DVector::from_vec(fbar);
+        // ZOH of the affine model: the drift is one more input, held at 1.
+        let mut baug = DMatrix::zeros(nx, nu + 1);
+        baug.columns_mut(0, nu).copy_from(&bc);
+        baug.set_column(nu, &fbar);
+        let (a, bd) = zoh(&ac, &baug, period);
+        let b = bd.columns(0, nu).into_owned();
+        let drift = bd.column(nu).into_owned();
+        let c = output_matrix(info);
+        let mut y_lin = vec![0.0; ny];
+        model.output(x_lin, &mut y_lin);
+        let y_lin = DVector::from_vec(y_lin);
+        // Φ, Γ and the drift's response D_k = Σ_{j<k} A^j d.
+        let mut phi = DMatrix::zeros(n * nx, nx);
+        let mut gamma = DMatrix::zeros(n * nx, n * nu);
+        let mut dk = DMatrix::zeros(n * nx, 1);
+        let mut ak = DMatrix::identity(nx, nx);
+        let mut powers = Vec::with_capacity(n);
+        let mut dacc = DVector::zeros(nx);
+        for k in 0..n {
+            powers.push(ak.clone()); // A^k
+            ak = &a * &ak;
+            phi.view_mut((k * nx, 0), (nx, nx)).copy_from(&ak); // A^{k+1}
+            dacc = &a * &dacc + &drift; // D_{k+1}
+            dk.view_mut((k * nx, 0), (nx, 1)).copy_from(&dacc);
+        }
+        for k in 0..n {
+            for j in 0..=k {
+                gamma
+                    .view_mut((k * nx, j * nu), (nx, nu))
+                    .copy_from(&(&powers[k - j] * &b));
+            }
+        }
+        // Terminal weight from the DARE of the output-weighted problem.
+        let pf = match anchor {
+            Some(op) => op.pf.clone(),
+            None => {
+                let qx = c.transpose() * &c * p.q + DMatrix::identity(nx, nx) * 1e-6;
+                let rr = DMatrix::identity(nu, nu) * p.r;
+                dare(&a, &b, &qx, &rr).map_err(|e| format!("terminal cost (DARE) failed: {e}"))?
+            }
+        };
+        // Steady-state target of the continuous affine model, as in the LQR:
+        // A_c δx + B_c δu = −f̄, C δx = ρ.
+        let mut sys = DMatrix::zeros(nx + ny, nx + nu);
+        sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
+        sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
+        sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
+        let target =
+            crate::solve::dense::pinv(&sys).ok_or("steady-state target equations are singular")?;
+        let (tx, tu, sx, su) = match anchor {
+            None => {
+                let s_off = target.columns(0, nx) * -&fbar;
+                (
+                    target.view((0, nx), (nx, ny)).into_owned(),
+                    target.view((nx, nx), (nu, ny)).into_owned(),
+                    s_off.rows(0, nx).into_owned(),
+                    s_off.rows(nx, nu).into_owned(),
+                )
+            }
+            // The operating point's target map, re-expressed about (x̄, ū): δx_s = x_s − x̄
+            // with x_s = x_op + tx (r − y_op), so sx = x_op − x̄ + tx (ȳ − y_op), likewise su.
+            Some(op) => {
+                let dy = &y_lin - &op.y_lin;
+                (
+                    op.tx.clone(),
+                    op.tu.clone(),
+                    &op.x_lin - DVector::from_column_slice(x_lin) + &op.tx * &dy,
+                    &op.u_lin - DVector::from_column_slice(u_lin) + &op.tu * &dy,
+                )
+            }
+        };
+        // Hessian.
+        let nz = n * nu + 1;
+        let mut h = DMatrix::zeros(nz, nz);
+        {
+            let mut hu = DMatrix::zeros(n * nu, n * nu);
+            for k in 1..=n {
+                let g = &c * gamma.rows((k - 1) * nx, nx);
+                hu += g.transpose() * &g * p.q;
+            }
+            hu += DMatrix::identity(n * nu, n * nu) * p.r;
+            // Rate: Σ_k ‖δu_k − δu_{k−1}‖² with δu_{−1} a constant (in q).
+            for k in 0..n {
+                for j in 0..nu {
+                    let i = k * nu + j;
+                    hu[(i, i)] += p.s;
+                    if k > 0 {
+                        let im = (k - 1) * nu + j;
+                        hu[(im, im)] += p.s;
+                        hu[(i, im)] -= p.s;
+                        hu[(im, i)] -= p.s;
+                    }
+                }
+            }
+            let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
+            hu += g_n.transpose() * &pf * &g_n;
+            // Exactly symmetric, whatever the rounding of the products.
+            let hu = (&hu + hu.transpose()) * 0.5;
+            h.view_mut((0, 0), (n * nu, n * nu)).copy_from(&(hu * 2.0));
+        }
+        let soft = p.y_max > 0.0;
+        h[(nz - 1, nz - 1)] = if soft { 2.0 * p.soft_weight } else { 1.0 };
+        // Constraint rows: inputs, rates, outputs (soft), slack.
+        let rows_rate = n * slew.iter().filter(|&&s| s > 0.0).count();
+        let rows_out = if soft { 2 * n * ny } else { 0 };
+        let mrows = n * nu + rows_rate + rows_out + 1;
+        let mut am = DMatrix::zeros(mrows, nz);
+        for i in 0..n * nu {
+            am[(i, i)] = 1.0;
+        }
+        let mut row = n * nu;
+        for k in 0..n {
+            for j in 0..nu {
+                if slew[j] > 0.0 {
+                    am[(row, k * nu + j)] = 1.0;
+                    if k > 0 {
+                        am[(row, (k - 1) * nu + j)] = -1.0;
+                    }
+                    row += 1;
+                }
+            }
+        }
+        let mut cphi = DMatrix::zeros(n * ny, nx);
+        let mut cg = DMatrix::zeros(n * ny, n * nu);
+        let mut cdrift = DVector::zeros(n * ny);
+        for k in 0..n {
+            cphi.view_mut((k * ny, 0), (ny, nx))
+                .copy_from(&(&c * phi.rows(k * nx, nx)));
+            cg.view_mut((k * ny, 0), (ny, n * nu))
+                .copy_from(&(&c * gamma.rows(k * nx, nx)));
+            cdrift
+                .rows_mut(k * ny, ny)
+                .copy_from(&(&c * dk.view((k * nx, 0), (nx, 1))));
+        }
+        if soft {
+            for k in 0..n {
+                for o in 0..ny {
+                    for jj in 0..n * nu {
+                        am[(row, jj)] = cg[(k * ny + o, jj)];
+                        am[(row + 1, jj)] = cg[(k * ny + o, jj)];
+                    }
+                    am[(row, nz - 1)] = -1.0;
+                    am[(row + 1, nz - 1)] = 1.0;
+                    row += 2;
+                }
+            }
+        }
+        am[(row, nz - 1)] = 1.0;
+        let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
+        let gnpf = g_n.transpose() * &pf;
+        Ok(Design {
+            pf,
+            x_lin: DVector::from_column_slice(x_lin),
+            u_lin: DVector::from_column_slice(u_lin),
+            y_lin,
+            h,
+            am,
+            gnpf_phi: &gnpf * phi.rows((n - 1) * nx, nx),
+            gnpf,
+            dn: dk.view(((n - 1) * nx, 0), (nx, 1)).column(0).into_owned(),
+            cphi,
+            cdrift,
+            cgt: cg.transpose(),
+            tx,
+            tu,
+            sx,
+            su,
+        })
+    }
 }
 
 impl MpcLinear {
@@ -169,8 +405,37 @@ impl MpcLinear {
         self.n * self.nu + 1
     }
 
-    /// q, l, u of this step's QP, from matrices precomputed at build time (allocation-light:
-    /// a handful of matrix–vector products per step).
+    fn backend(p: &MpcLinearParams, d: &Design) -> Result<Backend, String> {
+        let (nz, mrows) = (d.h.nrows(), d.am.nrows());
+        let (q0, l0, u0) = (
+            DVector::zeros(nz),
+            DVector::from_element(mrows, -INF),
+            DVector::from_element(mrows, INF),
+        );
+        match p.solver {
+            QpMethod::ActiveSet => {
+                let s = ActiveSetSettings {
+                    max_iter: p.max_iter,
+                    ..Default::default()
+                };
+                ActiveSetQp::new(d.h.clone(), q0, d.am.clone(), l0, u0, s)
+                    .map(|s| Backend::ActiveSet(Box::new(s)))
+            }
+            QpMethod::Admm => {
+                let s = QpSettings {
+                    eps_abs: p.eps,
+                    eps_rel: p.eps,
+                    max_iter: p.max_iter,
+                    ..Default::default()
+                };
+                QpSolver::new(d.h.clone(), q0, d.am.clone(), l0, u0, s)
+                    .map(|s| Backend::Admm(Box::new(s)))
+            }
+        }
+    }
+
+    /// q, l, u of this step's QP for the current design (a handful of matrix–vector
+    /// products with matrices fixed by the design).
     fn vectors(
         &mut self,
         m: &Measurement,
@@ -178,33 +443,34 @@ impl MpcLinear {
         period: f64,
     ) -> (DVector<f64>, DVector<f64>, DVector<f64>) {
         let (n, nu, ny) = (self.n, self.nu, self.ny);
-        let pc = &self.pre;
-        let dx0 = DVector::from_column_slice(m.x) - &self.x_op;
-        // References at stages 0..=N (shifted by the integral action), as offsets from y_op.
+        let d = &self.d;
+        let dx0 = DVector::from_column_slice(m.x) - &d.x_lin;
+        // References at stages 0..=N (shifted by the integral action), as offsets from ȳ.
         let mut roff = DVector::zeros((n + 1) * ny);
         for k in 0..=n {
             refs.sample(m.t + k as f64 * period, &mut self.r);
             for o in 0..ny {
-                roff[k * ny + o] = self.r.y[o] + self.integ[o] - self.y_op[o];
+                roff[k * ny + o] = self.r.y[o] + self.integ[o] - d.y_lin[o];
             }
         }
-        // Free response of the outputs (offsets from y_op) at stages 1..=N.
-        let yfree = &pc.cphi * &dx0;
+        // Free response of the outputs (offsets from ȳ) at stages 1..=N.
+        let yfree = &d.cphi * &dx0 + &d.cdrift;
         let nz = self.nz();
         let mut q = DVector::zeros(nz);
         {
             let e = &yfree - roff.rows(ny, n * ny);
             let mut qu = q.rows_mut(0, n * nu);
-            qu.gemv(2.0 * self.p.q, &pc.cgt, &e, 0.0);
+            qu.gemv(2.0 * self.p.q, &d.cgt, &e, 0.0);
             for k in 0..n {
-                let us = &pc.tu * roff.rows(k * ny, ny);
+                let us = &d.tu * roff.rows(k * ny, ny) + &d.su;
                 qu.rows_mut(k * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
             }
-            let du_prev = &self.u_prev - &self.u_op;
+            let du_prev = &self.u_prev - &d.u_lin;
             qu.rows_mut(0, nu).axpy(-2.0 * self.p.s, &du_prev, 1.0);
-            let xs = &pc.tx * roff.rows(n * ny, ny);
-            qu.gemv(2.0, &pc.gnpf_phi, &dx0, 1.0);
-            qu.gemv(-2.0, &pc.gnpf, &xs, 1.0);
+            // Terminal: 2 Γ_Nᵀ P (Φ_N δx₀ + D_N − δx_s).
+            let xs = &d.tx * roff.rows(n * ny, ny) + &d.sx;
+            qu.gemv(2.0, &d.gnpf_phi, &dx0, 1.0);
+            qu.gemv(2.0, &d.gnpf, &(&d.dn - xs), 1.0);
         }
         q[nz - 1] = if self.rows_out > 0 {
             self.p.soft_weight
@@ -212,15 +478,15 @@ impl MpcLinear {
             0.0
         };
 
-        let mrows = self.a_mat.nrows();
+        let mrows = d.am.nrows();
         let (mut l, mut u) = (
             DVector::from_element(mrows, -INF),
             DVector::from_element(mrows, INF),
         );
         for k in 0..n {
             for j in 0..nu {
-                l[k * nu + j] = self.lo[j] - self.u_op[j];
-                u[k * nu + j] = self.hi[j] - self.u_op[j];
+                l[k * nu + j] = self.lo[j] - d.u_lin[j];
+                u[k * nu + j] = self.hi[j] - d.u_lin[j];
             }
         }
         let mut row = n * nu;
@@ -229,7 +495,7 @@ impl MpcLinear {
                 if self.slew[j] > 0.0 {
                     // Row: δu_k − δu_{k−1}; for k = 0 the previous move is a constant.
                     let off = if k == 0 {
-                        self.u_prev[j] - self.u_op[j]
+                        self.u_prev[j] - d.u_lin[j]
                     } else {
                         0.0
                     };
@@ -242,8 +508,8 @@ impl MpcLinear {
         if self.rows_out > 0 {
             for k in 0..n {
                 for o in 0..ny {
-                    // y = y_op + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free.
-                    let yf = self.y_op[o] + yfree[k * ny + o];
+                    // y = ȳ + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free.
+                    let yf = d.y_lin[o] + yfree[k * ny + o];
                     u[row] = self.p.y_max - yf;
                     l[row + 1] = -self.p.y_max - yf;
                     row += 2;
@@ -266,9 +532,9 @@ impl MpcLinear {
                 .collect()
         };
         Some(QpExport {
-            p: rows(&self.h),
+            p: rows(&self.d.h),
             q: q.iter().copied().collect(),
-            a: rows(&self.a_mat),
+            a: rows(&self.d.am),
             l: l.iter().map(|v| v.max(-INF)).collect(),
             u: u.iter().map(|v| v.min(INF)).collect(),
             x: res.x.iter().copied().collect(),
@@ -278,6 +544,28 @@ impl MpcLinear {
             prim_res: res.prim_res,
             dual_res: res.dual_res,
         })
+    }
+
+    /// The multipliers moved one stage earlier within each block of rows (inputs, rates,
+    /// outputs), the last stage repeated: the active set the next step most likely has.
+    fn shift_duals(&self, y: &DVector<f64>) -> DVector<f64> {
+        let n = self.n;
+        let rates = self.slew.iter().filter(|&&s| s > 0.0).count();
+        let mut out = y.clone();
+        let mut start = 0;
+        for stride in [
+            self.nu,
+            rates,
+            if self.rows_out > 0 { 2 * self.ny } else { 0 },
+        ] {
+            for k in 0..n.saturating_sub(1) {
+                for j in 0..stride {
+                    out[start + k * stride + j] = y[start + (k + 1) * stride + j];
+                }
+            }
+            start += n * stride;
+        }
+        out
     }
 }
 
@@ -290,33 +578,74 @@ impl Controller for MpcLinear {
     }
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
-        let period = self.period();
+        let period = self.period_s;
+        let (n, nu) = (self.n, self.nu);
+        if self.p.relinearize {
+            // Paper 5's successive linearisation: about the measured state and (by default)
+            // the input that holds the current reference. A failed design (e.g. a DARE without a stabilising solution at this
+            // state) keeps the previous one.
+            let u_lin = match self.p.relin_input {
+                RelinInput::Last => self.u_prev.as_slice().to_vec(),
+                RelinInput::Target => {
+                    // u_s = u_op + tu (r − y_op) + su of the operating point's design.
+                    r.sample(m.t, &mut self.r);
+                    let op = &self.op;
+                    let rho =
+                        DVector::from_fn(self.ny, |o, _| self.r.y[o] + self.integ[o] - op.y_lin[o]);
+                    let us = &op.u_lin + &op.tu * rho + &op.su;
+                    (0..nu)
+                        .map(|j| us[j].clamp(self.lo[j], self.hi[j]))
+                        .collect()
+                }
+            };
+            let op = Some(&self.op);
+            if let Ok(d) = Design::new(
+                self.model.as_ref(),
+                &self.p,
+                &self.slew,
+                period,
+                m.x,
+                &u_lin,
+                op,
+            ) {
+                if let Ok(b) = Self::backend(&self.p, &d) {
+                    self.d = d;
+                    self.solver = b;
+                }
+            }
+        }
         let (q, l, uu) = self.vectors(m, r, period);
         if self.solver.update(&q, &l, &uu).is_err() {
             u.fill(f64::NAN);
             return SolveStats { iterations: 0 };
         }
-        if let Some((x, y)) = &self.warm {
-            self.solver.warm_start(x, y);
+        if let Some((xa, y)) = &self.warm {
+            let mut x = xa.clone();
+            for k in 0..n {
+                for j in 0..nu {
+                    x[k * nu + j] -= self.d.u_lin[j];
+                }
+            }
+            self.solver.warm_start(&x, y);
         }
         let res = self.solver.solve();
-        let (n, nu) = (self.n, self.nu);
         // Apply the first move (if the QP failed, hold the last command: the safest fallback).
         if matches!(res.status, QpStatus::Solved | QpStatus::IterationLimit) {
             // The QP meets its constraints to the solver tolerance; the applied move meets
             // the hard ones (input and rate bounds) exactly.
             for j in 0..nu {
-                let mut v = self.u_op[j] + res.x[j];
+                let mut v = self.d.u_lin[j] + res.x[j];
                 if self.slew[j] > 0.0 {
                     v = v.clamp(self.u_prev[j] - self.slew[j], self.u_prev[j] + self.slew[j]);
                 }
                 u[j] = v.clamp(self.lo[j], self.hi[j]);
             }
-            // Shift by one stage for the next warm start.
+            // Shift by one stage (in absolute inputs) for the next warm start.
             let mut xs = res.x.clone();
-            for k in 0..n - 1 {
+            for k in 0..n {
                 for j in 0..nu {
-                    xs[k * nu + j] = res.x[(k + 1) * nu + j];
+                    let src = (k + 1).min(n - 1) * nu + j;
+                    xs[k * nu + j] = res.x[src] + self.d.u_lin[j];
                 }
             }
             self.warm = Some((xs, self.shift_duals(&res.y)));
@@ -344,7 +673,7 @@ impl Controller for MpcLinear {
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut j = self.p.to_json();
         j.insert("decision_variables".into(), self.nz().into());
-        j.insert("constraints".into(), self.a_mat.nrows().into());
+        j.insert("constraints".into(), self.d.am.nrows().into());
         j
     }
 
@@ -353,204 +682,40 @@ impl Controller for MpcLinear {
     }
 }
 
-impl MpcLinear {
-    fn period(&self) -> f64 {
-        self.period_s
-    }
-
-    /// The multipliers moved one stage earlier within each block of rows (inputs, rates,
-    /// outputs), the last stage repeated: the active set the next step most likely has.
-    fn shift_duals(&self, y: &DVector<f64>) -> DVector<f64> {
-        let n = self.n;
-        let rates = self.slew.iter().filter(|&&s| s > 0.0).count();
-        let mut out = y.clone();
-        let mut start = 0;
-        for stride in [self.nu, rates, if self.rows_out > 0 { 2 * self.ny } else { 0 }] {
-            for k in 0..n.saturating_sub(1) {
-                for j in 0..stride {
-                    out[start + k * stride + j] = y[start + (k + 1) * stride + j];
-                }
-            }
-            start += n * stride;
-        }
-        out
-    }
-}
-
 pub fn build(
     ctx: ControlContext,
     o: &[(String, String)],
 ) -> Result<Box<dyn Controller>, ConfigError> {
     let p = MpcLinearParams::from_overrides("controller", o)?;
-    let model = ctx.model.as_ref();
+    let model = ctx.model;
     let info = model.info();
-    let (nx, nu, ny, n) = (info.nx(), info.nu(), info.ny(), p.horizon);
+    let (nu, ny, n) = (info.nu(), info.ny(), p.horizon);
     let slew = super::per_item("controller.slew_max", &p.slew_max, nu, "input")?;
     let (x_op, u_op) = model.operating_point();
-    let (ac, bc) = super::design_linearization(model, p.friction_rate);
-    let (a, b) = zoh(&ac, &bc, ctx.period);
-    let c = output_matrix(info);
-    // Φ, Γ.
-    let mut phi = DMatrix::zeros(n * nx, nx);
-    let mut gamma = DMatrix::zeros(n * nx, n * nu);
-    let mut ak = DMatrix::identity(nx, nx);
-    let mut powers = Vec::with_capacity(n);
-    for k in 0..n {
-        powers.push(ak.clone()); // A^k
-        ak = &a * &ak;
-        phi.view_mut((k * nx, 0), (nx, nx)).copy_from(&ak); // A^{k+1}
-    }
-    for k in 0..n {
-        for j in 0..=k {
-            gamma
-                .view_mut((k * nx, j * nu), (nx, nu))
-                .copy_from(&(&powers[k - j] * &b));
-        }
-    }
-    // Terminal weight from the DARE of the output-weighted problem.
-    let qx = c.transpose() * &c * p.q + DMatrix::identity(nx, nx) * 1e-6;
-    let rr = DMatrix::identity(nu, nu) * p.r;
-    let pf = dare(&a, &b, &qx, &rr)
-        .map_err(|e| ConfigError::new("controller", format!("terminal cost (DARE) failed: {e}")))?;
-    // Steady-state target map, as in the LQR.
-    let mut sys = DMatrix::zeros(nx + ny, nx + nu);
-    sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
-    sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
-    sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-    let target = crate::solve::dense::pinv(&sys)
-        .ok_or_else(|| {
-            ConfigError::new("controller", "steady-state target equations are singular")
-        })?
-        .columns(nx, ny)
-        .into_owned();
-    // Hessian (½ zᵀ H z form, so H = 2 × the quadratic form).
-    let nz = n * nu + 1;
-    let mut h = DMatrix::zeros(nz, nz);
-    {
-        let mut hu = DMatrix::zeros(n * nu, n * nu);
-        for k in 1..=n {
-            let g = &c * gamma.rows((k - 1) * nx, nx);
-            hu += g.transpose() * &g * p.q;
-        }
-        hu += DMatrix::identity(n * nu, n * nu) * p.r;
-        // Rate: Σ_k ‖δu_k − δu_{k−1}‖² with δu_{−1} a constant (in q).
-        for k in 0..n {
-            for j in 0..nu {
-                let i = k * nu + j;
-                hu[(i, i)] += p.s;
-                if k > 0 {
-                    let im = (k - 1) * nu + j;
-                    hu[(im, im)] += p.s;
-                    hu[(i, im)] -= p.s;
-                    hu[(im, i)] -= p.s;
-                }
-            }
-        }
-        let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
-        hu += g_n.transpose() * &pf * &g_n;
-        h.view_mut((0, 0), (n * nu, n * nu)).copy_from(&(hu * 2.0));
-    }
-    let soft = p.y_max > 0.0;
-    h[(nz - 1, nz - 1)] = if soft { 2.0 * p.soft_weight } else { 1.0 };
-    // Constraint rows.
-    let rows_rate = n * slew.iter().filter(|&&s| s > 0.0).count();
-    let rows_out = if soft { 2 * n * ny } else { 0 };
-    let mrows = n * nu + rows_rate + rows_out + 1;
-    let mut am = DMatrix::zeros(mrows, nz);
-    for i in 0..n * nu {
-        am[(i, i)] = 1.0;
-    }
-    let mut row = n * nu;
-    for k in 0..n {
-        for j in 0..nu {
-            if slew[j] > 0.0 {
-                am[(row, k * nu + j)] = 1.0;
-                if k > 0 {
-                    am[(row, (k - 1) * nu + j)] = -1.0;
-                }
-                row += 1;
-            }
-        }
-    }
-    if soft {
-        for k in 1..=n {
-            let g = &c * gamma.rows((k - 1) * nx, nx);
-            for o in 0..ny {
-                for jj in 0..n * nu {
-                    am[(row, jj)] = g[(o, jj)];
-                    am[(row + 1, jj)] = g[(o, jj)];
-                }
-                am[(row, nz - 1)] = -1.0;
-                am[(row + 1, nz - 1)] = 1.0;
-                row += 2;
-            }
-        }
-    }
-    am[(row, nz - 1)] = 1.0;
+    let d = Design::new(model.as_ref(), &p, &slew, ctx.period, &x_op, &u_op, None)
+        .map_err(|e| ConfigError::new("controller", e))?;
+    let solver = MpcLinear::backend(&p, &d)
+        .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
     let (lo, hi) = model.input_limits();
-    let settings = QpSettings {
-        eps_abs: p.eps,
-        eps_rel: p.eps,
-        max_iter: p.max_iter,
-        ..Default::default()
-    };
-    let (q0, l0, u0) = (
-        DVector::zeros(nz),
-        DVector::from_element(mrows, -INF),
-        DVector::from_element(mrows, INF),
-    );
-    let solver = match p.solver {
-        QpMethod::ActiveSet => {
-            let s = ActiveSetSettings {
-                max_iter: p.max_iter,
-                ..Default::default()
-            };
-            ActiveSetQp::new(h.clone(), q0, am.clone(), l0, u0, s).map(Backend::ActiveSet)
-        }
-        QpMethod::Admm => QpSolver::new(h.clone(), q0, am.clone(), l0, u0, settings).map(Backend::Admm),
-    }
-    .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
-    let mut y_op = vec![0.0; ny];
-    model.output(&x_op, &mut y_op);
-    let mut cphi = DMatrix::zeros(n * ny, nx);
-    let mut cg = DMatrix::zeros(n * ny, n * nu);
-    for k in 0..n {
-        cphi.view_mut((k * ny, 0), (ny, nx))
-            .copy_from(&(&c * phi.rows(k * nx, nx)));
-        cg.view_mut((k * ny, 0), (ny, n * nu))
-            .copy_from(&(&c * gamma.rows(k * nx, nx)));
-    }
-    let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
-    let gnpf = g_n.transpose() * &pf;
-    let pre = Precomputed {
-        gnpf_phi: &gnpf * phi.rows((n - 1) * nx, nx),
-        gnpf,
-        cphi,
-        cgt: cg.transpose(),
-        tx: target.rows(0, nx).into_owned(),
-        tu: target.rows(nx, nu).into_owned(),
-    };
+    let (lo, hi) = (lo.to_vec(), hi.to_vec());
     Ok(Box::new(MpcLinear {
         n,
         nu,
         ny,
-        x_op: DVector::from_vec(x_op),
-        u_op: DVector::from_vec(u_op.clone()),
-        y_op: DVector::from_vec(y_op),
-        lo: lo.to_vec(),
-        hi: hi.to_vec(),
+        lo,
+        hi,
         slew,
+        period_s: ctx.period,
         solver,
-        rows_out,
+        rows_out: if p.y_max > 0.0 { 2 * n * ny } else { 0 },
         u_prev: DVector::from_vec(u_op),
         warm: None,
         r: RefSample::new(ny),
         last: None,
-        h,
-        a_mat: am,
-        period_s: ctx.period,
         integ: DVector::zeros(ny),
-        pre,
+        op: d.clone(),
+        d,
+        model,
         p,
     }))
 }
@@ -559,19 +724,24 @@ pub fn build(
 mod tests {
     use super::*;
     use crate::config::RunConfig;
+    use crate::sim::Status;
     use crate::solve::qp::oracle;
 
     #[test]
     fn every_qp_of_a_run_matches_clarabel() {
         for solver in QpMethod::OPTIONS {
-            qps_of_a_run_match_clarabel(solver);
+            for relin in ["false", "true"] {
+                qps_of_a_run_match_clarabel(solver, relin);
+            }
         }
     }
 
-    fn qps_of_a_run_match_clarabel(solver: &str) {
-        // Soft joint with slew and (soft) angle bounds active during a 30° step.
+    fn qps_of_a_run_match_clarabel(solver: &str, relin: &str) {
+        // Soft joint with slew and (soft) angle bounds active during a 30° step; with
+        // re-linearisation every step's QP has new matrices.
         let cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
             .with("controller.solver", solver)
+            .with("controller.relinearize", relin)
             .with("controller.slew_max", "0.05")
             .with("controller.y_max", "0.6")
             .with("sim.duration", "0.3");
@@ -599,7 +769,7 @@ mod tests {
             assert_eq!(e.status, QpStatus::Solved);
             assert!(
                 (e.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
-                "{solver}, step {checked}: {} vs {obj}",
+                "{solver}, relinearize {relin}, step {checked}: {} vs {obj}",
                 e.objective
             );
             let ax = &a * DVector::from_vec(e.x.clone());
@@ -609,5 +779,92 @@ mod tests {
             checked += 1;
         }
         assert!(checked >= 90);
+    }
+
+    fn run(cfg: RunConfig) -> crate::report::RunResult {
+        crate::report::run(cfg).unwrap()
+    }
+
+    #[test]
+    fn relinearised_design_at_the_operating_point_is_the_fixed_design() {
+        // At (x_op, u_op) with the operating point as anchor, every matrix is the same.
+        let cfg = RunConfig::new("direct-drive", "mpc-linear", "multi-step");
+        let sim = cfg.build().unwrap();
+        let m = sim
+            .controller()
+            .as_any()
+            .unwrap()
+            .downcast_ref::<MpcLinear>()
+            .unwrap();
+        let (x, u) = m.model.operating_point();
+        let d = Design::new(
+            m.model.as_ref(),
+            &m.p,
+            &m.slew,
+            m.period_s,
+            &x,
+            &u,
+            Some(&m.op),
+        )
+        .unwrap();
+        let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
+            (a - b).abs().max() <= 1e-9 * b.abs().max().max(1.0)
+        };
+        assert!(close(&d.h, &m.op.h) && close(&d.am, &m.op.am) && close(&d.cgt, &m.op.cgt));
+        assert!(d.cdrift.abs().max() <= 1e-12 && (&d.sx - &m.op.sx).abs().max() <= 1e-12);
+    }
+
+    #[test]
+    fn relinearising_removes_the_fixed_models_offset() {
+        // Hybrid PAM forearm: the PAM force is nonlinear in pressure and angle, so the design
+        // linearised at the operating point leaves a steady-state error after each step; the
+        // successive linearisation (about the measured state and the holding input) cuts it.
+        let base = RunConfig::new("hybrid-pam", "mpc-linear", "step");
+        let sse = |r: &crate::report::RunResult| {
+            r.metrics.outputs[0]
+                .mean_step
+                .as_ref()
+                .unwrap()
+                .steady_state_error
+                .abs()
+        };
+        let fixed = run(base.clone());
+        let relin = run(base.with("controller.relinearize", "true"));
+        assert!(fixed.status == Status::Finished && relin.status == Status::Finished);
+        assert!(
+            sse(&relin) < 0.25 * sse(&fixed),
+            "steady-state error {} (re-linearised) vs {} (fixed)",
+            sse(&relin),
+            sse(&fixed)
+        );
+        assert!(relin.metrics.cost < fixed.metrics.cost);
+    }
+
+    #[test]
+    fn relinearised_pendulum_holds_about_the_target_input_not_the_last_command() {
+        // Paper 2's initial state. Linearised about the measured state and the holding input
+        // the pendulum stays up; about its transient first commands (−4/−5 N·m, where M(q)⁻¹τ
+        // changes A by ~20%) the loop falls — the reason `relin_input` defaults to target.
+        let base = RunConfig::new("triple-pendulum", "mpc-linear", "regulate")
+            .with("controller.relinearize", "true")
+            .with("sim.duration", "5");
+        let ok = run(base.clone());
+        assert_eq!(ok.status, Status::Finished);
+        let th = &ok.trace.state;
+        let n = ok.trace.len();
+        for j in 0..3 {
+            assert!(
+                th[j][n - 1].abs() < 0.01,
+                "θ{} ends at {}",
+                j + 1,
+                th[j][n - 1]
+            );
+        }
+        let last = run(base.with("controller.relin_input", "last"));
+        assert!(
+            matches!(&last.status, Status::Diverged { reason, .. } if reason.contains("fell")),
+            "{:?}",
+            last.status
+        );
     }
 }

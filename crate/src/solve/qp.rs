@@ -624,9 +624,9 @@ pub(crate) mod oracle {
     //! Clarabel (interior point, conic form) as an independent reference.
     use super::INF;
     use clarabel::algebra::CscMatrix;
-    use rand::Rng;
     use clarabel::solver::*;
     use nalgebra::{DMatrix, DVector};
+    use rand::Rng;
 
     fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
         let (r, c) = m.shape();

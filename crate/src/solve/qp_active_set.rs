@@ -227,7 +227,10 @@ impl ActiveSetQp {
             let e = self.w[i];
             let li = &self.lw[i * cap..i * cap + i];
             let v = e.sigma * p.sigma * col[e.row]
-                - li.iter().zip(&self.lv[..i]).map(|(a, b)| a * b).sum::<f64>();
+                - li.iter()
+                    .zip(&self.lv[..i])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
             self.lv[i] = v / self.lw[i * cap + i];
             ss += self.lv[i] * self.lv[i];
         }
@@ -476,7 +479,8 @@ impl ActiveSetQp {
         }
         // The next solve starts from this active set unless told otherwise.
         self.guess.clear();
-        self.guess.extend(self.w.iter().map(|e| Entry { eq: false, ..*e }));
+        self.guess
+            .extend(self.w.iter().map(|e| Entry { eq: false, ..*e }));
         // Residuals of the returned x (exact zero in exact arithmetic: they measure rounding).
         let ax = &self.a * &x;
         let prim_res = (0..self.m).fold(0.0f64, |v, i| {
@@ -537,9 +541,15 @@ mod tests {
         assert!(r.dual_res <= 1e-8, "dual residual {}", r.dual_res);
         for i in 0..ax.len() {
             if r.y[i] > 0.0 {
-                assert!((ax[i] - u[i]).abs() <= 1e-7, "row {i}: y > 0 off its upper bound");
+                assert!(
+                    (ax[i] - u[i]).abs() <= 1e-7,
+                    "row {i}: y > 0 off its upper bound"
+                );
             } else if r.y[i] < 0.0 {
-                assert!((ax[i] - l[i]).abs() <= 1e-7, "row {i}: y < 0 off its lower bound");
+                assert!(
+                    (ax[i] - l[i]).abs() <= 1e-7,
+                    "row {i}: y < 0 off its lower bound"
+                );
             }
         }
         r
@@ -670,7 +680,15 @@ mod tests {
     fn warm_start_from_the_previous_active_set_cuts_iterations() {
         let mut rng = StdRng::seed_from_u64(3);
         let (p, q, a, l, u) = random_qp(&mut rng, 12, 30);
-        let mut s = ActiveSetQp::new(p.clone(), q.clone(), a.clone(), l.clone(), u.clone(), Default::default()).unwrap();
+        let mut s = ActiveSetQp::new(
+            p.clone(),
+            q.clone(),
+            a.clone(),
+            l.clone(),
+            u.clone(),
+            Default::default(),
+        )
+        .unwrap();
         s.guess.clear();
         let cold = s.solve();
         let q2 = &q * 1.01;
