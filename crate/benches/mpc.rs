@@ -95,14 +95,18 @@ fn main() {
             pct(&mut t.clone(), 99.0),
             pct(&mut t, 100.0),
         );
-        let (i50, i99) = (pct(&mut it.clone(), 50.0), pct(&mut it, 99.0));
+        let (i50, i99, imax) = (
+            pct(&mut it.clone(), 50.0),
+            pct(&mut it.clone(), 99.0),
+            pct(&mut it, 100.0),
+        );
         c50 = pct(&mut cl, 50.0);
         println!(
             "  {label:<42} {n} solves: median {m50:.1} µs, p99 {m99:.1} µs, max {mx:.1} µs; \
-             iterations median {i50:.0}, p99 {i99:.0}; Clarabel/ours (medians) {:.0}×",
+             iterations median {i50:.0}, p99 {i99:.0}, max {imax:.0}; Clarabel/ours (medians) {:.0}×",
             c50 / m50
         );
     }
     println!("  Clarabel (interior point) on every 25th QP: median {c50:.1} µs");
-    println!("  budget: control period 3333 µs");
+    println!("  budget: control period 3333 µs (a max far above p99 at few iterations is the machine's scheduling)");
 }

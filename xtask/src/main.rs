@@ -1,8 +1,9 @@
 //! Build, test and benchmark automation: `cargo xtask <command>`.
 //!
-//! - `test`  — everything CI runs: installs the wasm target if missing, runs the native test
-//!   suite, builds the library for wasm32, and builds the benchmark.
-//! - `bench` — prints simulated seconds per wall second for each plant's baseline run.
+//! - `test`  — everything CI runs: installs the wasm target (and Chromium) if missing, runs the
+//!   native test suite, the wasm tests in Node, Chromium and a worker, builds the benchmarks
+//!   and the release CLI, and runs the browser end-to-end tests; prints the total.
+//! - `bench` — runs the benchmarks: real-time factors, kernel times, the MPC QP solvers.
 //! - `web`   — builds the release wasm module and its JS bindings into `www/pkg`.
 //! - `serve` — `web`, then serves `www/` on http://127.0.0.1:8080 (cross-origin isolated).
 

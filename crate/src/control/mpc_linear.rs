@@ -270,16 +270,16 @@ impl Design {
                 dare(&a, &b, &qx, &rr).map_err(|e| format!("terminal cost (DARE) failed: {e}"))?
             }
         };
-        // Steady-state target of the continuous affine model, as in the LQR:
-        // A_c δx + B_c δu = −f̄, C δx = ρ.
-        let mut sys = DMatrix::zeros(nx + ny, nx + nu);
-        sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
-        sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
-        sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-        let target =
-            crate::solve::dense::pinv(&sys).ok_or("steady-state target equations are singular")?;
         let (tx, tu, sx, su) = match anchor {
+            // Steady-state target of the continuous affine model, as in the LQR:
+            // A_c δx + B_c δu = −f̄, C δx = ρ.
             None => {
+                let mut sys = DMatrix::zeros(nx + ny, nx + nu);
+                sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
+                sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
+                sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
+                let target = crate::solve::dense::pinv(&sys)
+                    .ok_or("steady-state target equations are singular")?;
                 let s_off = target.columns(0, nx) * -&fbar;
                 (
                     target.view((0, nx), (nx, ny)).into_owned(),

@@ -15,11 +15,13 @@
 //!   QP on it exactly (with iterative refinement) and keep it if it is primal and dual
 //!   feasible — which turns ADMM's moderate accuracy into a vertex-exact answer.
 //!
-//! Why condensed dense rather than a stage-wise Riccati recursion: at paper 4's size (40
-//! decision variables, 4 states, horizon 20) a dense 40×40 Cholesky is ~20 k flops, done once,
-//! and each ADMM step is two triangular solves and one product with A — fewer operations
-//! than a Riccati sweep over 20 stages with its per-stage factorisations; the benchmark
-//! prints the figures.
+//! Why condensed dense rather than a stage-wise Riccati recursion: the linear MPC's matrices
+//! are fixed, so the condensed Hessian is factored once and every inner solve is two
+//! triangular solves. Measured (`cargo bench --bench kernels`, paper 4's size n = 5, m = 2,
+//! N = 20, native): one Riccati sweep ([`super::lq`]) 17 µs, one condensed solve with the
+//! cached factor 1.1 µs, building and factoring the condensed Hessian 109 µs. So condensing
+//! wins whenever the model stays (both solvers here); a model that changes every step (the
+//! MPC's `relinearize`) is where a stage-wise solver would pay off.
 
 use nalgebra::{DMatrix, DVector};
 
