@@ -9,8 +9,8 @@
 //! The point is the model's operating point, fixed (the QP's matrices never change), or —
 //! with `relinearize` — the measured state and the input that holds the current reference,
 //! at every step: paper 5's successive linearisation ("MPC-NSL"), which rebuilds the QP each
-//! step (~0.1–1 ms). The terminal weight and the steady-state target then stay those of the
-//! operating point (see `Design::new` for why).
+//! step (~0.1–1 ms) and removes the fixed model's steady-state offset without integral
+//! action. The terminal weight stays the operating point's (see `Design::new` for why).
 //!
 //! Cost (paper 4 eq. 4.1 in spirit: output error Q, input R, input rate S):
 //! Σ_{k=1..N} q‖y_k − r_k‖² + Σ_{k=0..N−1} r‖u_k − u_s(r_k)‖² + s‖u_k − u_{k−1}‖² plus
@@ -208,12 +208,12 @@ struct Design {
 
 impl Design {
     /// Linearise `model` at (x̄, ū) and condense the MPC problem over the horizon. A
-    /// re-linearised design passes the operating point's design as `anchor`: the terminal
-    /// weight and the steady-state target describe where the plant is going — the tail
-    /// beyond N plays out near the target — so they keep the operating point's model, while
-    /// the local model predicts the transient over the horizon. (Taking both from a
-    /// linearisation at a transient state and command tips the pendulum over within 2 s:
-    /// its DARE weight, ~10⁵, magnifies the local model's extrapolation error in the target.)
+    /// re-linearised design passes the operating point's design as `anchor` and keeps its
+    /// terminal weight: P prices the tail beyond N, which plays out near the target, not at
+    /// the transient state and command of this step — a DARE there (on the pendulum, with
+    /// A 20% off under its first corrective torques and P ~10⁵) tips the loop over within
+    /// 0.3 s. The steady-state target comes from the local model (a Newton step towards the
+    /// true one, exact as the plant settles: that is what removes the fixed model's offset).
     fn new(
         model: &dyn Plant,
         p: &MpcLinearParams,
@@ -270,36 +270,36 @@ impl Design {
                 dare(&a, &b, &qx, &rr).map_err(|e| format!("terminal cost (DARE) failed: {e}"))?
             }
         };
-        let (tx, tu, sx, su) = match anchor {
-            // Steady-state target of the continuous affine model, as in the LQR:
-            // A_c δx + B_c δu = −f̄, C δx = ρ.
-            None => {
-                let mut sys = DMatrix::zeros(nx + ny, nx + nu);
-                sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
-                sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
-                sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-                let target = crate::solve::dense::pinv(&sys)
-                    .ok_or("steady-state target equations are singular")?;
-                let s_off = target.columns(0, nx) * -&fbar;
-                (
-                    target.view((0, nx), (nx, ny)).into_owned(),
-                    target.view((nx, nx), (nu, ny)).into_owned(),
-                    s_off.rows(0, nx).into_owned(),
-                    s_off.rows(nx, nu).into_owned(),
-                )
-            }
-            // The operating point's target map, re-expressed about (x̄, ū): δx_s = x_s − x̄
-            // with x_s = x_op + tx (r − y_op), so sx = x_op − x̄ + tx (ȳ − y_op), likewise su.
-            Some(op) => {
-                let dy = &y_lin - &op.y_lin;
-                (
-                    op.tx.clone(),
-                    op.tu.clone(),
-                    &op.x_lin - DVector::from_column_slice(x_lin) + &op.tx * &dy,
-                    &op.u_lin - DVector::from_column_slice(u_lin) + &op.tu * &dy,
-                )
-            }
-        };
+        // Steady-state target of the continuous affine model, as in the LQR: A_c δx + B_c δu
+        // = −f̄, C δx = ρ, solved by the pseudo-inverse. Where the steady states form a family
+        // (the soft joint's co-contraction: more inputs than outputs need) a re-linearised
+        // target takes the inputs nearest the operating point's, not the last command's, so
+        // it cannot drift along the family: δ = pinv·rhs + (I − pinv·sys) δ_op with
+        // δ_op = (0, u_op − ū).
+        let mut sys = DMatrix::zeros(nx + ny, nx + nu);
+        sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
+        sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
+        sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
+        let target =
+            crate::solve::dense::pinv(&sys).ok_or("steady-state target equations are singular")?;
+        let mut s_off = target.columns(0, nx) * -&fbar;
+        if anchor.is_some() {
+            let (_, u_op) = model.operating_point();
+            let d_op = DVector::from_fn(nx + nu, |i, _| {
+                if i < nx {
+                    0.0
+                } else {
+                    u_op[i - nx] - u_lin[i - nx]
+                }
+            });
+            s_off += &d_op - &target * (&sys * &d_op);
+        }
+        let (tx, tu, sx, su) = (
+            target.view((0, nx), (nx, ny)).into_owned(),
+            target.view((nx, nx), (nu, ny)).into_owned(),
+            s_off.rows(0, nx).into_owned(),
+            s_off.rows(nx, nu).into_owned(),
+        );
         // Hessian.
         let nz = n * nu + 1;
         let mut h = DMatrix::zeros(nz, nz);
@@ -816,10 +816,9 @@ mod tests {
 
     #[test]
     fn relinearising_removes_the_fixed_models_offset() {
-        // Hybrid PAM forearm: the PAM force is nonlinear in pressure and angle, so the design
-        // linearised at the operating point leaves a steady-state error after each step; the
-        // successive linearisation (about the measured state and the holding input) cuts it.
-        let base = RunConfig::new("hybrid-pam", "mpc-linear", "step");
+        // The PAM force (hybrid forearm) and the pressure-to-torque map (soft joint, no
+        // integral action) are nonlinear, so the design linearised at the operating point
+        // leaves a steady-state error after each step; successive linearisation removes it.
         let sse = |r: &crate::report::RunResult| {
             r.metrics.outputs[0]
                 .mean_step
@@ -828,16 +827,25 @@ mod tests {
                 .steady_state_error
                 .abs()
         };
-        let fixed = run(base.clone());
-        let relin = run(base.with("controller.relinearize", "true"));
-        assert!(fixed.status == Status::Finished && relin.status == Status::Finished);
-        assert!(
-            sse(&relin) < 0.25 * sse(&fixed),
-            "steady-state error {} (re-linearised) vs {} (fixed)",
-            sse(&relin),
-            sse(&fixed)
-        );
-        assert!(relin.metrics.cost < fixed.metrics.cost);
+        for (plant, extra) in [
+            ("hybrid-pam", &[][..]),
+            ("soft-joint", &[("controller.ki", "0")][..]),
+        ] {
+            let mut base = RunConfig::new(plant, "mpc-linear", "step");
+            for (k, v) in extra {
+                base = base.with(k, v);
+            }
+            let fixed = run(base.clone());
+            let relin = run(base.with("controller.relinearize", "true"));
+            assert!(fixed.status == Status::Finished && relin.status == Status::Finished);
+            assert!(
+                sse(&relin) < 0.1 * sse(&fixed) && sse(&relin) < 1e-3,
+                "{plant}: steady-state error {} (re-linearised) vs {} (fixed)",
+                sse(&relin),
+                sse(&fixed)
+            );
+            assert!(relin.metrics.cost < fixed.metrics.cost, "{plant}");
+        }
     }
 
     #[test]

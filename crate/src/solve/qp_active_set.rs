@@ -408,13 +408,17 @@ impl ActiveSetQp {
     fn iterate(&mut self, iterations: &mut usize) -> QpStatus {
         loop {
             self.update_ax();
-            let Some((p, _)) = self.most_violated() else {
+            let Some((p, viol)) = self.most_violated() else {
                 return QpStatus::Solved;
             };
             if self.w.iter().any(|e| e.row == p.row) {
-                // Held yet violated beyond tolerance: only rounding in a nearly dependent
-                // set does this; what we have is as good as this method gets.
-                return QpStatus::Solved;
+                // Held yet violated: rounding in a nearly dependent working set. Accept a
+                // rounding-sized violation; anything larger is reported as unconverged.
+                return if viol <= 1e3 * self.s.eps_feas {
+                    QpStatus::Solved
+                } else {
+                    QpStatus::IterationLimit
+                };
             }
             let mut slack = p.sigma * self.ax[p.row] - self.rhs(p);
             let mut t_p = 0.0;
