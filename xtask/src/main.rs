@@ -230,6 +230,11 @@ fn bench() {
     let mut c = cargo();
     c.args(["bench", "-p", "control-playground"]);
     run(c);
+    // The same MPC figures in wasm: the release module in Node.
+    build_web("wasm-release");
+    let mut c = Command::new("node");
+    c.current_dir(root()).arg("tests/bench_wasm_mpc.mjs");
+    run(c);
 }
 
 /// Build the wasm module (size-optimised profile) and generate its bindings into www/pkg.
