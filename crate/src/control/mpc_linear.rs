@@ -582,8 +582,9 @@ impl Controller for MpcLinear {
         let (n, nu) = (self.n, self.nu);
         if self.p.relinearize {
             // Paper 5's successive linearisation: about the measured state and (by default)
-            // the input that holds the current reference. A failed design (e.g. a DARE without a stabilising solution at this
-            // state) keeps the previous one.
+            // the input that holds the current reference, as the operating point's design
+            // estimates it. A design that fails here (singular target equations, a Hessian
+            // that rounding made indefinite) keeps the previous one.
             let u_lin = match self.p.relin_input {
                 RelinInput::Last => self.u_prev.as_slice().to_vec(),
                 RelinInput::Target => {
