@@ -111,9 +111,11 @@ crate::params! {
         y_max: f64 = 0.0, "rad", [0.0, 100.0];
         /// Price of violating the output bound (quadratic and linear in the slack).
         soft_weight: f64 = 1e4, "", [0.0, 1e12];
-        /// Re-linearise about the measured state and the command in force at every step
-        /// (paper 5's successive linearisation; the QP's matrices are then rebuilt each
-        /// step) instead of once about the operating point.
+        /// Re-linearise about the measured state at every step (paper 5's successive
+        /// linearisation; the QP's matrices are then rebuilt each step, ~0.1–1 ms) instead
+        /// of once about the operating point. It removes the steady-state offset that `ki`
+        /// exists for, so set ki = 0 with it: with both the loop over-corrects (paper 4's
+        /// step sequence: cost 0.30 with ki = 0, 0.44 with ki = 2, overshoot 58%).
         relinearize: bool = false, "", [0, 0];
         /// The input a re-linearised design linearises about.
         relin_input: RelinInput = RelinInput::Target, "", [0.0, 0.0];
