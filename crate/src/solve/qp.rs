@@ -125,6 +125,67 @@ struct PolishCache {
     exact: DMatrix<f64>,
 }
 
+/// Set-up checks both QP solvers share: consistent sizes, finite P, q and A.
+pub(crate) fn check_problem(
+    p: &DMatrix<f64>,
+    q: &DVector<f64>,
+    a: &DMatrix<f64>,
+    l: &DVector<f64>,
+    u: &DVector<f64>,
+) -> Result<(), String> {
+    let (n, m) = (q.len(), l.len());
+    if p.shape() != (n, n) || a.shape() != (m, n) || u.len() != m {
+        return Err(format!(
+            "inconsistent sizes: P {:?}, q {}, A {:?}, l {}, u {}",
+            p.shape(),
+            n,
+            a.shape(),
+            m,
+            u.len()
+        ));
+    }
+    if p.iter()
+        .chain(q.iter())
+        .chain(a.iter())
+        .any(|v| !v.is_finite())
+    {
+        return Err("P, q and A must be finite".into());
+    }
+    Ok(())
+}
+
+/// Replace a solver's (q, l, u) by the given ones, checked: q finite and of the same size, l
+/// and u of m rows with l ≤ u and no NaN; bounds beyond ±[`INF`] become ±INF.
+pub(crate) fn replace_vectors(
+    (dq, dl, du): (&mut DVector<f64>, &mut DVector<f64>, &mut DVector<f64>),
+    q: Option<DVector<f64>>,
+    l: Option<DVector<f64>>,
+    u: Option<DVector<f64>>,
+    m: usize,
+) -> Result<(), String> {
+    if let Some(q) = q {
+        if q.len() != dq.len() || q.iter().any(|v| !v.is_finite()) {
+            return Err("q: wrong size or not finite".into());
+        }
+        *dq = q;
+    }
+    if let Some(l) = l {
+        *dl = l.map(|v| v.max(-INF));
+    }
+    if let Some(u) = u {
+        *du = u.map(|v| v.min(INF));
+    }
+    if dl.len() != m || du.len() != m {
+        return Err("l, u: wrong size".into());
+    }
+    for i in 0..m {
+        if dl[i].is_nan() || du[i].is_nan() || dl[i] > du[i] {
+            return Err(format!("bounds of row {i}: l = {} > u = {}", dl[i], du[i]));
+        }
+    }
+    Ok(())
+}
+
 fn inf_norm(v: &DVector<f64>) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
@@ -140,24 +201,8 @@ impl QpSolver {
         u: DVector<f64>,
         s: QpSettings,
     ) -> Result<Self, String> {
+        check_problem(&p, &q, &a, &l, &u)?;
         let (n, m) = (q.len(), l.len());
-        if p.shape() != (n, n) || a.shape() != (m, n) || u.len() != m {
-            return Err(format!(
-                "inconsistent sizes: P {:?}, q {}, A {:?}, l {}, u {}",
-                p.shape(),
-                n,
-                a.shape(),
-                m,
-                u.len()
-            ));
-        }
-        if p.iter()
-            .chain(q.iter())
-            .chain(a.iter())
-            .any(|v| !v.is_finite())
-        {
-            return Err("P, q and A must be finite".into());
-        }
         let rho_scalar = s.rho;
         let (d, e, c, ps, as_) = ruiz(&p, &a, &q);
         let mut me = Self {
@@ -206,33 +251,12 @@ impl QpSolver {
         l: Option<DVector<f64>>,
         u: Option<DVector<f64>>,
     ) -> Result<(), String> {
-        if let Some(q) = q {
-            if q.len() != self.q.len() || q.iter().any(|v| !v.is_finite()) {
-                return Err("q: wrong size or not finite".into());
-            }
-            self.q = q;
-        }
-        if let Some(l) = l {
-            self.l = l.map(|v| v.max(-INF));
-        }
-        if let Some(u) = u {
-            self.u = u.map(|v| v.min(INF));
-        }
+        let m = self.a.nrows();
+        replace_vectors((&mut self.q, &mut self.l, &mut self.u), q, l, u, m)?;
         self.qs = DVector::from_fn(self.q.len(), |j, _| self.c * self.d[j] * self.q[j]);
         let scale = |v: f64, e: f64| if v.abs() >= INF { v } else { v * e };
         self.ls = DVector::from_fn(self.l.len(), |i, _| scale(self.l[i], self.e[i]));
         self.us = DVector::from_fn(self.u.len(), |i, _| scale(self.u[i], self.e[i]));
-        if self.l.len() != self.u.len() || self.l.len() != self.a.nrows() {
-            return Err("l, u: wrong size".into());
-        }
-        for i in 0..self.l.len() {
-            if self.l[i].is_nan() || self.u[i].is_nan() || self.l[i] > self.u[i] {
-                return Err(format!(
-                    "bounds of row {i}: l = {} > u = {}",
-                    self.l[i], self.u[i]
-                ));
-            }
-        }
         let rho = self.rho_vector(self.rho_scalar);
         if rho != self.rho || self.chol.l_dirty().nrows() != self.q.len() {
             self.rho = rho;
@@ -645,6 +669,36 @@ pub(crate) mod oracle {
         CscMatrix::new(r, c, colptr, rowval, nzval)
     }
 
+    /// The acceptance test for a solver's answer: solved, objective within 1e-6
+    /// (relative) of Clarabel's, constraints met within 1e-7.
+    pub fn assert_agrees(
+        r: &super::QpResult,
+        p: &DMatrix<f64>,
+        q: &DVector<f64>,
+        a: &DMatrix<f64>,
+        l: &DVector<f64>,
+        u: &DVector<f64>,
+    ) {
+        let (ok, _, obj) = solve(p, q, a, l, u);
+        assert!(ok, "oracle failed");
+        assert_eq!(r.status, super::QpStatus::Solved);
+        assert!(
+            (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
+            "objective {} vs oracle {obj}",
+            r.objective
+        );
+        let ax = a * &r.x;
+        for i in 0..ax.len() {
+            assert!(
+                ax[i] >= l[i] - 1e-7 && ax[i] <= u[i] + 1e-7,
+                "row {i}: {} ∉ [{}, {}]",
+                ax[i],
+                l[i],
+                u[i]
+            );
+        }
+    }
+
     /// A random QP with P ≻ 0 (P = GGᵀ + 0.1 I), feasible by construction (bounds around
     /// A x₀), about a fifth of its bounds infinite.
     pub fn random_qp(
@@ -758,27 +812,17 @@ mod tests {
         l: DVector<f64>,
         u: DVector<f64>,
     ) {
-        let (ok, _, obj) = oracle::solve(&p, &q, &a, &l, &u);
-        assert!(ok, "oracle failed");
-        let mut s =
-            QpSolver::new(p, q, a.clone(), l.clone(), u.clone(), QpSettings::default()).unwrap();
-        let r = s.solve();
-        assert_eq!(r.status, QpStatus::Solved);
-        assert!(
-            (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
-            "objective {} vs oracle {obj}",
-            r.objective
-        );
-        let ax = &a * &r.x;
-        for i in 0..ax.len() {
-            assert!(
-                ax[i] >= l[i] - 1e-7 && ax[i] <= u[i] + 1e-7,
-                "row {i}: {} ∉ [{}, {}]",
-                ax[i],
-                l[i],
-                u[i]
-            );
-        }
+        let r = QpSolver::new(
+            p.clone(),
+            q.clone(),
+            a.clone(),
+            l.clone(),
+            u.clone(),
+            QpSettings::default(),
+        )
+        .unwrap()
+        .solve();
+        oracle::assert_agrees(&r, &p, &q, &a, &l, &u);
     }
 
     #[test]

@@ -22,7 +22,7 @@
 //! ADMM solver in [`super::qp`] stays for problems with a semidefinite P (LPs, the solver
 //! tests' degenerate cases). Benchmark `mpc` prints both on paper 4's problem.
 
-use super::qp::{QpResult, QpStatus, INF};
+use super::qp::{check_problem, replace_vectors, QpResult, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -99,20 +99,8 @@ impl ActiveSetQp {
         u: DVector<f64>,
         s: ActiveSetSettings,
     ) -> Result<Self, String> {
+        check_problem(&p, &q, &a, &l, &u)?;
         let (n, m) = (q.len(), l.len());
-        if p.shape() != (n, n) || a.shape() != (m, n) || u.len() != m {
-            return Err(format!(
-                "inconsistent sizes: P {:?}, q {}, A {:?}, l {}, u {}",
-                p.shape(),
-                n,
-                a.shape(),
-                m,
-                u.len()
-            ));
-        }
-        if p.iter().chain(a.iter()).any(|v| !v.is_finite()) {
-            return Err("P and A must be finite".into());
-        }
         let chol = nalgebra::Cholesky::new(p.clone())
             .ok_or("P is not positive definite (the active-set method needs it; use ADMM)")?;
         let pinv_at = chol.solve(&a.transpose());
@@ -160,30 +148,7 @@ impl ActiveSetQp {
         l: Option<DVector<f64>>,
         u: Option<DVector<f64>>,
     ) -> Result<(), String> {
-        if let Some(q) = q {
-            if q.len() != self.n || q.iter().any(|v| !v.is_finite()) {
-                return Err("q: wrong size or not finite".into());
-            }
-            self.q = q;
-        }
-        if let Some(l) = l {
-            self.l = l.map(|v| v.max(-INF));
-        }
-        if let Some(u) = u {
-            self.u = u.map(|v| v.min(INF));
-        }
-        if self.l.len() != self.m || self.u.len() != self.m {
-            return Err("l, u: wrong size".into());
-        }
-        for i in 0..self.m {
-            if self.l[i].is_nan() || self.u[i].is_nan() || self.l[i] > self.u[i] {
-                return Err(format!(
-                    "bounds of row {i}: l = {} > u = {}",
-                    self.l[i], self.u[i]
-                ));
-            }
-        }
-        Ok(())
+        replace_vectors((&mut self.q, &mut self.l, &mut self.u), q, l, u, self.m)
     }
 
     /// Start the next solve from the active set that y marks (y > 0: upper bound active,
@@ -520,27 +485,18 @@ mod tests {
         l: DVector<f64>,
         u: DVector<f64>,
     ) -> QpResult {
-        let (ok, _, obj) = oracle::solve(&p, &q, &a, &l, &u);
-        assert!(ok, "oracle failed");
-        let r = ActiveSetQp::new(p, q, a.clone(), l.clone(), u.clone(), Default::default())
-            .unwrap()
-            .solve();
-        assert_eq!(r.status, QpStatus::Solved);
-        assert!(
-            (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
-            "objective {} vs oracle {obj}",
-            r.objective
-        );
+        let r = ActiveSetQp::new(
+            p.clone(),
+            q.clone(),
+            a.clone(),
+            l.clone(),
+            u.clone(),
+            Default::default(),
+        )
+        .unwrap()
+        .solve();
+        oracle::assert_agrees(&r, &p, &q, &a, &l, &u);
         let ax = &a * &r.x;
-        for i in 0..ax.len() {
-            assert!(
-                ax[i] >= l[i] - 1e-7 && ax[i] <= u[i] + 1e-7,
-                "row {i}: {} ∉ [{}, {}]",
-                ax[i],
-                l[i],
-                u[i]
-            );
-        }
         // KKT: stationarity to rounding, multipliers of the right sign and complementary.
         assert!(r.dual_res <= 1e-8, "dual residual {}", r.dual_res);
         for i in 0..ax.len() {
