@@ -9,7 +9,7 @@
 //! The point is the model's operating point, fixed (the QP's matrices never change), or —
 //! with `relinearize` — the measured state and the input that holds the current reference,
 //! at every step: paper 5's successive linearisation ("MPC-NSL"), which rebuilds the QP each
-//! step (~0.1–1 ms) and removes the fixed model's steady-state offset without integral
+//! step (~0.1–0.6 ms) and removes the fixed model's steady-state offset without integral
 //! action. The terminal weight stays the operating point's (see `Design::new` for why).
 //!
 //! Cost (paper 4 eq. 4.1 in spirit: output error Q, input R, input rate S):
@@ -112,7 +112,7 @@ crate::params! {
         /// Price of violating the output bound (quadratic and linear in the slack).
         soft_weight: f64 = 1e4, "", [0.0, 1e12];
         /// Re-linearise about the measured state at every step (paper 5's successive
-        /// linearisation; the QP's matrices are then rebuilt each step, ~0.1–1 ms) instead
+        /// linearisation; the QP's matrices are then rebuilt each step, ~0.1–0.6 ms) instead
         /// of once about the operating point. It removes the steady-state offset that `ki`
         /// exists for, so set ki = 0 with it: with both the loop over-corrects (paper 4's
         /// step sequence: cost 0.30 with ki = 0, 0.44 with ki = 2, overshoot 58%).
