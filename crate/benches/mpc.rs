@@ -67,12 +67,7 @@ fn run(solver: &str) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         ours.push(sim.trace().solve_time_us[k]);
         iters.push(sim.trace().iterations[k] as f64);
         if k % 25 == 0 {
-            let m = sim
-                .controller()
-                .as_any()
-                .unwrap()
-                .downcast_ref::<MpcLinear>()
-                .unwrap();
+            let m = MpcLinear::of(sim.controller()).unwrap();
             let e = m.export().unwrap();
             theirs.push(clarabel_us(&e.p, &e.q, &e.a, &e.l, &e.u));
         }

@@ -9,6 +9,7 @@
 //! Errors print one line naming the offending id, key or value and exit with status 2.
 
 use control_playground::config::{parse_assignment, RunConfig};
+use control_playground::control::mpc_linear::MpcLinear;
 use control_playground::params::ConfigError;
 use control_playground::plant::{self, jacobian};
 use control_playground::{report, schema};
@@ -165,15 +166,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                 .step
                 .ok_or_else(|| ConfigError::new("--step", "is required"))?;
             let mut sim = cfg.build()?;
-            let mpc = |sim: &control_playground::sim::Simulation| {
-                sim.controller()
-                    .as_any()
-                    .and_then(|a| {
-                        a.downcast_ref::<control_playground::control::mpc_linear::MpcLinear>()
-                    })
-                    .is_some()
-            };
-            if !mpc(&sim) {
+            if MpcLinear::of(sim.controller()).is_none() {
                 return Err(ConfigError::new(
                     "controller",
                     format!(
@@ -191,13 +184,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                     ));
                 }
             }
-            let ctrl = sim
-                .controller()
-                .as_any()
-                .and_then(|a| {
-                    a.downcast_ref::<control_playground::control::mpc_linear::MpcLinear>()
-                })
-                .expect("checked");
+            let ctrl = MpcLinear::of(sim.controller()).expect("checked");
             let e = ctrl
                 .export()
                 .ok_or_else(|| ConfigError::new("--step", "no QP was solved at that step"))?;

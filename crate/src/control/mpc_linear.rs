@@ -403,6 +403,11 @@ impl Design {
 }
 
 impl MpcLinear {
+    /// The linear MPC behind a controller, if it is one (for its QP export).
+    pub fn of(c: &dyn Controller) -> Option<&MpcLinear> {
+        c.as_any()?.downcast_ref::<MpcLinear>()
+    }
+
     fn nz(&self) -> usize {
         self.n * self.nu + 1
     }
@@ -751,12 +756,7 @@ mod tests {
         let mut sim = cfg.build().unwrap();
         let mut checked = 0;
         while sim.step() {
-            let mpc = sim
-                .controller()
-                .as_any()
-                .unwrap()
-                .downcast_ref::<MpcLinear>()
-                .unwrap();
+            let mpc = MpcLinear::of(sim.controller()).unwrap();
             let e = mpc.export().unwrap();
             let dm = |rows: &Vec<Vec<f64>>| {
                 DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
@@ -793,12 +793,7 @@ mod tests {
         // At (x_op, u_op) with the operating point as anchor, every matrix is the same.
         let cfg = RunConfig::new("direct-drive", "mpc-linear", "multi-step");
         let sim = cfg.build().unwrap();
-        let m = sim
-            .controller()
-            .as_any()
-            .unwrap()
-            .downcast_ref::<MpcLinear>()
-            .unwrap();
+        let m = MpcLinear::of(sim.controller()).unwrap();
         let (x, u) = m.model.operating_point();
         let d = Design::new(
             m.model.as_ref(),

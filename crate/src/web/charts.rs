@@ -41,6 +41,34 @@ type Chart<'a> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// Time axis over the run's duration, value axis [lo, hi] with its label, light grid: the
+/// frame the angle and command charts share.
+fn axes<'a>(
+    root: &'a DrawingArea<CanvasBackend, plotters::coord::Shift>,
+    duration: f64,
+    lo: f64,
+    hi: f64,
+    y_desc: String,
+) -> Result<Chart<'a>, JsValue> {
+    let mut chart = ChartBuilder::on(root)
+        .margin(6)
+        .margin_right(18)
+        .x_label_area_size(22)
+        .y_label_area_size(52)
+        .build_cartesian_2d(0.0..duration.max(1e-9), lo..hi)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .y_desc(y_desc)
+        .light_line_style(RGBColor(240, 240, 240))
+        .max_light_lines(2)
+        .x_labels(8)
+        .y_labels(6)
+        .draw()
+        .map_err(draw_err)?;
+    Ok(chart)
+}
+
 /// A solid line with its legend entry.
 fn line(
     chart: &mut Chart,
@@ -253,23 +281,7 @@ impl Charts {
             .map_or(String::new(), |s| s.display_unit.clone());
         let names: Vec<String> = self.meta.outputs.iter().map(|s| s.name.clone()).collect();
         let (lo, hi) = self.padded(0);
-        let dur = self.meta.duration.max(1e-9);
-        let mut chart = ChartBuilder::on(&root)
-            .margin(6)
-            .margin_right(18)
-            .x_label_area_size(22)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..dur, lo..hi)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .y_desc(format!("angle [{unit}]"))
-            .light_line_style(RGBColor(240, 240, 240))
-            .max_light_lines(2)
-            .x_labels(8)
-            .y_labels(6)
-            .draw()
-            .map_err(draw_err)?;
+        let mut chart = axes(&root, self.meta.duration, lo, hi, format!("angle [{unit}]"))?;
         let no = names.len();
         for (i, name) in names.iter().enumerate() {
             let c = COLORS[i % COLORS.len()];
@@ -304,23 +316,8 @@ impl Charts {
         let mut units: Vec<String> = inputs.iter().map(|(_, u)| u.clone()).collect();
         units.dedup();
         let (lo, hi) = self.padded(1);
-        let dur = self.meta.duration.max(1e-9);
-        let mut chart = ChartBuilder::on(&root)
-            .margin(6)
-            .margin_right(18)
-            .x_label_area_size(22)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..dur, lo..hi)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .y_desc(format!("command [{}]", units.join(", ")))
-            .light_line_style(RGBColor(240, 240, 240))
-            .max_light_lines(2)
-            .x_labels(8)
-            .y_labels(6)
-            .draw()
-            .map_err(draw_err)?;
+        let y_desc = format!("command [{}]", units.join(", "));
+        let mut chart = axes(&root, self.meta.duration, lo, hi, y_desc)?;
         for (i, (name, unit)) in inputs.iter().enumerate() {
             let c = COLORS[(i + 2) % COLORS.len()];
             self.polyline(1, i, cols);
