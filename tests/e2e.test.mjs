@@ -10,6 +10,9 @@ import { chromium } from 'playwright-core';
 
 const CLI = process.env.CP_CLI, XTASK = process.env.CP_XTASK, WWW = process.env.CP_WWW, DOCS = process.env.CP_DOCS;
 let server, browser, base;
+// The server's last requests, printed when a page fails to load (to tell a stalled server
+// from a stalled browser).
+const serverLog = [];
 const figures = {};
 
 before(async () => {
@@ -17,7 +20,8 @@ before(async () => {
   // The project's own static server (the one `cargo xtask serve` runs), on a free port.
   for (let attempt = 0; attempt < 5 && !base; attempt++) {
     const port = 20000 + Math.floor(Math.random() * 20000);
-    server = spawn(XTASK, ['serve', '--no-build', '--port', String(port)], { stdio: ['ignore', 'pipe', 'pipe'] });
+    server = spawn(XTASK, ['serve', '--no-build', '--port', String(port)], { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, CP_SERVE_LOG: '1' } });
+    server.stderr.on('data', (d) => { serverLog.push(String(d)); if (serverLog.length > 400) serverLog.splice(0, 100); });
     base = await new Promise((resolve) => {
       const t = setTimeout(() => resolve(null), 5000);
       server.stdout.on('data', (d) => { if (String(d).includes('http://')) { clearTimeout(t); resolve(`http://127.0.0.1:${port}`); } });
@@ -42,6 +46,13 @@ async function newPage() {
   page.errors = [];
   page.on('pageerror', (e) => page.errors.push(e.message));
   page.on('console', (m) => { if (m.type() === 'error' && !m.text().includes('favicon')) page.errors.push(m.text()); });
+  const goto = page.goto.bind(page);
+  page.goto = async (url, opts) => {
+    try { return await goto(url, opts); } catch (e) {
+      console.log(`SERVER LOG before the failed navigation to ${url}\n` + serverLog.join('').split('\n').slice(-40).join('\n'));
+      throw e;
+    }
+  };
   return page;
 }
 
@@ -234,5 +245,156 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
     mkdirSync(DOCS, { recursive: true });
     await page.screenshot({ path: join(DOCS, 'screenshot.png'), fullPage: true });
   }
+  await page.close();
+});
+
+function cliJson(args) {
+  return JSON.parse(execFileSync(CLI, args, { maxBuffer: 1 << 30 }));
+}
+
+// Pixels of a canvas close to a CSS colour (an overlay's layer colour).
+const colorPixels = (page, id, hex) => page.evaluate(([id, hex]) => {
+  const c = document.getElementById(id);
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  const [r, g, b] = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+  let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - r) < 12 && Math.abs(d[i + 1] - g) < 12 && Math.abs(d[i + 2] - b) < 12) n++;
+  return n;
+}, [id, hex]);
+
+test('an experiment link runs every variant, overlays them and shows the paper beside ours (= CLI)', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper4-pid-vs-mpc&sim.duration=20&autorun=1');
+  const r = await waitEnd(page, 120000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  // One legend entry per variant, each drawn in its own colour on the angle chart.
+  const legend = await page.$$eval('#legend li', (li) => li.map((l) => l.textContent.trim()));
+  assert.deepEqual(legend, ['PID', 'Linear MPC']);
+  const palette = await page.evaluate(() => [...document.querySelectorAll('#legend .swatch')].map((s) => s.style.background));
+  assert.equal(palette.length, 2);
+  for (const [i, hex] of [[0, '#1f77b4'], [1, '#d62728']]) assert.ok(await colorPixels(page, 'chart-angles', hex) > 200, `variant ${i} not drawn`);
+  // A variant switched off disappears from the chart.
+  await page.click('#legend li:nth-child(2) input');
+  await page.waitForTimeout(300);
+  assert.ok(await colorPixels(page, 'chart-angles', '#d62728') < 50, 'hidden variant still drawn');
+  await page.click('#legend li:nth-child(2) input');
+  // The summary: the CLI's numbers (all but wall-clock solve times), the thesis's beside them.
+  const cli = cliJson(['experiment', 'run', 'paper4-pid-vs-mpc', '--set', 'sim.duration=20']);
+  const shown = await page.$$eval('#exp-summary td[data-value]', (tds) => tds.map((td) => [td.dataset.variant, td.dataset.column, Number(td.dataset.value)]));
+  const cols = cli.summary.columns.map((c) => c.key);
+  let compared = 0;
+  for (const [variant, column, value] of shown) {
+    const row = cli.summary.rows.find((rr) => rr[0] === variant);
+    const want = row[cols.indexOf(column)];
+    if (column.startsWith('solve')) continue;
+    assert.equal(value, want, `${variant} ${column}`);
+    compared++;
+  }
+  assert.ok(compared >= 14, `compared ${compared} cells`);
+  const paperCells = await page.$$eval('#exp-summary td.paper', (tds) => tds.map((td) => td.textContent));
+  assert.ok(paperCells.includes('3.711'), paperCells.join('|'));
+  assert.match(await page.textContent('#exp-summary'), /paper: avg\. overshoot/);
+  // The bar charts (overshoot; max solve time against the 300 Hz period) are drawn.
+  assert.equal(await page.$$eval('#exp-bars canvas', (c) => c.length), 2);
+  assert.ok(await colorPixels(page, 'bars-solve_max', '#d62728') > 100, 'control-period line');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('Keep pins a run; the next run is drawn over it; pinned runs survive a controller change', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2']] }, { autorun: '1' }));
+  assert.equal((await waitEnd(page)).state, 'done');
+  await page.click('#keep');
+  await page.selectOption('#controller', 'pid');
+  await page.fill('input[data-key="sim.duration"]', '2');
+  const before = await page.evaluate(() => __app.runCount);
+  await page.click('#run');
+  await page.waitForFunction((n) => window.__app.runCount > n, before);
+  assert.equal((await waitEnd(page)).state, 'done');
+  const layers = await page.evaluate(() => __app.layers);
+  assert.deepEqual(layers.map((l) => l.kind), ['kept', 'current']);
+  assert.ok(layers.every((l) => l.visible && l.samples === 2001), JSON.stringify(layers));
+  assert.match(layers[0].label, /^#1 ctc-pd/);
+  for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-angles', hex) > 200, hex);
+  await page.click('#clear');
+  assert.deepEqual((await page.evaluate(() => __app.layers)).map((l) => l.kind), ['current']);
+  await page.close();
+});
+
+const TUNE = { plant: 'soft-joint', controller: 'pid', scenario: 'step', set: [['sim.duration', '2']] };
+const tuneQuery = (workers) => qs(TUNE, { tune: '1', 'tune.method': 'pso', 'tune.iterations': '6', 'tune.agents': '6', 'tune.seed': '5', 'tune.objective': 'ise,input_energy:0.001', 'tune.workers': String(workers), autorun: '1' })
+  + '&tune.param=' + encodeURIComponent('controller.kp=1:40:log') + '&tune.param=' + encodeURIComponent('controller.kd=0:2');
+
+test('tuning streams a convergence chart whose best never rises; Apply best fills the form; = the CLI bit for bit', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?' + tuneQuery(2));
+  await page.waitForFunction(() => window.__app);
+  // While it runs, sample the history the chart is drawn from.
+  const seen = [];
+  for (let i = 0; i < 200; i++) {
+    const s = await page.evaluate(() => ({ state: __app.state, n: (__app.tuneHistory || []).length }));
+    seen.push(s.n);
+    if (s.state !== 'tuning' && s.state !== 'idle' && s.state !== 'loading') break;
+    await page.waitForTimeout(25);
+  }
+  await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
+  const rep = await page.evaluate(() => __app.tune);
+  assert.ok(rep, JSON.stringify(await page.evaluate(() => __app.error)));
+  assert.ok(new Set(seen).size >= 3, `history grew while running: ${seen.join(',')}`);
+  const best = rep.history.map((h) => h.best_cost);
+  assert.equal(best.length, 7);
+  for (let i = 1; i < best.length; i++) assert.ok(best[i] <= best[i - 1], `best rose at ${i}: ${best}`);
+  assert.ok((await ink(page)).length && await colorPixels(page, 'chart-convergence', '#1f77b4') > 100, 'convergence chart drawn');
+  // The same request through the CLI: the same result, bit for bit (wasm = native, 2 workers = 2 threads).
+  const args = ['tune', '--plant', 'soft-joint', '--controller', 'pid', '--scenario', 'step', '--set', 'sim.duration=2', '--method', 'pso',
+    '--param', 'controller.kp=1:40:log', '--param', 'controller.kd=0:2', '--objective', 'ise,input_energy:0.001', '--iterations', '6', '--agents', '6', '--seed', '5'];
+  const cli = cliJson(args);
+  assert.deepEqual(rep.best, cli.best);
+  assert.deepEqual(rep.history, cli.history);
+  // Apply best: the form takes the found gains.
+  await page.click('#tune-apply');
+  assert.equal(await page.inputValue('input[data-key="controller.kp"]'), cli.best.set[0][1]);
+  assert.equal(await page.inputValue('input[data-key="controller.kd"]'), cli.best.set[1][1]);
+  assert.match(page.url(), /controller\.kp=/);
+  // One worker gives the same result.
+  await page.goto(base + '/?' + tuneQuery(1));
+  await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
+  assert.deepEqual(await page.evaluate(() => __app.tune.best), cli.best);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('on a phone-sized screen nothing scrolls sideways and the charts fit', async () => {
+  const page = await browser.newPage({ viewport: { width: 390, height: 844 } });
+  await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=2&autorun=1');
+  assert.equal((await waitEnd(page, 120000)).state, 'done');
+  const w = await page.evaluate(() => ({ doc: document.documentElement.scrollWidth, charts: ['chart-angles', 'chart-inputs', 'chart-solve', 'chart-extra'].map((id) => document.getElementById(id).getBoundingClientRect().right) }));
+  assert.ok(w.doc <= 390, `page is ${w.doc} px wide`);
+  for (const r of w.charts) assert.ok(r <= 390, `a chart ends at ${r} px`);
+  const k = await ink(page);
+  for (const f of k) assert.ok(f > 0.02, `blank chart: ${k}`);
+  await page.close();
+});
+
+test('Stop ends a tuning run at once with the best so far, and the pool works again', async () => {
+  const page = await newPage();
+  const q = qs(TUNE, { tune: '1', 'tune.method': 'pso', 'tune.iterations': '200', 'tune.agents': '10', 'tune.objective': 'ise', autorun: '1' }) + '&tune.param=' + encodeURIComponent('controller.kp=1:40:log');
+  await page.goto(base + '/?' + q);
+  await page.waitForFunction(() => window.__app && window.__app.state === 'tuning' && (window.__app.tuneHistory || []).length >= 2, null, { timeout: 60000 });
+  const ms = await page.evaluate(() => new Promise((resolve) => {
+    const t0 = performance.now();
+    document.getElementById('stop').click();
+    const poll = () => (window.__app.state === 'stopped' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
+    poll();
+  }));
+  figures.tune_stop_ms = ms;
+  assert.ok(ms < 500, `stop took ${ms} ms`);
+  const rep = await page.evaluate(() => __app.tune);
+  assert.equal(rep.status, 'stopped');
+  assert.ok(Number.isFinite(rep.best.cost) && rep.history.length >= 2);
+  // The pool's workers were replaced: an experiment runs right after.
+  await page.goto(base + '/?experiment=paper4-pid-vs-mpc&sim.duration=2&autorun=1');
+  assert.equal((await waitEnd(page, 60000)).state, 'done');
   await page.close();
 });

@@ -1,21 +1,35 @@
-// Control Playground page: forms generated from the core's catalogue, runs in a Web Worker,
-// live plotters-canvas charts drawn by the same wasm module on this thread.
-import init, { catalog, validate, Charts } from './pkg/control_playground.js';
+// Control Playground page: forms generated from the core's catalogue, runs in Web Workers,
+// live plotters-canvas charts drawn by the same wasm module on this thread. Three modes share
+// the charts: a single run (with runs the student keeps drawn under it), an experiment (a
+// paper's comparison: its variants overlaid, the summary beside the paper's numbers) and
+// tuning (PSO or Nelder–Mead over a pool of workers).
+import init, { catalog, validate, experiments, experiment_jobs, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, WebTuner, palette } from './pkg/control_playground.js';
 import { drawRobot } from './robot.js';
+import { Form } from './form.js';
+import { Pool } from './pool.js';
 
-await init();
+// Compiled once here and handed to every worker (see worker.js).
+const WASM_URL = new URL('./pkg/control_playground_bg.wasm', import.meta.url);
+const wasmModule = await WebAssembly.compileStreaming(fetch(WASM_URL)).catch(async () => WebAssembly.compile(await (await fetch(WASM_URL)).arrayBuffer()));
+await init({ module_or_path: wasmModule });
 const CAT = catalog();
+const EXPS = experiments();
+const COLORS = palette();
 const $ = (id) => document.getElementById(id);
 const query = new URLSearchParams(location.search);
 const embed = query.get('embed') === '1';
 if (embed) document.body.classList.add('embed');
 
 // Exposed for the end-to-end tests and for curious students (open the console).
-const app = (window.__app = { state: 'loading', frameTimes: [], summary: null, json: null, error: null, urlErrors: [] });
+const app = (window.__app = { state: 'loading', frameTimes: [], summary: null, json: null, error: null, urlErrors: [], experiment: null, tune: null });
 
 const byId = (list, id) => list.find((e) => e.id === id);
-const plantsFor = () => CAT.plants;
 const controllersFor = (plant) => CAT.controllers.filter((c) => c.plants.includes(plant));
+const MAX_KEPT = 8;
+// Workers for experiments and tuning: one per core, at most 4 (more only contend).
+const hw = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, 8));
+const urlWorkers = Number(query.get('tune.workers'));
+const POOL_SIZE = Number.isInteger(urlWorkers) && urlWorkers >= 1 && urlWorkers <= 8 ? urlWorkers : Math.min(hw, 4);
 
 // ---------- selection from the URL, with clear errors for bad ids ----------
 function pickFromUrl(kind, list, fallback) {
@@ -29,177 +43,52 @@ const sel = {};
 sel.plant = pickFromUrl('plant', CAT.plants, 'soft-joint');
 sel.controller = pickFromUrl('controller', controllersFor(sel.plant), controllersFor(sel.plant)[0].id);
 sel.scenario = pickFromUrl('scenario', CAT.scenarios, 'step');
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed']);
-let urlOverrides = new Map([...query.entries()].filter(([k]) => !RESERVED.has(k) && k.includes('.')));
+let experimentId = query.get('experiment');
+if (experimentId !== null && !byId(EXPS, experimentId)) {
+  app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
+  experimentId = null;
+}
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune']);
+const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
+let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
 for (const [k] of query.entries()) {
-  if (!RESERVED.has(k) && !k.includes('.')) app.urlErrors.push({ field: k, message: `unknown link parameter '${k}' (overrides are written namespace.key=value)` });
+  if (!isReserved(k) && !k.includes('.')) app.urlErrors.push({ field: k, message: `unknown link parameter '${k}' (overrides are written namespace.key=value)` });
 }
 
-// ---------- parameter forms ----------
-const fmt = (v) => (Array.isArray(v) ? v.join(',') : String(v));
-
-// Layered defaults, as the core resolves them: built-in < scenario < plant paper settings.
-function defaults() {
-  const d = new Map();
-  const plant = byId(CAT.plants, sel.plant), ctrl = byId(CAT.controllers, sel.controller), scen = byId(CAT.scenarios, sel.scenario);
-  for (const [ns, specs] of [['plant', plant.params], ['controller', ctrl.params], ['scenario', scen.params], ['sim', CAT.sim]]) {
-    for (const s of specs) d.set(`${ns}.${s.key}`, fmt(s.default));
-  }
-  for (const p of plant.params) d.set(`true.${p.key}`, fmt(p.default));
-  for (const { key, value } of [...scen.defaults, ...plant.defaults]) {
-    const [ns, k] = [key.slice(0, key.indexOf('.')), key.slice(key.indexOf('.') + 1)];
-    const dest = ns === 'sim' ? 'sim' : ns === sel.controller ? 'controller' : ns === sel.scenario ? 'scenario' : null;
-    if (dest) d.set(`${dest}.${k}`, value);
-  }
-  // A plant override also moves the true plant's default.
-  return d;
-}
-
-function specOf(key) {
-  const [ns, k] = [key.slice(0, key.indexOf('.')), key.slice(key.indexOf('.') + 1)];
-  const list = { plant: byId(CAT.plants, sel.plant).params, true: byId(CAT.plants, sel.plant).params, model: byId(CAT.plants, sel.plant).params,
-    controller: byId(CAT.controllers, sel.controller).params, scenario: byId(CAT.scenarios, sel.scenario).params, sim: CAT.sim }[ns];
-  return list ? list.find((s) => s.key === k) : undefined;
-}
-
-// Angles are SI (rad) in the core, the CLI and links; the form shows degrees, as the papers do.
-const DEG = 180 / Math.PI;
-const angular = (spec) => spec.unit === 'rad' || spec.unit === 'rad/s';
-const shownUnit = (spec) => (spec.unit === 'rad' ? 'deg' : spec.unit === 'rad/s' ? 'deg/s' : spec.unit);
-const tidy = (x) => String(Number(x.toPrecision(12)));
-const mapNumbers = (text, f) => text.replace(/^\[|\]$/g, '').split(',').map((p) => (p.trim() !== '' && Number.isFinite(Number(p)) ? f(Number(p)) : p)).join(',');
-const toShown = (spec, si) => (angular(spec) && si.trim() !== '' ? mapNumbers(si, (v) => tidy(v * DEG)) : si);
-const toSI = (spec, shown) => (angular(spec) && shown.trim() !== '' ? mapNumbers(shown, (v) => String(v / DEG)) : shown);
-const shownRange = (spec) => (angular(spec) ? [tidy(spec.min * DEG), tidy(spec.max * DEG)] : [spec.min, spec.max]);
-
-// Client-side check mirroring the core's (the core validates again on Run); `text` is in the
-// units shown.
-function check(spec, text) {
-  const t = text.trim();
-  const k = angular(spec) ? 1 / DEG : 1;
-  const inRange = (v) => Number.isFinite(v) && v * k >= spec.min && v * k <= spec.max;
-  const num = (s) => (s.trim() === '' ? NaN : Number(s));
-  const [lo, hi] = shownRange(spec);
-  switch (spec.type) {
-    case 'real': { const v = num(t); return inRange(v) ? null : !Number.isFinite(v) ? 'must be a finite number' : `${v} is outside the valid range [${lo}, ${hi}]`; }
-    case 'integer': { const v = num(t); return Number.isInteger(v) && inRange(v) ? null : `expected an integer in [${lo}, ${hi}]`; }
-    case 'vector': {
-      if (t === '') return null;
-      for (const p of t.replace(/^\[|\]$/g, '').split(',')) { const v = num(p); if (!inRange(v)) return `'${p.trim()}' must be a number in [${lo}, ${hi}]`; }
-      return null;
-    }
-    default: return null;
-  }
-}
-
-function paramRow(key, spec, value, def) {
-  const row = document.createElement('div');
-  row.className = 'param';
-  row.dataset.key = key;
-  const name = document.createElement('label');
-  name.className = 'name';
-  const unit = shownUnit(spec);
-  const [lo, hi] = shownRange(spec);
-  // Shown in degrees where the core works in rad; the SI text is kept until the field is edited,
-  // so links round-trip exactly.
-  const shownValue = toShown(spec, value), shownDef = toShown(spec, def);
-  name.textContent = spec.key + (unit ? ` [${unit}]` : '');
-  name.title = `${spec.doc}${spec.min !== undefined ? `\nrange [${lo}, ${hi}]` : ''}\ndefault ${shownDef}`;
-  let input;
-  if (spec.type === 'choice' || spec.type === 'bool') {
-    input = document.createElement('select');
-    for (const o of spec.type === 'bool' ? ['false', 'true'] : spec.options) input.append(new Option(o, o));
-  } else {
-    input = document.createElement('input');
-    input.type = 'text';
-    input.inputMode = spec.type === 'vector' ? 'text' : 'decimal';
-  }
-  input.value = shownValue;
-  input.dataset.key = key;
-  input.dataset.default = shownDef;
-  input.dataset.si = value;
-  input.dataset.shown = shownValue;
-  input.spec = spec;
-  input.setAttribute('aria-label', key);
-  name.htmlFor = input.id = 'p-' + key.replace(/\./g, '-');
-  const msg = document.createElement('div');
-  msg.className = 'msg';
-  row.append(name, input, msg);
-  const refresh = () => {
-    const err = check(spec, input.value);
-    msg.textContent = err ? `${key}: ${err}` : '';
-    row.classList.toggle('invalid', !!err);
-    row.classList.toggle('changed', input.value.trim() !== shownDef);
-  };
-  input.refresh = refresh;
-  input.addEventListener('input', () => { refresh(); updateUrl(); });
-  input.addEventListener('change', () => { refresh(); updateUrl(); });
-  refresh();
-  return row;
-}
-
+// ---------- form ----------
+const form = new Form(CAT, $('params'), () => updateUrl());
 function buildForm() {
-  const form = $('params');
-  form.replaceChildren();
-  const d = defaults();
-  const sections = [
-    ['plant', `Plant: ${byId(CAT.plants, sel.plant).name}`, byId(CAT.plants, sel.plant).params],
-    ['controller', `Controller: ${byId(CAT.controllers, sel.controller).name}`, byId(CAT.controllers, sel.controller).params],
-    ['scenario', `Scenario: ${byId(CAT.scenarios, sel.scenario).name}`, byId(CAT.scenarios, sel.scenario).params],
-    ['sim', 'Simulation', CAT.sim],
-  ];
-  for (const [ns, title, specs] of sections) {
-    const fs = document.createElement('fieldset');
-    fs.append(Object.assign(document.createElement('legend'), { textContent: title }));
-    for (const s of specs) {
-      const key = `${ns}.${s.key}`;
-      fs.append(paramRow(key, s, urlOverrides.get(key) ?? d.get(key), d.get(key)));
-    }
-    form.append(fs);
-  }
-  // Parameter variation: the simulated plant differs from the controller's model.
-  const det = document.createElement('details');
-  det.append(Object.assign(document.createElement('summary'), { textContent: 'True plant differs from the model (parameter variation)' }));
-  for (const s of byId(CAT.plants, sel.plant).params) {
-    const key = `true.${s.key}`;
-    const def = d.get(key);
-    det.append(paramRow(key, s, urlOverrides.get(key) ?? def, def));
-  }
-  if ([...urlOverrides.keys()].some((k) => k.startsWith('true.'))) det.open = true;
-  form.append(det);
+  form.build(sel, urlOverrides);
   const pe = byId(CAT.plants, sel.plant);
   $('paper').textContent = `${pe.paper} — ${pe.equations}`;
-  // Unknown override keys from the link are reported, not silently dropped.
-  for (const k of urlOverrides.keys()) {
-    if (!specOf(k)) app.urlErrors.push({ field: k, message: 'unknown parameter in the link' });
-  }
-}
-
-function overrides() {
-  const set = [];
-  for (const input of $('params').querySelectorAll('[data-key]')) {
-    if (input.tagName === 'DIV') continue;
-    const v = input.value.trim();
-    if (v === input.dataset.default) continue;
-    set.push([input.dataset.key, v === input.dataset.shown ? input.dataset.si : toSI(input.spec, v)]);
-  }
-  return set;
+  app.urlErrors.push(...form.unknown);
+  fillExtraKinds();
+  buildTunePanel();
 }
 
 function config() {
-  return { plant: sel.plant, controller: sel.controller, scenario: sel.scenario, set: overrides() };
+  return { plant: sel.plant, controller: sel.controller, scenario: sel.scenario, set: form.overrides() };
 }
 
-function linkFor(cfg, extra = {}) {
-  const q = new URLSearchParams({ plant: cfg.plant, controller: cfg.controller, scenario: cfg.scenario });
-  for (const [k, v] of cfg.set) q.set(k, v);
+function linkFor(extra = {}) {
+  const q = new URLSearchParams();
+  if (experimentId) {
+    q.set('experiment', experimentId);
+    for (const [k, v] of expOverrides().set) q.append(k, v);
+  } else {
+    const cfg = config();
+    q.set('plant', cfg.plant); q.set('controller', cfg.controller); q.set('scenario', cfg.scenario);
+    for (const [k, v] of cfg.set) q.set(k, v);
+    if ($('tune-panel').open) for (const [k, v] of tuneUrl()) q.append(k, v);
+  }
+  if ($('extra-kind').value && $('extra-kind').value !== defaultExtra()) q.set('chart', $('extra-kind').value);
   if (embed) q.set('embed', '1');
   for (const [k, v] of Object.entries(extra)) q.set(k, v);
   return `${location.pathname}?${q}`;
 }
 
 function updateUrl() {
-  history.replaceState(null, '', linkFor(config()));
+  history.replaceState(null, '', linkFor());
 }
 
 function fillSelect(el, items, value) {
@@ -210,7 +99,6 @@ function fillSelect(el, items, value) {
 function onSelect() {
   sel.plant = $('plant').value;
   const ctrls = controllersFor(sel.plant);
-  if (!ctrls.some((c) => c.id === $('controller').value)) $('controller').value = ctrls[0].id;
   fillSelect($('controller'), ctrls, ctrls.some((c) => c.id === $('controller').value) ? $('controller').value : ctrls[0].id);
   sel.controller = $('controller').value;
   sel.scenario = $('scenario').value;
@@ -225,33 +113,39 @@ function showError(err) {
   if (!err) { box.hidden = true; box.textContent = ''; app.error = null; return; }
   box.hidden = false;
   box.textContent = `${err.field}: ${err.message}`;
-  const input = $('params').querySelector(`input[data-key="${err.field}"], select[data-key="${err.field}"]`);
-  if (input) {
-    const row = input.closest('.param');
-    row.classList.add('invalid');
-    row.querySelector('.msg').textContent = `${err.field}: ${err.message}`;
-    input.focus();
-  }
+  form.mark(err);
   app.error = err;
 }
+const errorOf = (e) => (e && typeof e === 'object' && 'field' in e ? { field: e.field, message: e.message } : { field: 'internal', message: String(e && e.message ? e.message : e) });
 
-// ---------- worker ----------
-let worker = null;
-function newWorker() {
-  if (worker) worker.terminate();
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = (e) => onWorker(e.data);
-  worker.onerror = (e) => {
-    showError({ field: 'worker', message: e.message || 'the simulation worker failed; it has been restarted' });
-    setIdle();
-    newWorker();
-  };
-}
+// ---------- workers ----------
+const main = new Pool(wasmModule, 1, 'main'); // single runs and the tuner's best run
+const pool = new Pool(wasmModule, POOL_SIZE, 'pool'); // experiment variants and tuning candidates
+main.onExport = (m) => {
+  const name = `${runConfig.plant}-${runConfig.controller}-${runConfig.scenario}.${m.format}`;
+  app.exported = m;
+  download(name, m.text, m.format === 'csv' ? 'text/csv' : 'application/json');
+};
 
-let charts = null, meta = null, drawPending = false, runConfig = null;
-// Recorded states and references, kept as the worker's typed-array chunks (no per-sample
-// objects on the main thread, however long the run).
+// ---------- charts and their layers ----------
+const CHART_IDS = ['chart-angles', 'chart-inputs', 'chart-solve', 'chart-extra'];
+const charts = new Charts(...CHART_IDS);
+// Layers on the charts: {id, label, color, kind: 'current' | 'kept' | 'variant' | 'tune', plant, visible}.
+let layers = [];
+let drawPending = false;
+let signalsSeen = false;
+let meta = null, runConfig = null;
+// The current run's states and references, kept as the worker's typed-array chunks (no
+// per-sample objects on this thread, however long the run), for the robot drawing.
 let chunks = [], samples = 0;
+
+function sizeCanvas(c) {
+  const dpr = window.devicePixelRatio || 1;
+  c.width = Math.max(200, Math.round(c.clientWidth * dpr));
+  c.height = Math.max(100, Math.round(c.clientHeight * dpr));
+}
+const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence']) sizeCanvas($(id)); };
+
 function sampleAt(k) {
   for (const c of chunks) {
     if (k < c.start + c.t.length) {
@@ -262,48 +156,130 @@ function sampleAt(k) {
   return [null, null];
 }
 
-function sizeCanvas(c) {
-  const dpr = window.devicePixelRatio || 1;
-  c.width = Math.max(200, Math.round(c.clientWidth * dpr));
-  c.height = Math.max(100, Math.round(c.clientHeight * dpr));
-}
-
 function scheduleDraw() {
   if (drawPending) return;
   drawPending = true;
   requestAnimationFrame(() => {
     drawPending = false;
     const t = performance.now();
-    try { charts && charts.draw(false); } catch (err) { showError(err); }
-    if (samples) drawRobot($('robot'), meta, ...sampleAt(samples - 1));
+    try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
+    if (samples && meta) drawRobot($('robot'), meta, ...sampleAt(samples - 1));
     app.frameTimes.push(performance.now() - t);
   });
 }
 
-function onWorker(m) {
-  if (m.type === 'export') {
-    const name = `${runConfig.plant}-${runConfig.controller}-${runConfig.scenario}.${m.format}`;
-    app.exported = m;
-    download(name, m.text, m.format === 'csv' ? 'text/csv' : 'application/json');
-    return;
+function freeColor(preferred) {
+  const used = new Set(layers.map((l) => l.color));
+  if (!used.has(preferred)) return preferred;
+  for (let i = 0; i < COLORS.length; i++) if (!used.has(i)) return i;
+  return preferred;
+}
+
+// Legend order: kept runs first, then the run(s) of now in their own order (variants as the
+// experiment lists them, whichever finished setting up first).
+const RANK = { kept: 0, current: 1, tune: 1, variant: 1 };
+function addLayer(m, label, kind, color, order = 0) {
+  const c = kind === 'variant' ? color : freeColor(color);
+  const id = charts.add_layer(m, label, c);
+  const l = { id, label, color: c, kind, plant: m.plant, visible: true, order };
+  layers.push(l);
+  layers.sort((a, b) => RANK[a.kind] - RANK[b.kind] || a.order - b.order);
+  renderLegend();
+  return l;
+}
+
+function removeLayers(pred) {
+  for (const l of layers.filter(pred)) charts.remove(l.id);
+  layers = layers.filter((l) => !pred(l));
+  renderLegend();
+  scheduleDraw();
+}
+
+function setVisible(l, on) {
+  l.visible = on;
+  charts.set_visible(l.id, on);
+  renderLegend();
+  scheduleDraw();
+}
+
+function renderLegend() {
+  app.layers = layers.map((l) => ({ label: l.label, kind: l.kind, visible: l.visible, samples: charts.len(l.id) }));
+  const ul = $('legend');
+  ul.replaceChildren();
+  // Runs of another plant have other joints: they stay listed but are not drawn.
+  const plant = experimentId ? byId(EXPS, experimentId).variants[0].plant : sel.plant;
+  for (const l of layers) {
+    const other = l.plant !== plant;
+    if (other && l.visible) { l.visible = false; charts.set_visible(l.id, false); }
+    const li = document.createElement('li');
+    li.dataset.kind = l.kind;
+    const cb = Object.assign(document.createElement('input'), { type: 'checkbox', checked: l.visible, disabled: other });
+    cb.setAttribute('aria-label', `show ${l.label}`);
+    cb.addEventListener('change', () => setVisible(l, cb.checked));
+    const sw = Object.assign(document.createElement('span'), { className: 'swatch' });
+    sw.style.background = COLORS[l.color];
+    const name = Object.assign(document.createElement('span'), { className: 'label', textContent: l.label + (other ? ` (${l.plant}: hidden)` : '') });
+    const lab = document.createElement('label');
+    lab.append(cb, sw, name);
+    li.append(lab);
+    if (l.kind === 'kept') {
+      const x = Object.assign(document.createElement('button'), { type: 'button', className: 'remove', textContent: '×', title: 'remove this kept run' });
+      x.addEventListener('click', () => removeLayers((o) => o === l));
+      li.append(x);
+    }
+    ul.append(li);
   }
-  if (m.type === 'error') {
-    showError(m.error);
-    setIdle();
-    if (m.fatal) newWorker();
-    return;
-  }
+  ul.hidden = layers.length < 2;
+  $('clear').disabled = !layers.some((l) => l.kind === 'kept') || app.state === 'running';
+  $('keep').disabled = !(layers.some((l) => l.kind === 'current') && ['done', 'stopped'].includes(app.state) && layers.filter((l) => l.kind === 'kept').length < MAX_KEPT);
+}
+
+// The fourth chart: which kinds suit this plant, controller or experiment.
+function extraKinds() {
+  const kinds = [['phase', 'phase plane θ–θ̇']];
+  const plantIds = experimentId ? byId(EXPS, experimentId).variants.map((v) => v.plant) : [sel.plant];
+  if (plantIds.some((p) => byId(CAT.plants, p).has_tip)) kinds.push(['xy', 'tip path x–y']);
+  // Controllers name their signals when they run: offered once a run has reported some.
+  if (signalsSeen || query.get('chart') === 'signals') kinds.push(['signals', 'controller signals']);
+  kinds.push(['none', 'none']);
+  return kinds;
+}
+function defaultExtra() {
+  if (experimentId) return (byId(EXPS, experimentId).charts || [])[0] || 'phase';
+  const k = extraKinds().map((x) => x[0]);
+  return k.includes('xy') && sel.scenario === 'line' ? 'xy' : 'phase';
+}
+function fillExtraKinds() {
+  const el = $('extra-kind');
+  const want = query.get('chart') && !el.dataset.touched ? query.get('chart') : el.value;
+  el.replaceChildren(...extraKinds().map(([v, t]) => new Option(t, v)));
+  el.value = extraKinds().some(([v]) => v === want) ? want : defaultExtra();
+  setExtra();
+}
+function setExtra() {
+  const kind = $('extra-kind').value;
+  charts.set_extra(kind);
+  $('chart-extra').hidden = kind === 'none';
+  $('extra-note').textContent = { phase: 'each joint’s angle against its rate', xy: 'dashed: the reference path', signals: 'values the controller reports at every step', none: '' }[kind] || '';
+  scheduleDraw();
+}
+
+// ---------- single runs ----------
+function onRunMessage(m) {
   if (m.type === 'meta') {
     meta = m.meta;
-    for (const id of ['chart-angles', 'chart-inputs', 'chart-solve']) sizeCanvas($(id));
-    charts = new Charts('chart-angles', 'chart-inputs', 'chart-solve', meta);
+    if (meta.signals.length && !signalsSeen) { signalsSeen = true; fillExtraKinds(); }
+    removeLayers((l) => l.kind === 'current' || l.kind === 'variant' || l.kind === 'tune');
+    const label = `${runConfig.controller} on ${runConfig.scenario}` + (runConfig.set.length ? ` (${runConfig.set.map(([k, v]) => `${k}=${v}`).join(', ')})` : '');
+    addLayer(meta, label, 'current', 0);
     charts.set_log($('logscale').checked);
     $('timing-note').textContent = `Solve time: ${meta.timing}` + (m.clock.isolated ? ' (page is cross-origin isolated)' : ' (page is not cross-origin isolated: coarse clock)');
     app.clock = m.clock;
     return;
   }
   if (m.type === 'batch') {
-    charts.append(m.batch);
+    const cur = layers.find((l) => l.kind === 'current');
+    if (cur) charts.append(cur.id, m.batch);
     const b = m.batch;
     if (b.t.length) {
       chunks.push({ start: samples, t: b.t, state: b.state, reference: b.reference });
@@ -313,53 +289,84 @@ function onWorker(m) {
     $('status').textContent = `t = ${m.simTime.toFixed(2)} s · ${m.rtf >= 10 ? m.rtf.toFixed(0) : m.rtf.toFixed(1)}× real time`;
     app.rtf = m.rtf;
     scheduleDraw();
+  }
+}
+
+function onRunEnd(m) {
+  if (m.type === 'error') {
+    showError(m.error);
+    setIdle();
     return;
   }
-  if (m.type === 'done') {
-    app.summary = m.summary;
-    const st = m.summary.status;
-    $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
-      : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
-    if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
-    renderMetrics(m.summary);
-    $('results').hidden = false;
-    $('share').href = linkFor(runConfig, { autorun: '1' });
-    app.state = m.stopped ? 'stopped' : 'done';
-    if (charts) charts.draw(true);
-    setIdle(true);
-  }
+  if (m.type === 'stopped') { setIdle(); return; }
+  app.summary = m.summary;
+  const st = m.summary.status;
+  $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
+    : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
+  if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
+  renderMetrics(m.summary);
+  $('results').hidden = false;
+  $('share').href = linkFor({ autorun: '1' });
+  app.state = m.stopped ? 'stopped' : 'done';
+  charts.draw(true);
+  setIdle(true);
 }
 
 function setIdle(keepState) {
   $('run').disabled = false;
   $('stop').disabled = true;
+  $('tune-start').disabled = false;
   if (!keepState) app.state = 'idle';
+  renderLegend();
+}
+
+function busyUi(state) {
+  showError(null);
+  app.runCount = (app.runCount || 0) + 1; // lets a test tell this run's end from the last one's
+  $('run').disabled = true;
+  $('stop').disabled = false;
+  $('tune-start').disabled = true;
+  $('keep').disabled = true;
+  app.state = state;
+  app.error = null;
+  app.frameTimes = [];
+  $('progress-fill').style.width = '0%';
 }
 
 function run() {
+  if (experimentId) { runExperiment(); return; }
   showError(null);
-  // Re-check every field: clears marks left by the core's last verdict.
-  for (const input of $('params').querySelectorAll('input[data-key], select[data-key]')) input.refresh();
-  for (const row of $('params').querySelectorAll('.param.invalid')) {
-    const input = row.querySelector('[data-key]');
-    showError({ field: input.dataset.key, message: row.querySelector('.msg').textContent.replace(/^[^:]*: /, '') });
-    return;
-  }
+  const bad = form.firstInvalid();
+  if (bad) { showError(bad); return; }
   const cfg = config();
   const err = validate(cfg);
   if (err) { showError(err); return; }
   runConfig = cfg;
-  chunks = []; samples = 0; charts = null;
+  chunks = []; samples = 0;
   $('results').hidden = true;
-  $('progress-fill').style.width = '0%';
   $('status').textContent = 'Starting…';
-  $('run').disabled = true;
-  $('stop').disabled = false;
-  app.state = 'running';
+  busyUi('running');
   app.summary = null;
-  app.error = null;
-  app.frameTimes = [];
-  worker.postMessage({ type: 'run', config: cfg });
+  main.submit({ type: 'run', config: cfg }, onRunMessage).then(onRunEnd);
+}
+
+function stop() {
+  $('status').textContent = 'Stopping…';
+  if (app.state === 'tuning') { stopTune(); return; }
+  if (app.state === 'experiment') { pool.stopGracefully(); return; }
+  main.stopGracefully();
+}
+
+function keep() {
+  const cur = layers.find((l) => l.kind === 'current');
+  if (!cur) return;
+  const n = layers.filter((l) => l.kind === 'kept').length + 1;
+  cur.kind = 'kept';
+  cur.order = n;
+  cur.label = `#${n} ${cur.label}`;
+  charts.set_label(cur.id, cur.label);
+  renderLegend();
+  scheduleDraw();
 }
 
 // ---------- results ----------
@@ -418,23 +425,467 @@ function replay() {
   step();
 }
 
+// ---------- experiments ----------
+function expOverrides() {
+  const set = [], errors = [];
+  for (const line of $('exp-set').value.split('\n')) {
+    const t = line.trim();
+    if (!t) continue;
+    const i = t.indexOf('=');
+    if (i <= 0) errors.push({ field: t, message: 'expected key=value' });
+    else set.push([t.slice(0, i).trim(), t.slice(i + 1).trim()]);
+  }
+  return { set, errors };
+}
+
+function showExperimentCard() {
+  const on = !!experimentId;
+  document.body.classList.toggle('experiment-mode', on);
+  $('experiment-card').hidden = !on;
+  $('single-pick').hidden = on;
+  $('params').hidden = on;
+  $('tune-panel').hidden = on;
+  $('paper').hidden = on;
+  $('keep').hidden = on;
+  $('clear').hidden = on;
+  if (!on) return;
+  const e = byId(EXPS, experimentId);
+  $('exp-title').textContent = e.title;
+  $('exp-source').textContent = `${e.paper} — reproduces ${e.reproduces}`;
+  $('exp-explanation').textContent = e.explanation;
+  const ul = $('exp-variants');
+  ul.replaceChildren();
+  e.variants.forEach((v, i) => {
+    const li = document.createElement('li');
+    const sw = Object.assign(document.createElement('span'), { className: 'swatch' });
+    sw.style.background = COLORS[i % COLORS.length];
+    const a = document.createElement('a');
+    const q = new URLSearchParams({ plant: v.plant, controller: v.controller, scenario: v.scenario });
+    for (const [k, val] of [...e.set, ...v.set]) q.set(k, val);
+    a.href = `${location.pathname}?${q}`;
+    a.textContent = v.label;
+    a.title = 'open this variant as a single run, to change it';
+    const cfg = document.createElement('span');
+    cfg.className = 'cfg';
+    cfg.textContent = ` — ${v.plant} / ${v.controller} / ${v.scenario}` + ([...e.set, ...v.set].length ? ` · ${[...e.set, ...v.set].map(([k, val]) => `${k}=${val}`).join(', ')}` : '') + (v.seeds.length ? ` · seeds ${v.seeds.join(', ')}` : '');
+    li.append(sw, a, cfg);
+    ul.append(li);
+  });
+}
+
+function onExperimentPick() {
+  experimentId = $('experiment').value || null;
+  if (!experimentId) {
+    // Back to single runs: kept runs come back.
+    removeLayers((l) => l.kind === 'variant');
+    for (const l of layers) if (l.kind === 'kept') setVisible(l, true);
+  }
+  $('exp-results').hidden = true;
+  showExperimentCard();
+  fillExtraKinds();
+  renderLegend();
+  updateUrl();
+}
+
+async function runExperiment() {
+  const e = byId(EXPS, experimentId);
+  const { set, errors } = expOverrides();
+  if (errors.length) { showError(errors[0]); return; }
+  let jobs;
+  try { jobs = experiment_jobs(e.id, set); } catch (err) { showError(errorOf(err)); return; }
+  busyUi('experiment');
+  pool.resize(POOL_SIZE);
+  app.experiment = null;
+  removeLayers((l) => l.kind === 'current' || l.kind === 'variant' || l.kind === 'tune');
+  for (const l of layers) if (l.kind === 'kept') setVisible(l, false);
+  chunks = []; samples = 0; meta = null;
+  $('results').hidden = true;
+  $('exp-results').hidden = false;
+  $('exp-summary').replaceChildren();
+  $('exp-bars').replaceChildren();
+  $('exp-notes').replaceChildren();
+  $('status').textContent = `Running ${jobs.length} runs on ${Math.min(POOL_SIZE, jobs.length)} workers…`;
+  // One progress bar per run (a variant with several seeds has one per seed).
+  const prog = $('exp-progress');
+  prog.replaceChildren();
+  const bars = jobs.map((j) => {
+    const li = document.createElement('li');
+    const v = e.variants[j.variant];
+    const sw = Object.assign(document.createElement('span'), { className: 'swatch' });
+    sw.style.background = COLORS[j.variant % COLORS.length];
+    const name = Object.assign(document.createElement('span'), { className: 'label', textContent: v.label + (j.seed !== null && j.seed !== undefined ? ` (seed ${j.seed})` : '') });
+    const bar = Object.assign(document.createElement('div'), { className: 'progress' });
+    const fill = document.createElement('div');
+    bar.append(fill);
+    const st = Object.assign(document.createElement('span'), { className: 'state', textContent: 'queued' });
+    li.append(sw, name, bar, st);
+    prog.append(li);
+    return { fill, st };
+  });
+  const t0 = performance.now();
+  const done = await Promise.all(jobs.map((j, i) => {
+    let layer = null;
+    const first = jobs.findIndex((o) => o.variant === j.variant) === i; // one layer per variant
+    return pool.submit({ type: 'run', config: j.config }, (m) => {
+      if (m.type === 'meta') {
+        bars[i].st.textContent = 'running';
+        if (first) layer = addLayer(m.meta, e.variants[j.variant].label, 'variant', j.variant, j.variant);
+        if (first && j.variant === 0) { meta = m.meta; charts.set_log($('logscale').checked); $('timing-note').textContent = `Solve time: ${m.meta.timing}`; }
+      } else if (m.type === 'batch') {
+        bars[i].fill.style.width = `${(100 * m.progress).toFixed(1)}%`;
+        if (layer) charts.append(layer.id, m.batch);
+        if (first && j.variant === 0 && m.batch.t.length) {
+          chunks.push({ start: samples, t: m.batch.t, state: m.batch.state, reference: m.batch.reference });
+          samples += m.batch.t.length;
+        }
+        const overall = bars.reduce((s, b) => s + parseFloat(b.fill.style.width || '0'), 0) / bars.length;
+        $('progress-fill').style.width = `${overall.toFixed(1)}%`;
+        scheduleDraw();
+      }
+    }).then((m) => {
+      bars[i].st.textContent = m.type === 'done' ? (m.stopped ? 'stopped' : m.summary.status.diverged ? 'diverged' : 'finished') : m.type === 'stopped' ? 'not run' : 'error';
+      if (m.type === 'done') bars[i].fill.style.width = m.stopped ? bars[i].fill.style.width : '100%';
+      return m;
+    });
+  }));
+  const wall = (performance.now() - t0) / 1000;
+  const failed = done.find((m) => m.type === 'error');
+  if (failed) { showError(failed.error); setIdle(); return; }
+  if (done.some((m) => m.type !== 'done')) {
+    $('status').textContent = 'Stopped: some variants did not run';
+    app.state = 'stopped';
+    setIdle(true);
+    return;
+  }
+  const outcomes = done.map((m) => ({ metrics: m.summary.metrics, params: m.summary.params, status: m.summary.status, inputs: m.summary.inputs }));
+  let report;
+  try { report = experiment_report(e.id, set, outcomes); } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  app.experiment = report;
+  app.experimentWall = wall;
+  renderSummary(report);
+  const stopped = done.some((m) => m.stopped);
+  $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished ${jobs.length} runs in ${wall.toFixed(1)} s`;
+  $('exp-share').href = linkFor({ autorun: '1' });
+  app.state = stopped ? 'stopped' : 'done';
+  charts.draw(true);
+  setIdle(true);
+}
+
+function renderSummary(rep) {
+  const t = $('exp-summary');
+  t.replaceChildren();
+  const cols = rep.summary.columns;
+  const head = document.createElement('tr');
+  for (const c of cols) {
+    const th = document.createElement('th');
+    th.textContent = c.label + (c.unit ? ` [${c.unit}]` : '');
+    th.className = c.kind;
+    head.append(th);
+  }
+  t.append(head);
+  const pv = (variant, column) => rep.paper_values.find((p) => p.variant === variant && p.column === column);
+  rep.summary.rows.forEach((r, ri) => {
+    const tr = document.createElement('tr');
+    r.forEach((v, i) => {
+      const c = cols[i];
+      const td = document.createElement('td');
+      td.className = c.kind;
+      td.dataset.column = c.key;
+      td.dataset.variant = r[0];
+      if (c.kind === 'variant') {
+        const sw = Object.assign(document.createElement('span'), { className: 'swatch' });
+        sw.style.background = COLORS[ri % COLORS.length];
+        td.append(sw, document.createTextNode(v));
+      } else if (typeof v === 'number') {
+        td.textContent = num(v, 3);
+        td.dataset.value = String(v);
+      } else td.textContent = v === null ? '—' : v;
+      if (c.kind === 'paper') {
+        const p = pv(r[0], c.key.slice('paper:'.length));
+        if (p) td.title = `${p.source}: ${p.note}`;
+      }
+      tr.append(td);
+    });
+    t.append(tr);
+  });
+  const notes = $('exp-notes');
+  notes.replaceChildren();
+  for (const p of rep.paper_values) {
+    notes.append(Object.assign(document.createElement('li'), { textContent: `Paper (${p.source}), ${p.variant}, ${cols.find((c) => c.key === p.column).label}: ${p.text || p.value} — ${p.note}` }));
+  }
+  for (const n of rep.summary.notes) notes.append(Object.assign(document.createElement('li'), { textContent: `${n.variant}, ${n.column}: ${n.note}` }));
+  const box = $('exp-bars');
+  box.replaceChildren();
+  for (const b of rep.bars) {
+    const col = cols.find((c) => c.key === b.column);
+    const at = cols.indexOf(col);
+    const canvas = Object.assign(document.createElement('canvas'), { className: 'chart bars', id: `bars-${b.column}` });
+    canvas.setAttribute('aria-label', `${col.label} per variant`);
+    box.append(canvas);
+    sizeCanvas(canvas);
+    const paperAt = cols.findIndex((c) => c.key === `paper:${b.column}`);
+    let line = null;
+    if (b.line) {
+      const [label, path, factor] = b.line;
+      const v = path.replace(/^params\./, '').split('.').reduce((o, k) => (o == null ? o : o[k]), rep.variants[0].params);
+      if (typeof v === 'number') line = [label, v * factor];
+    }
+    new BarChart(canvas.id).draw({
+      title: `${col.label}${col.unit ? ` [${col.unit}]` : ''}`,
+      unit: col.unit,
+      bars: rep.summary.rows.map((r, i) => ({ label: r[0], value: typeof r[at] === 'number' ? r[at] : null, color: i, paper: paperAt >= 0 && typeof r[paperAt] === 'number' ? r[paperAt] : null })),
+      line,
+    });
+  }
+}
+
+// ---------- tuning ----------
+let tuner = null, tuneStop = false;
+function buildTunePanel() {
+  const t = $('tune-params');
+  t.replaceChildren();
+  const head = document.createElement('tr');
+  for (const h of ['', 'parameter', 'low', 'high', 'log']) head.append(Object.assign(document.createElement('th'), { textContent: h }));
+  t.append(head);
+  const wanted = new Map(query.getAll('tune.param').map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
+  for (const { key, spec, si } of form.numeric()) {
+    const vals = String(si).replace(/^\[|\]$/g, '').split(',').map(Number);
+    const names = spec.type === 'vector' && vals.length > 1 ? vals.map((_, i) => `${key}[${i}]`) : [key];
+    names.forEach((name, i) => {
+      const v = vals[i] ?? vals[0];
+      // A range a decade either side of the value in force (log), else the spec's range.
+      const lo = v > 0 ? Math.max(spec.min, v / 10) : spec.min;
+      const hi = v > 0 ? Math.min(spec.max, v * 10) : Math.min(spec.max, Math.max(spec.min + 1, 1));
+      const log = v > 0 && lo > 0 && hi / lo >= 100;
+      const tr = document.createElement('tr');
+      tr.dataset.name = name;
+      const cb = Object.assign(document.createElement('input'), { type: 'checkbox' });
+      const loI = Object.assign(document.createElement('input'), { value: String(Number(lo.toPrecision(6))), className: 'lo' });
+      const hiI = Object.assign(document.createElement('input'), { value: String(Number(hi.toPrecision(6))), className: 'hi' });
+      const lg = Object.assign(document.createElement('input'), { type: 'checkbox', checked: log, className: 'log' });
+      if (wanted.has(name)) {
+        const [a, b, s] = wanted.get(name).split(':');
+        cb.checked = true; loI.value = a; hiI.value = b; lg.checked = s === 'log';
+      }
+      for (const el of [cb, loI, hiI, lg]) el.addEventListener('change', updateUrl);
+      cb.setAttribute('aria-label', `tune ${name}`);
+      const unit = spec.unit ? ` [${spec.unit}]` : '';
+      const cells = [cb, Object.assign(document.createElement('span'), { textContent: name + unit, title: spec.doc }), loI, hiI, lg];
+      for (const c of cells) { const td = document.createElement('td'); td.append(c); tr.append(td); }
+      t.append(tr);
+    });
+  }
+  $('tune-hint').textContent = 'Objective: a comma list of metric[:weight] — ise, iae, itae, rms_error, max_error, rise_time, overshoot_pct, settling_time, steady_state_error, oscillations (per output, summed), input_energy (per input, summed), cost — or paper2-eq49, paper4-eq6.7[:D=…][:E=…]… Ranges are in SI units (rad, not degrees).';
+}
+
+function tuneDims() {
+  return [...$('tune-params').querySelectorAll('tr[data-name]')].filter((tr) => tr.querySelector('input[type=checkbox]').checked)
+    .map((tr) => `${tr.dataset.name}=${tr.querySelector('.lo').value.trim()}:${tr.querySelector('.hi').value.trim()}${tr.querySelector('.log').checked ? ':log' : ''}`);
+}
+
+function tuneUrl() {
+  const out = [['tune', '1'], ['tune.method', $('tune-method').value], ['tune.objective', $('tune-objective').value.trim()],
+    ['tune.iterations', $('tune-iterations').value.trim()], ['tune.seed', $('tune-seed').value.trim()]];
+  if ($('tune-method').value === 'pso') out.push(['tune.agents', $('tune-agents').value.trim()]);
+  if ($('tune-workers').value.trim()) out.push(['tune.workers', $('tune-workers').value.trim()]);
+  for (const d of tuneDims()) out.push(['tune.param', d]);
+  return out;
+}
+
+function intField(id, field) {
+  const t = $(id).value.trim();
+  if (t === '') return undefined;
+  const v = Number(t);
+  if (!Number.isInteger(v) || v < 0) throw { field, message: `expected a non-negative integer, got '${t}'` };
+  return v;
+}
+
+async function startTune() {
+  if (experimentId) return;
+  const bad = form.firstInvalid();
+  if (bad) { showError(bad); return; }
+  let req;
+  try {
+    const method = $('tune-method').value;
+    req = { ...config(), method, params: tuneDims(), objective: $('tune-objective').value.trim(), iterations: intField('tune-iterations', 'tune.iterations'),
+      agents: method === 'pso' ? intField('tune-agents', 'tune.agents') : undefined, seed: intField('tune-seed', 'tune.seed') };
+    const w = intField('tune-workers', 'tune.workers');
+    if (w !== undefined && (w < 1 || w > 8)) throw { field: 'tune.workers', message: `expected 1 to 8 workers, got ${w}` };
+    pool.resize(w || POOL_SIZE);
+    tuner = new WebTuner(req);
+  } catch (e) { showError(errorOf(e)); return; }
+  busyUi('tuning');
+  $('status').textContent = `Tuning on ${pool.size} worker${pool.size > 1 ? 's' : ''}…`;
+  tuneStop = false;
+  app.tune = null;
+  $('tune-results').hidden = false;
+  $('tune-apply').disabled = true;
+  $('tune-best').replaceChildren();
+  sizeCanvas($('chart-convergence'));
+  const conv = new ConvergenceChart('chart-convergence');
+  const objective = tuner.objective().spec;
+  let best = Infinity;
+  const t0 = performance.now();
+  const runBest = () => {
+    // The best candidate so far, drawn on the charts (on the single-run worker, beside the pool).
+    if (main.busy()) { main.stopGracefully(); }
+    app.displayRuns = (app.displayRuns || 0) + 1;
+    const cfg = tuner.best_config();
+    main.submit({ type: 'run', config: cfg, quick: true }, (m) => {
+      if (m.type === 'meta') {
+        removeLayers((l) => l.kind === 'tune' || l.kind === 'current');
+        meta = m.meta; chunks = []; samples = 0;
+        addLayer(m.meta, 'best so far', 'tune', 0);
+      } else if (m.type === 'batch') {
+        const l = layers.find((x) => x.kind === 'tune');
+        if (l) charts.append(l.id, m.batch);
+        if (m.batch.t.length) { chunks.push({ start: samples, t: m.batch.t, state: m.batch.state, reference: m.batch.reference }); samples += m.batch.t.length; }
+        scheduleDraw();
+      }
+    });
+  };
+  let rep = tuner.report();
+  const total = rep.settings.iterations;
+  const submitAll = (cands) => Promise.all(cands.map((c) => pool.submit({ type: 'evaluate', config: c, objective })));
+  // The next batch is dispatched as soon as the last one is told, before this thread draws
+  // anything, so the workers never wait for the page.
+  let cands = tuner.ask();
+  let pending = cands && submitAll(cands);
+  let lastShown = -Infinity, lastDrawn = -Infinity, first = null;
+  while (pending && !tuneStop) {
+    const res = await pending;
+    if (tuneStop || res.some((r) => r.type === 'stopped')) break;
+    tuner.tell(res.map((r) => (r.type === 'evaluated' ? r.result : { cost: 3e9, penalty: `worker failed: ${r.error ? r.error.message : r.type}` })));
+    cands = tuner.ask();
+    pending = cands && submitAll(cands);
+    rep = tuner.report();
+    const now = performance.now();
+    const secs = (now - t0) / 1000;
+    // Steady state: from the end of the first iteration (the workers' start-up excluded).
+    if (!first) first = { t: now, n: rep.evaluations };
+    const steady = rep.evaluations > first.n ? (rep.evaluations - first.n) / ((now - first.t) / 1000) : null;
+    app.tuneStats = { evaluations: rep.evaluations, seconds: secs, rate: rep.evaluations / secs, steady, workers: pool.size };
+    // The chart and status redraw at most 5 times a second: on two cores every repaint is
+    // time the workers do not get.
+    if (rep.history.length && now - lastDrawn > 200) {
+      lastDrawn = now;
+      conv.draw(rep.history, total);
+      const last = rep.history[rep.history.length - 1];
+      $('tune-status').textContent = `iteration ${last.iteration} of ${total} · ${rep.evaluations} runs · ${app.tuneStats.rate.toFixed(1)} runs/s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)}`;
+      $('progress-fill').style.width = `${Math.min(100, (100 * last.iteration) / total).toFixed(1)}%`;
+      // The best run is re-run for the charts when it improves, at most every 2 s (it
+      // competes with the candidates for the cores) and once more at the end.
+      if (last.best_cost < best && performance.now() - lastShown > 2000) { best = last.best_cost; lastShown = performance.now(); runBest(); }
+    }
+    app.tuneHistory = rep.history;
+  }
+  if (tuneStop) tuner.stop();
+  rep = tuner.report();
+  if (rep.history.length && rep.best.cost < best) runBest();
+  app.tune = rep;
+  if (rep.history.length) conv.draw(rep.history, total);
+  renderTuneBest(rep);
+  $('tune-apply').disabled = !rep.history.length;
+  $('tune-share').href = linkFor({ autorun: '1' });
+  $('status').textContent = `Tuning ${rep.status}: best cost ${num(rep.best.cost, 6)} after ${rep.evaluations} runs`;
+  app.state = tuneStop ? 'stopped' : 'tuned';
+  setIdle(true);
+}
+
+function renderTuneBest(rep) {
+  const t = $('tune-best');
+  t.replaceChildren();
+  const tr = document.createElement('tr');
+  for (const h of ['parameter', 'best value', 'start']) tr.append(Object.assign(document.createElement('th'), { textContent: h }));
+  t.append(tr);
+  for (const p of rep.settings.params) {
+    const r = document.createElement('tr');
+    r.dataset.name = p.name;
+    for (const c of [p.name, num(rep.best.params[p.name], 6), num(p.start, 6)]) r.append(Object.assign(document.createElement('td'), { textContent: c }));
+    t.append(r);
+  }
+  const r = document.createElement('tr');
+  for (const c of ['cost', num(rep.best.cost, 6), '']) r.append(Object.assign(document.createElement('td'), { textContent: c }));
+  t.append(r);
+}
+
+function stopTune() {
+  tuneStop = true;
+  pool.stopNow();
+}
+
+function applyBest() {
+  if (!app.tune) return;
+  const missing = [];
+  for (const [k, v] of app.tune.best.set) if (!form.setValue(k, v)) missing.push(k);
+  if (missing.length) showError({ field: missing[0], message: 'is not in the form; add it to the link by hand' });
+  buildTunePanel();
+  updateUrl();
+  $('status').textContent = 'Best parameters applied: Run to see them';
+}
+
 // ---------- wiring ----------
-fillSelect($('plant'), plantsFor(), sel.plant);
+fillSelect($('experiment'), [{ id: '', name: '— single run —' }, ...EXPS.map((e) => ({ id: e.id, name: `${e.id}: ${e.title}` }))], experimentId || '');
+fillSelect($('plant'), CAT.plants, sel.plant);
 fillSelect($('controller'), controllersFor(sel.plant), sel.controller);
 fillSelect($('scenario'), CAT.scenarios, sel.scenario);
 for (const id of ['plant', 'controller', 'scenario']) $(id).addEventListener('change', onSelect);
+$('experiment').addEventListener('change', onExperimentPick);
+if (experimentId) $('exp-set').value = [...urlOverrides].map(([k, v]) => `${k}=${v}`).join('\n');
+$('exp-set').addEventListener('input', updateUrl);
 buildForm();
+if (experimentId) urlOverrides = new Map();
+showExperimentCard();
+sizeCharts();
+if (query.get('tune') === '1') {
+  $('tune-panel').open = true;
+  for (const [id, k] of [['tune-method', 'tune.method'], ['tune-objective', 'tune.objective'], ['tune-iterations', 'tune.iterations'], ['tune-agents', 'tune.agents'], ['tune-seed', 'tune.seed'], ['tune-workers', 'tune.workers']]) {
+    if (query.get(k) !== null) $(id).value = query.get(k);
+  }
+}
+const syncAgents = () => { $('tune-agents-label').hidden = $('tune-method').value !== 'pso'; };
+syncAgents();
+$('tune-method').addEventListener('change', () => { syncAgents(); updateUrl(); });
+for (const id of ['tune-objective', 'tune-iterations', 'tune-agents', 'tune-seed', 'tune-workers']) $(id).addEventListener('change', updateUrl);
+$('tune-panel').addEventListener('toggle', updateUrl);
 $('run').addEventListener('click', run);
-$('stop').addEventListener('click', () => { $('status').textContent = 'Stopping…'; worker.postMessage({ type: 'stop' }); });
-$('logscale').addEventListener('change', () => { if (charts) { charts.set_log($('logscale').checked); charts.draw(true); } });
-$('dl-csv').addEventListener('click', () => worker.postMessage({ type: 'export', format: 'csv' }));
-$('dl-json').addEventListener('click', () => worker.postMessage({ type: 'export', format: 'json' }));
+$('stop').addEventListener('click', stop);
+$('keep').addEventListener('click', keep);
+$('clear').addEventListener('click', () => removeLayers((l) => l.kind === 'kept'));
+$('tune-start').addEventListener('click', startTune);
+$('tune-apply').addEventListener('click', applyBest);
+$('logscale').addEventListener('change', () => { charts.set_log($('logscale').checked); charts.draw(true); });
+$('extra-kind').addEventListener('change', () => { $('extra-kind').dataset.touched = '1'; setExtra(); updateUrl(); });
+$('dl-csv').addEventListener('click', () => main.post({ type: 'export', format: 'csv' }));
+$('dl-json').addEventListener('click', () => main.post({ type: 'export', format: 'json' }));
+$('exp-csv').addEventListener('click', () => app.experiment && download(`${app.experiment.id}.csv`, experiment_csv(app.experiment), 'text/csv'));
+$('exp-json').addEventListener('click', () => app.experiment && download(`${app.experiment.id}.json`, JSON.stringify(app.experiment), 'application/json'));
+$('tune-json').addEventListener('click', () => app.tune && download('tune.json', JSON.stringify(app.tune), 'application/json'));
 $('replay').addEventListener('click', replay);
-window.addEventListener('resize', () => { if (charts) { for (const id of ['chart-angles', 'chart-inputs', 'chart-solve']) sizeCanvas($(id)); charts.draw(true); } });
-newWorker();
+let resizeTimer = null;
+window.addEventListener('resize', () => {
+  clearTimeout(resizeTimer);
+  resizeTimer = setTimeout(() => {
+    sizeCharts();
+    charts.draw(true);
+    if (app.experiment) renderSummary(app.experiment);
+    if (app.tune) new ConvergenceChart('chart-convergence').draw(app.tune.history, app.tune.settings.iterations);
+  }, 100);
+});
+charts.set_log(true);
+charts.draw(true);
 $('run').disabled = false;
 $('status').textContent = 'Ready';
 app.state = 'idle';
 app.readyMs = performance.now();
+app.poolSize = POOL_SIZE;
+main.warm();
+// The pool's workers start once the page is idle (an experiment or a tuning run then begins
+// at once, and the page's own start is not slowed).
+(window.requestIdleCallback || ((f) => setTimeout(f, 300)))(() => pool.warm());
+renderLegend();
 if (app.urlErrors.length) showError(app.urlErrors[0]);
-if (query.get('autorun') === '1' && !app.urlErrors.length) run();
+if (query.get('autorun') === '1' && !app.urlErrors.length) {
+  if (query.get('tune') === '1' && !experimentId) startTune();
+  else run();
+}

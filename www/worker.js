@@ -1,8 +1,15 @@
-// Simulation worker: steps a WebRun in slices so Stop is answered at once, and streams
-// batches of samples to the page about 30 times a second.
-import init, { WebRun } from './pkg/control_playground.js';
+// Simulation worker. Runs one job at a time:
+// - 'run': steps a WebRun in slices so Stop is answered at once, streaming batches of samples
+//   about 30 times a second (single runs, experiment variants, the tuner's best run);
+// - 'evaluate': runs a tuning candidate to the end and prices it with the objective.
+// Every message back carries the job id it belongs to.
+import init, { WebRun, evaluate } from './pkg/control_playground.js';
 
-const ready = init();
+// The page sends the module it compiled ('init', first message): compiled once, shared by
+// every worker (V8 shares the code, optimised tiers included), instead of each worker
+// fetching and compiling its own copy.
+let resolveModule;
+const ready = new Promise((r) => { resolveModule = r; }).then((module) => init({ module_or_path: module }));
 let run = null;
 let stopRequested = false;
 let token = 0; // identifies the current run; a new run or stop invalidates older loops
@@ -26,12 +33,69 @@ function clockResolutionUs() {
   return best;
 }
 
+function startRun(msg) {
+  token += 1;
+  const mine = token;
+  const job = msg.job;
+  stopRequested = false;
+  if (run) {
+    try { run.free(); } catch (_) { /* already consumed */ }
+    run = null;
+  }
+  try {
+    run = new WebRun(msg.config);
+  } catch (e) {
+    self.postMessage({ type: 'error', job, error: errorOf(e) });
+    return;
+  }
+  // Solve times: a single solve here often takes less than the browser's clock step
+  // (≈5 µs when cross-origin isolated, ≈100 µs otherwise). Calibrate a per-iteration cost;
+  // keep per-solve wall-clock timing when one solve spans ten clock steps or more (an MPC).
+  // A tuner's best-so-far run is drawn for its trajectory only: no calibration (40 ms of
+  // CPU the candidates' workers would lose), solve times by the wall clock.
+  const res = clockResolutionUs();
+  let cost = 0;
+  if (msg.quick) run.use_wall_timing(res);
+  else {
+    cost = run.calibrate(40);
+    if (self.crossOriginIsolated && run.calibrated_solve_us() > 10 * res) run.use_wall_timing(res);
+  }
+  const meta = run.meta();
+  self.postMessage({ type: 'meta', job, meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });
+  const t0 = performance.now();
+  const loop = () => {
+    if (mine !== token) return;
+    let running = true;
+    try {
+      const start = performance.now();
+      while (running && !stopRequested && performance.now() - start < SLICE_MS) running = run.advance(32);
+      const batch = run.take_batch();
+      const wall = (performance.now() - t0) / 1000;
+      const simTime = run.sim_time();
+      self.postMessage({ type: 'batch', job, batch, progress: run.progress(), simTime, rtf: simTime / Math.max(wall, 1e-9) });
+      if (running && !stopRequested) {
+        setTimeout(loop, 0);
+        return;
+      }
+      const summary = run.finish();
+      self.postMessage({ type: 'done', job, summary, stopped: stopRequested && running, wall });
+    } catch (e) {
+      self.postMessage({ type: 'error', job, error: errorOf(e), fatal: true });
+    }
+  };
+  loop();
+}
+
 self.onmessage = async (ev) => {
   const msg = ev.data;
+  if (msg.type === 'init') {
+    resolveModule(msg.module);
+    return;
+  }
   try {
     await ready;
   } catch (e) {
-    self.postMessage({ type: 'error', error: { field: 'wasm', message: 'could not load the module: ' + e } });
+    self.postMessage({ type: 'error', job: msg.job, error: { field: 'wasm', message: 'could not load the module: ' + e }, fatal: true });
     return;
   }
   if (msg.type === 'stop') {
@@ -44,48 +108,15 @@ self.onmessage = async (ev) => {
     self.postMessage({ type: 'export', format: msg.format, text });
     return;
   }
-  if (msg.type !== 'run') return;
-  token += 1;
-  const mine = token;
-  stopRequested = false;
-  if (run) {
-    try { run.free(); } catch (_) { /* already consumed */ }
-    run = null;
-  }
-  try {
-    run = new WebRun(msg.config);
-  } catch (e) {
-    self.postMessage({ type: 'error', error: errorOf(e) });
+  if (msg.type === 'evaluate') {
+    const t0 = performance.now();
+    try {
+      const result = evaluate(msg.config, msg.objective);
+      self.postMessage({ type: 'evaluated', job: msg.job, result, ms: performance.now() - t0 });
+    } catch (e) {
+      self.postMessage({ type: 'error', job: msg.job, error: errorOf(e) });
+    }
     return;
   }
-  // Solve times: a single solve here often takes less than the browser's clock step
-  // (≈5 µs when cross-origin isolated, ≈100 µs otherwise). Calibrate a per-iteration cost;
-  // keep per-solve wall-clock timing when one solve spans ten clock steps or more (an MPC).
-  const res = clockResolutionUs();
-  const cost = run.calibrate(40);
-  if (self.crossOriginIsolated && run.calibrated_solve_us() > 10 * res) run.use_wall_timing(res);
-  const meta = run.meta();
-  self.postMessage({ type: 'meta', meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });
-  const t0 = performance.now();
-  const loop = () => {
-    if (mine !== token) return;
-    let running = true;
-    try {
-      const start = performance.now();
-      while (running && !stopRequested && performance.now() - start < SLICE_MS) running = run.advance(32);
-      const batch = run.take_batch();
-      const wall = (performance.now() - t0) / 1000;
-      const simTime = run.sim_time();
-      self.postMessage({ type: 'batch', batch, progress: run.progress(), simTime, rtf: simTime / Math.max(wall, 1e-9) });
-      if (running && !stopRequested) {
-        setTimeout(loop, 0);
-        return;
-      }
-      const summary = run.finish();
-      self.postMessage({ type: 'done', summary, stopped: stopRequested && running, wall });
-    } catch (e) {
-      self.postMessage({ type: 'error', error: errorOf(e), fatal: true });
-    }
-  };
-  loop();
+  if (msg.type === 'run') startRun(msg);
 };

@@ -109,9 +109,68 @@ impl Decimator {
     }
 }
 
+/// Keeps at most `cap` points of a long 2-D path (a phase portrait, a tip path) where time
+/// decimation does not apply: every k-th point, k doubling (and every other kept point
+/// dropped) whenever the buffer fills. O(1) amortised per point, deterministic, and the
+/// kept points stay evenly spaced in time.
+#[derive(Clone, Debug)]
+pub struct Thinner {
+    cap: usize,
+    stride: usize,
+    seen: usize,
+    points: Vec<(f64, f64)>,
+}
+
+impl Thinner {
+    pub fn new(cap: usize) -> Self {
+        Self {
+            cap: cap.max(2),
+            stride: 1,
+            seen: 0,
+            points: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, x: f64, y: f64) {
+        let k = self.seen;
+        self.seen += 1;
+        if !k.is_multiple_of(self.stride) || !x.is_finite() || !y.is_finite() {
+            return;
+        }
+        self.points.push((x, y));
+        if self.points.len() >= self.cap {
+            let mut i = 0;
+            self.points.retain(|_| {
+                i += 1;
+                (i - 1) % 2 == 0
+            });
+            self.stride *= 2;
+        }
+    }
+
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thinner_keeps_evenly_spaced_points_within_its_cap() {
+        let mut t = Thinner::new(100);
+        for k in 0..100_000 {
+            t.push(k as f64, 0.0);
+        }
+        let p = t.points();
+        assert!(p.len() < 100 && p.len() >= 50, "{}", p.len());
+        assert_eq!(p[0].0, 0.0);
+        let d = p[1].0 - p[0].0;
+        assert!(p.windows(2).all(|w| w[1].0 - w[0].0 == d), "even spacing");
+        // The kept points reach (almost) the end of the path.
+        assert!(p.last().unwrap().0 >= 100_000.0 - d);
+    }
 
     #[test]
     fn keeps_extremes_and_bounds_point_count() {

@@ -132,6 +132,74 @@ impl RunConfig {
         Ok(r)
     }
 
+    /// The parameter a key names (`ns.key`, or a bare key that exactly one namespace has),
+    /// as `(full key, spec, value in force)`: the value is the last override for it after
+    /// the layered defaults, or the spec's default. Tuning reads ranges and starting values
+    /// from it.
+    pub fn param(
+        &self,
+        key: &str,
+    ) -> Result<(String, crate::params::ParamSpec, String), ConfigError> {
+        let probe = RunConfig {
+            set: vec![(key.to_string(), String::new())],
+            ..self.clone()
+        };
+        // Resolution finds the namespace (and names unknown or ambiguous keys); the probe's
+        // empty value is never parsed.
+        let r = probe.resolve()?;
+        let (ns, k) = match key.split_once('.') {
+            Some((ns, k)) => (ns.to_string(), k.to_string()),
+            None => {
+                let ns = [
+                    ("plant", &r.plant),
+                    ("controller", &r.controller),
+                    ("scenario", &r.scenario),
+                    ("sim", &r.sim),
+                ]
+                .iter()
+                .find(|(_, l)| l.last().is_some_and(|(lk, lv)| lk == key && lv.is_empty()))
+                .map(|(n, _)| n.to_string())
+                .expect("the probe landed in one namespace");
+                (ns, key.to_string())
+            }
+        };
+        let specs = match ns.as_str() {
+            "plant" | "true" | "model" => (plant::entry(&self.plant)?.specs)(),
+            "controller" => (control::entry(&self.controller)?.specs)(),
+            "scenario" => (scenario::entry(&self.scenario)?.specs)(),
+            _ => SimSettings::specs(),
+        };
+        let spec = specs
+            .into_iter()
+            .find(|s| s.key == k)
+            .expect("resolve checked the key");
+        let own = self.resolve()?;
+        let last = |l: &[(String, String)]| {
+            l.iter()
+                .rev()
+                .find(|(lk, _)| *lk == k)
+                .map(|(_, v)| v.clone())
+        };
+        let value = match ns.as_str() {
+            "plant" => last(&own.plant),
+            "true" => last(&own.true_plant).or_else(|| last(&own.plant)),
+            "model" => last(&own.model).or_else(|| last(&own.plant)),
+            "controller" => last(&own.controller),
+            "scenario" => last(&own.scenario),
+            _ => last(&own.sim),
+        }
+        .unwrap_or_else(|| match &spec.default {
+            serde_json::Value::String(s) => s.clone(),
+            serde_json::Value::Array(a) => a
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+            v => v.to_string(),
+        });
+        Ok((format!("{ns}.{k}"), spec, value))
+    }
+
     /// Validate everything and build the simulation.
     pub fn build(&self) -> Result<Simulation, ConfigError> {
         let r = self.resolve()?;

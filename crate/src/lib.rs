@@ -3,6 +3,10 @@
 //!
 //! Data flows one way: [`config::RunConfig`] (ids + `key=value` overrides) → validated
 //! [`sim::Simulation`] → [`sim::Trace`] → [`metrics`] → [`report`] (CLI JSON/CSV) or the page.
+//! Above a single run: [`experiments`] (the papers' comparisons as data: variants, summary
+//! columns, the paper's values) and [`tune`] (PSO and Nelder–Mead over closed-loop runs);
+//! both hand out run configurations and take results back in order, so the CLI's threads
+//! ([`parallel`], native only) and the page's workers give the same numbers.
 //! A plant never sees the controller; a controller sees only its own nominal model through
 //! the [`plant::Plant`] trait; metrics see only the trace.
 //!
@@ -29,13 +33,18 @@
 pub mod chart;
 pub mod config;
 pub mod control;
+pub mod experiments;
 pub mod math;
 pub mod metrics;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod parallel;
 pub mod params;
 pub mod plant;
 pub mod report;
 pub mod schema;
+pub mod selector;
 pub mod sim;
 pub mod solve;
+pub mod tune;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -33,6 +33,19 @@ pub fn acos(x: f64) -> f64 {
 pub fn atan2(y: f64, x: f64) -> f64 {
     libm::atan2(y, x)
 }
+pub fn hypot(x: f64, y: f64) -> f64 {
+    libm::hypot(x, y)
+}
+pub fn asin(x: f64) -> f64 {
+    libm::asin(x)
+}
+pub fn log10(x: f64) -> f64 {
+    libm::log10(x)
+}
+/// 10^x.
+pub fn exp10(x: f64) -> f64 {
+    libm::pow(10.0, x)
+}
 
 /// The number types the models are written over.
 pub trait Scalar:

@@ -19,9 +19,9 @@
 use crate::plant::PlantInfo;
 use crate::sim::scenario::StepEvent;
 use crate::sim::{SimSettings, Trace};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct StepMetrics {
     pub time: f64,
     pub rise_time: f64,
@@ -31,7 +31,7 @@ pub struct StepMetrics {
     pub oscillations: usize,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct StepMeans {
     pub rise_time: f64,
     pub overshoot_pct: f64,
@@ -40,7 +40,7 @@ pub struct StepMeans {
     pub oscillations: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct OutputMetrics {
     pub name: String,
     pub ise: f64,
@@ -52,7 +52,7 @@ pub struct OutputMetrics {
     pub mean_step: Option<StepMeans>,
 }
 
-#[derive(Clone, Debug, Serialize, Default)]
+#[derive(Clone, Debug, Serialize, Deserialize, Default, PartialEq)]
 pub struct SolveTimeStats {
     pub solves: usize,
     pub mean_us: f64,
@@ -63,7 +63,7 @@ pub struct SolveTimeStats {
     pub budget_us: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Metrics {
     pub outputs: Vec<OutputMetrics>,
     /// ∫u² dt per input.

@@ -12,6 +12,9 @@ pub struct Names {
     pub state: Vec<&'static str>,
     pub input: Vec<&'static str>,
     pub output: Vec<&'static str>,
+    /// The controller's per-step signals (absent from the JSON when it reports none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<&'static str>,
 }
 
 /// A finished run: configuration, record and metrics.
@@ -42,6 +45,7 @@ impl RunResult {
             "sim": simj,
         });
         let steps = sim.scenario().steps().to_vec();
+        let signals = sim.controller().signal_names();
         let (trace, status) = sim.into_trace();
         let metrics = metrics::compute(&trace, &info, &steps, &s);
         Self {
@@ -51,6 +55,7 @@ impl RunResult {
                 state: info.states.iter().map(|s| s.name).collect(),
                 input: info.inputs.iter().map(|s| s.name).collect(),
                 output: info.outputs.iter().map(|s| s.name).collect(),
+                signals,
             },
             trace,
             status,
@@ -73,7 +78,7 @@ impl RunResult {
 
     pub fn to_json(&self) -> Value {
         let n = self.trace.len();
-        json!({
+        let mut v = json!({
             "plant": self.config.plant,
             "controller": self.config.controller,
             "scenario": self.config.scenario,
@@ -88,10 +93,15 @@ impl RunResult {
             "iterations": self.trace.iterations,
             "metrics": self.metrics,
             "status": self.status_json(),
-        })
+        });
+        if !self.trace.signals.is_empty() {
+            v["signals"] = json!(Self::rows(&self.trace.signals, n));
+        }
+        v
     }
 
-    /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, solve time.
+    /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, solve
+    /// time, iterations, then the controller's signals (if any).
     pub fn to_csv(&self) -> String {
         let mut head = vec!["t".to_string()];
         head.extend(self.names.state.iter().map(|s| s.to_string()));
@@ -100,6 +110,7 @@ impl RunResult {
         head.extend(self.names.input.iter().map(|s| s.to_string()));
         head.push("solve_time_us".into());
         head.push("iterations".into());
+        head.extend(self.names.signals.iter().map(|s| s.to_string()));
         let mut out = head.join(",");
         out.push('\n');
         let tr = &self.trace;
@@ -111,6 +122,7 @@ impl RunResult {
             row.push(tr.solve_time_us[k]);
             let mut line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
             line.push(tr.iterations[k].to_string());
+            line.extend(tr.signals.iter().map(|c| format!("{}", c[k])));
             out.push_str(&line.join(","));
             out.push('\n');
         }

@@ -24,6 +24,7 @@ pub fn catalog() -> Value {
                 "outputs": info.outputs,
                 "disturbances": info.disturbances,
                 "input_limits": { "min": p.input_limits().0, "max": p.input_limits().1 },
+                "has_tip": p.forward_kinematics(&vec![0.0; info.nx()]).is_some(),
                 "params": (e.specs)(),
                 "defaults": e.defaults.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
             })

@@ -300,13 +300,22 @@ fn mpc_linear_tracks_paper4_step_sequence_with_the_slew_limit_active() {
     let slew = r.params["controller"]["slew_max"][0].as_f64().unwrap();
     assert!(slew > 0.0);
     // The rate bound holds at every step and is reached (active) at some.
+    // The controller's own signal counts binding constraints: wherever a move reached the
+    // rate bound, the QP of that step had at least one active row.
+    assert_eq!(r.names.signals, ["qp_objective", "active_constraints"]);
+    let binding = &r.trace.signals[1];
     let mut active = 0;
     for c in &r.trace.input {
-        for w in c.windows(2) {
+        for (k, w) in c.windows(2).enumerate() {
             let du = (w[1] - w[0]).abs();
             assert!(du <= slew + 1e-6, "|Δu| = {du} > {slew}");
             if du >= 0.999 * slew {
                 active += 1;
+                assert!(
+                    binding[k + 1] >= 1.0,
+                    "step {}: |Δu| at the bound, no active row",
+                    k + 1
+                );
             }
         }
     }
@@ -320,4 +329,62 @@ fn mpc_linear_tracks_paper4_step_sequence_with_the_slew_limit_active() {
         .input
         .iter()
         .all(|c| c.iter().all(|&p| (0.0..=25.0).contains(&p))));
+}
+
+/// A run must not depend on what the controller did before its reset: the page calls the
+/// controller on the initial state for a while (clock calibration), resets it, then runs.
+#[test]
+fn calibrating_first_changes_nothing_in_the_run() {
+    for (p, c, s, set) in [
+        (
+            "soft-joint",
+            "mpc-linear",
+            "step-sequence",
+            vec![("sim.duration", "12")],
+        ),
+        (
+            "soft-joint",
+            "mpc-linear",
+            "step",
+            vec![("controller.solver", "admm")],
+        ),
+        (
+            "direct-drive",
+            "mpc-linear",
+            "multi-step",
+            vec![("controller.relinearize", "true"), ("sim.duration", "1")],
+        ),
+        (
+            "direct-drive",
+            "pi-zn",
+            "multi-step",
+            vec![("sim.duration", "1")],
+        ),
+        ("soft-joint", "pid", "step", vec![]),
+        ("triple-pendulum", "lqr", "regulate", vec![]),
+        ("scara", "ctc-pd", "line", vec![]),
+    ] {
+        let cfg = |cfg: RunConfig| set.iter().fold(cfg, |c, (k, v)| c.with(k, v));
+        let mut a = cfg(RunConfig::new(p, c, s)).build().unwrap();
+        a.run();
+        let mut b = cfg(RunConfig::new(p, c, s)).build().unwrap();
+        b.calibrate(3000.0);
+        b.set_wall_timing();
+        b.run();
+        let (ta, tb) = (a.trace(), b.trace());
+        assert_eq!(ta.len(), tb.len());
+        for (what, x, y) in [
+            ("state", &ta.state, &tb.state),
+            ("input", &ta.input, &tb.input),
+        ] {
+            for (i, (cx, cy)) in x.iter().zip(y).enumerate() {
+                if let Some(k) = (0..cx.len()).find(|&k| cx[k].to_bits() != cy[k].to_bits()) {
+                    panic!(
+                        "{p}/{c}: {what} {i} differs after calibration from step {k}: {} vs {}",
+                        cx[k], cy[k]
+                    );
+                }
+            }
+        }
+    }
 }

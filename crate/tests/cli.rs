@@ -340,3 +340,392 @@ fn export_qp_prints_the_step_k_problem_and_its_solution() {
     assert_eq!(code, 2);
     assert!(err.contains("--step"), "{err}");
 }
+
+/// A report with every wall-clock solve-time figure removed (they differ run to run).
+fn without_solve_times(mut v: serde_json::Value) -> serde_json::Value {
+    // Summary rows are arrays: blank the cells of solve-time columns.
+    if let Some(cols) = v["summary"]["columns"].as_array().cloned() {
+        let solve: Vec<usize> = (0..cols.len())
+            .filter(|&i| cols[i]["key"].as_str().unwrap_or("").starts_with("solve"))
+            .collect();
+        for row in v["summary"]["rows"].as_array_mut().into_iter().flatten() {
+            for &i in &solve {
+                row[i] = serde_json::Value::Null;
+            }
+        }
+    }
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(o) => {
+                o.remove("solve_time");
+                o.remove("solve_time_us");
+                for key in ["solve_p99", "solve_max"] {
+                    o.remove(key);
+                }
+                o.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+/// Equal JSON, or a panic naming the first path where they differ (not both documents).
+fn assert_same(a: &serde_json::Value, b: &serde_json::Value, path: &str) {
+    use serde_json::Value::{Array, Object};
+    match (a, b) {
+        (Object(x), Object(y)) => {
+            let (mut kx, mut ky): (Vec<_>, Vec<_>) = (x.keys().collect(), y.keys().collect());
+            kx.sort();
+            ky.sort();
+            assert_eq!(kx, ky, "keys at {path}");
+            for k in kx {
+                assert_same(&x[k], &y[k], &format!("{path}.{k}"));
+            }
+        }
+        (Array(x), Array(y)) => {
+            assert_eq!(x.len(), y.len(), "length at {path}");
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                assert_same(p, q, &format!("{path}[{i}]"));
+            }
+        }
+        _ => assert_eq!(a, b, "at {path}"),
+    }
+}
+
+#[test]
+fn experiment_list_and_run_with_traces_and_any_thread_count() {
+    let (code, out, _) = cli(&["experiment", "list"]);
+    assert_eq!(code, 0);
+    let list: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ids: Vec<&str> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
+    assert!(
+        ids.contains(&"paper4-pid-vs-mpc") && ids.contains(&"paper5-pi-vs-ctc"),
+        "{ids:?}"
+    );
+    for e in list.as_array().unwrap() {
+        for k in ["id", "title", "paper", "reproduces", "variants"] {
+            assert!(e.get(k).is_some(), "{k}");
+        }
+    }
+    let args = |threads: &'static str| {
+        vec![
+            "experiment",
+            "run",
+            "paper4-pid-vs-mpc",
+            "--set",
+            "sim.duration=20",
+            "--traces",
+            "--threads",
+            threads,
+        ]
+    };
+    let (code, one, err) = cli(&args("1"));
+    assert_eq!(code, 0, "{err}");
+    let (_, two, _) = cli(&args("2"));
+    let (one, two): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&one).unwrap(),
+        serde_json::from_str(&two).unwrap(),
+    );
+    for k in [
+        "id",
+        "title",
+        "paper",
+        "reproduces",
+        "variants",
+        "summary",
+        "paper_values",
+    ] {
+        assert!(one.get(k).is_some(), "{k}");
+    }
+    // Same numbers for any thread count (solve times are measurements and vary).
+    assert_same(
+        &without_solve_times(one.clone()),
+        &without_solve_times(two),
+        "",
+    );
+    // Each variant carries its run exactly as `run` prints it.
+    let v1 = &one["variants"][1];
+    assert_eq!(v1["label"], "Linear MPC");
+    let (_, run, _) = cli(&[
+        "run",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "mpc-linear",
+        "--scenario",
+        "step-sequence",
+        "--set",
+        "sim.duration=20",
+    ]);
+    let run: serde_json::Value = serde_json::from_str(&run).unwrap();
+    assert_same(
+        &without_solve_times(v1["run"].clone()),
+        &without_solve_times(run.clone()),
+        "run",
+    );
+    assert_eq!(v1["metrics"]["outputs"], run["metrics"]["outputs"]);
+    // The summary row: our overshoot beside the thesis's 3.711 %.
+    let cols: Vec<&str> = one["summary"]["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["key"].as_str().unwrap())
+        .collect();
+    let at = |k: &str| cols.iter().position(|c| *c == k).unwrap();
+    let row = &one["summary"]["rows"][1];
+    assert_eq!(row[at("paper:overshoot")], 3.711);
+    assert_eq!(
+        row[at("overshoot")],
+        run["metrics"]["outputs"][0]["mean_step"]["overshoot_pct"]
+    );
+    // CSV: the summary table.
+    let (code, csv, _) = cli(&[
+        "experiment",
+        "run",
+        "paper4-pid-vs-mpc",
+        "--set",
+        "sim.duration=20",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3);
+    assert!(
+        lines[0].starts_with("variant,avg. rise time [s],paper: avg. rise time [s],"),
+        "{}",
+        lines[0]
+    );
+    assert!(lines[2].starts_with("Linear MPC,"));
+}
+
+#[test]
+fn experiment_errors_name_the_variant_or_the_id() {
+    for (args, want) in [
+        (
+            vec![
+                "experiment",
+                "run",
+                "paper4-pid-vs-mpc",
+                "--set",
+                "controller.q=3",
+            ],
+            "controller.q: unknown parameter (variant 'PID')",
+        ),
+        (
+            vec!["experiment", "run", "nope"],
+            "experiment: unknown experiment 'nope'",
+        ),
+        (vec!["experiment", "run"], "expected an experiment id"),
+        (
+            vec!["experiment", "run", "paper4-pid-vs-mpc", "--threads", "0"],
+            "--threads: expected an integer ≥ 1",
+        ),
+        (
+            vec![
+                "experiment",
+                "run",
+                "paper4-pid-vs-mpc",
+                "--set",
+                "sim.duration=-1",
+            ],
+            "sim.duration",
+        ),
+        (vec!["experiment", "frob"], "unknown subcommand 'frob'"),
+    ] {
+        let (code, out, err) = cli(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(out.is_empty());
+        assert!(
+            err.lines().next().unwrap_or("").contains(want),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn tune_is_thread_count_independent_and_its_best_cost_is_a_plain_runs() {
+    let args = |threads: &'static str| {
+        vec![
+            "tune",
+            "--plant",
+            "soft-joint",
+            "--controller",
+            "pid",
+            "--scenario",
+            "step",
+            "--set",
+            "sim.duration=2",
+            "--method",
+            "pso",
+            "--param",
+            "controller.kp=1:40:log",
+            "--param",
+            "controller.kd=0:2",
+            "--objective",
+            "ise,input_energy:0.001",
+            "--iterations",
+            "3",
+            "--agents",
+            "5",
+            "--seed",
+            "4",
+            "--threads",
+            threads,
+        ]
+    };
+    let (code, one, err) = cli(&args("1"));
+    assert_eq!(code, 0, "{err}");
+    let (_, two, _) = cli(&args("2"));
+    assert_eq!(one, two, "bit for bit");
+    let v: serde_json::Value = serde_json::from_str(&one).unwrap();
+    for k in [
+        "method",
+        "settings",
+        "objective",
+        "best",
+        "history",
+        "evaluations",
+        "status",
+    ] {
+        assert!(v.get(k).is_some(), "{k}");
+    }
+    assert_eq!(v["evaluations"], 20);
+    assert_eq!(v["history"].as_array().unwrap().len(), 4);
+    // `run` with best.set gives the same objective, exactly.
+    let mut run = vec![
+        "run",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "pid",
+        "--scenario",
+        "step",
+        "--set",
+        "sim.duration=2",
+    ];
+    let sets: Vec<String> = v["best"]["set"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| format!("{}={}", p[0].as_str().unwrap(), p[1].as_str().unwrap()))
+        .collect();
+    for s in &sets {
+        run.extend(["--set", s.as_str()]);
+    }
+    let (code, out, _) = cli(&run);
+    assert_eq!(code, 0);
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let m = &r["metrics"];
+    let want = m["outputs"][0]["ise"].as_f64().unwrap()
+        + 0.001 * (m["input_energy"][0].as_f64().unwrap() + m["input_energy"][1].as_f64().unwrap());
+    assert_eq!(v["best"]["cost"].as_f64().unwrap(), want);
+    assert_eq!(
+        r["params"]["controller"]["kp"][0],
+        v["best"]["params"]["controller.kp"]
+    );
+}
+
+#[test]
+fn tune_errors_name_the_option() {
+    let base = [
+        "tune",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "pid",
+        "--scenario",
+        "step",
+    ];
+    for (extra, want) in [
+        (
+            vec!["--param", "controller.kp=1:2", "--objective", "ise"],
+            "--method: is required",
+        ),
+        (
+            vec![
+                "--method",
+                "genetic",
+                "--param",
+                "controller.kp=1:2",
+                "--objective",
+                "ise",
+            ],
+            "--method: expected one of pso, nelder-mead",
+        ),
+        (
+            vec!["--method", "pso", "--objective", "ise"],
+            "--param: give at least one",
+        ),
+        (
+            vec!["--method", "pso", "--param", "controller.kp=1:2"],
+            "--objective: is required",
+        ),
+        (
+            vec![
+                "--method",
+                "pso",
+                "--param",
+                "controller.kp=3:2",
+                "--objective",
+                "ise",
+            ],
+            "controller.kp: LO 3 must be below HI 2",
+        ),
+        (
+            vec![
+                "--method",
+                "pso",
+                "--param",
+                "controller.kp=1:2",
+                "--objective",
+                "isee",
+            ],
+            "objective: unknown metric 'isee'",
+        ),
+        (
+            vec![
+                "--method",
+                "pso",
+                "--param",
+                "controller.kp=1:2",
+                "--objective",
+                "ise",
+                "--step",
+                "3",
+            ],
+            "--step: not an option of 'tune'",
+        ),
+        (
+            vec![
+                "--method",
+                "pso",
+                "--param",
+                "controller.kp=1:2",
+                "--objective",
+                "ise",
+                "--seed",
+                "-1",
+            ],
+            "--seed: expected a non-negative integer",
+        ),
+    ] {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(extra);
+        let (code, out, err) = cli(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(out.is_empty());
+        assert!(
+            err.lines().next().unwrap_or("").contains(want),
+            "{args:?}: {err}"
+        );
+    }
+}

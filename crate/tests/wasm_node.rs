@@ -104,3 +104,106 @@ fn diverging_run_reports_and_instance_stays_usable() {
     while r.advance(100) {}
     assert!(r.finish().is_ok());
 }
+
+fn js_field(v: &JsValue, k: &str) -> JsValue {
+    js_sys::Reflect::get(v, &k.into()).unwrap()
+}
+
+#[wasm_bindgen_test]
+fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
+    use control_playground::web::experiments::{experiment_jobs, experiments};
+    use control_playground::web::tuning::{evaluate, WebTuner};
+    let list = js_sys::Array::from(&experiments().unwrap());
+    assert!(list.length() >= 2);
+    // Jobs of a real experiment; an override a variant lacks names the variant.
+    let set = serde_wasm_bindgen::to_value(&vec![("sim.duration", "1")]).unwrap();
+    let jobs = js_sys::Array::from(&experiment_jobs("paper5-pi-vs-ctc", set).unwrap());
+    assert_eq!(jobs.length(), 3);
+    let bad = serde_wasm_bindgen::to_value(&vec![("controller.q", "1")]).unwrap();
+    let e = experiment_jobs("paper5-pi-vs-ctc", bad).err().unwrap();
+    assert_eq!(field(&e), "controller.q");
+    assert!(js_field(&e, "message")
+        .as_string()
+        .unwrap()
+        .contains("variant '"));
+    assert_eq!(
+        field(&experiment_jobs("nope", JsValue::NULL).err().unwrap()),
+        "experiment"
+    );
+    // A tuner: a bad range names the parameter, a malformed request says so, nothing panics.
+    #[derive(Serialize)]
+    struct Req<'a> {
+        plant: &'a str,
+        controller: &'a str,
+        scenario: &'a str,
+        set: Vec<(&'a str, &'a str)>,
+        method: &'a str,
+        params: Vec<&'a str>,
+        objective: &'a str,
+        iterations: usize,
+        agents: usize,
+    }
+    let req = |params: Vec<&'static str>, method: &'static str| {
+        serde_wasm_bindgen::to_value(&Req {
+            plant: "soft-joint",
+            controller: "pid",
+            scenario: "step",
+            set: vec![("sim.duration", "1")],
+            method,
+            params,
+            objective: "ise",
+            iterations: 2,
+            agents: 3,
+        })
+        .unwrap()
+    };
+    assert_eq!(
+        field(
+            &WebTuner::new(req(vec!["controller.kp=5:1"], "pso"))
+                .err()
+                .unwrap()
+        ),
+        "controller.kp"
+    );
+    assert_eq!(
+        field(
+            &WebTuner::new(req(vec!["controller.kp=1:5"], "genetic"))
+                .err()
+                .unwrap()
+        ),
+        "tune.method"
+    );
+    assert_eq!(
+        field(&WebTuner::new(JsValue::from_str("x")).err().unwrap()),
+        "tune"
+    );
+    // A whole small tuning run through the bindings, evaluated here.
+    let mut t = WebTuner::new(req(vec!["controller.kp=1:40:log"], "pso")).unwrap();
+    let mut n = 0;
+    loop {
+        let c = t.ask().unwrap();
+        if c.is_null() {
+            break;
+        }
+        let evals: js_sys::Array = js_sys::Array::from(&c)
+            .iter()
+            .map(|cfg| evaluate(cfg, "ise").unwrap())
+            .collect();
+        n += evals.length();
+        t.tell(evals.into()).unwrap();
+    }
+    assert_eq!(n, 9);
+    let rep = t.report().unwrap();
+    assert_eq!(js_field(&rep, "evaluations").as_f64(), Some(9.0));
+    // A candidate whose run cannot be built is a finite penalty, not an exception.
+    let e = evaluate(
+        cfg("soft-joint", "pid", "step", vec![("plant.inertia", "-1")]),
+        "ise",
+    )
+    .unwrap();
+    assert_eq!(js_field(&e, "cost").as_f64(), Some(3e9));
+    assert!(js_field(&e, "penalty")
+        .as_string()
+        .unwrap()
+        .contains("plant.inertia"));
+}

@@ -3,7 +3,8 @@
 //! - `test`  — everything CI runs: installs the wasm target (and Chromium) if missing, runs the
 //!   native test suite, the wasm tests in Node, Chromium and a worker, builds the benchmarks
 //!   and the release CLI, and runs the browser end-to-end tests; prints the total.
-//! - `bench` — runs the benchmarks: real-time factors, kernel times, the MPC QP solvers.
+//! - `bench` — runs the benchmarks: real-time factors, kernel times, the MPC QP solvers, the
+//!   tuning throughput natively (1 and 2 threads) and in the page (1 and 2 workers).
 //! - `web`   — builds the release wasm module and its JS bindings into `www/pkg`.
 //! - `serve` — `web`, then serves `www/` on http://127.0.0.1:8080 (cross-origin isolated).
 
@@ -235,6 +236,19 @@ fn bench() {
     let mut c = Command::new("node");
     c.current_dir(root()).arg("tests/bench_wasm_mpc.mjs");
     run(c);
+    // Tuning throughput in the page with 1 and 2 workers (headless Chromium).
+    ensure_chromium();
+    let tests = root().join("tests");
+    let mut c = Command::new("npm");
+    c.args(["ci", "--no-audit", "--no-fund"])
+        .current_dir(&tests);
+    run(c);
+    let mut c = Command::new("node");
+    c.arg("bench_tune_page.mjs")
+        .current_dir(&tests)
+        .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
+        .env("TMPDIR", scratch_tmp());
+    run(c);
 }
 
 /// Build the wasm module (size-optimised profile) and generate its bindings into www/pkg.
@@ -305,7 +319,19 @@ pub fn serve_dir(dir: &Path, addr: &str) {
         exit(1)
     });
     println!("Control Playground: http://{addr}/");
+    // CP_SERVE_LOG=1: one line per request on stderr (the end-to-end tests print it when a
+    // page does not load).
+    let log = std::env::var_os("CP_SERVE_LOG").is_some();
+    let t0 = std::time::Instant::now();
     for req in server.incoming_requests() {
+        if log {
+            eprintln!(
+                "serve {:>9.3} s {} {}",
+                t0.elapsed().as_secs_f64(),
+                req.method(),
+                req.url()
+            );
+        }
         let url = req.url().split('?').next().unwrap_or("/").to_string();
         let rel = url.trim_start_matches('/');
         let rel = if rel.is_empty() { "index.html" } else { rel };
@@ -324,8 +350,17 @@ pub fn serve_dir(dir: &Path, addr: &str) {
         let resp = resp
             .with_header(header("Cross-Origin-Opener-Policy", "same-origin"))
             .with_header(header("Cross-Origin-Embedder-Policy", "require-corp"))
-            .with_header(header("Cache-Control", "no-cache"));
-        let _ = req.respond(resp);
+            .with_header(header("Cache-Control", "no-cache"))
+            // One request per connection: with keep-alive, a connection left half-used by a
+            // page that navigated away (or a worker terminated mid-fetch) sometimes held up a
+            // later page's module imports until the browser gave up (seen in the end-to-end
+            // tests, about one run in four). Fresh connections cost nothing on loopback.
+            .with_header(header("Connection", "close"));
+        // Each response on its own thread: a client that stops reading half-way (a page
+        // that navigated away, a worker terminated mid-fetch) must not stall the others.
+        std::thread::spawn(move || {
+            let _ = req.respond(resp);
+        });
     }
 }
 

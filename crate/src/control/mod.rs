@@ -35,6 +35,14 @@ pub trait Controller: Send {
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats;
     /// Resolved settings and derived values (gains found by tuning, Riccati gains).
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value>;
+    /// Names of the per-step signals this controller reports (a sliding variable, a QP's
+    /// optimum): recorded in the trace as columns beside states and inputs, so the JSON, the
+    /// CSV and the page's charts get them.
+    fn signal_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// The signals after the last `compute`, one value per name.
+    fn signals(&self, _out: &mut [f64]) {}
     /// Downcasting hook for tools that inspect a controller (e.g. the CLI's `export-qp`).
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         None

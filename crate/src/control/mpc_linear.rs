@@ -578,6 +578,13 @@ impl MpcLinear {
 
 impl Controller for MpcLinear {
     fn reset(&mut self, _x0: &[f64], u0: &[f64]) {
+        // A fresh solver: the solvers keep state between solves (the active set's last guess,
+        // ADMM's iterates and step size), and a run must not depend on what came before it
+        // (the page calibrates its clock on a few solves first).
+        self.d = self.op.clone();
+        if let Ok(b) = Self::backend(&self.p, &self.d) {
+            self.solver = b;
+        }
         self.warm = None;
         self.last = None;
         self.u_prev = DVector::from_column_slice(u0);
@@ -687,6 +694,20 @@ impl Controller for MpcLinear {
 
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         Some(self)
+    }
+
+    /// `qp_objective`: the QP's optimum ½zᵀHz + qᵀz (the horizon's cost up to a term that
+    /// no input changes, so it can be negative); `active_constraints`: how many constraint
+    /// rows hold with a non-zero multiplier (input, rate or output bounds binding).
+    fn signal_names(&self) -> Vec<&'static str> {
+        vec!["qp_objective", "active_constraints"]
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        if let Some((_, _, _, res)) = &self.last {
+            out[0] = res.objective;
+            out[1] = res.y.iter().filter(|y| y.abs() > 1e-9).count() as f64;
+        }
     }
 }
 

@@ -52,6 +52,7 @@ pub struct Simulation {
     u_new: Vec<f64>,
     d: Vec<f64>,
     r: RefSample,
+    sig: Vec<f64>,
 }
 
 impl Simulation {
@@ -67,10 +68,12 @@ impl Simulation {
         let u0 = scenario.initial_input().to_vec();
         controller.reset(&x, &u0);
         let n_steps = s.steps();
+        let ns = controller.signal_names().len();
         Self {
             rng: StdRng::seed_from_u64(s.seed),
             rk: Rk4::new(info.nx()),
-            trace: Trace::new(info.nx(), info.ny(), info.nu(), n_steps + 1),
+            trace: Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, n_steps + 1),
+            sig: vec![0.0; ns],
             xm: vec![0.0; info.nx()],
             y: vec![0.0; info.ny()],
             u_new: u0.clone(),
@@ -176,6 +179,7 @@ impl Simulation {
                     Timing::Iterations => stats.iterations as f64 * self.s.iteration_cost_us,
                 };
             iters = stats.iterations;
+            self.controller.signals(&mut self.sig);
             if let Some(i) = self.u_new.iter().position(|v| !v.is_finite()) {
                 self.status = Status::Diverged {
                     t,
@@ -243,6 +247,9 @@ impl Simulation {
             c.push(*v);
         }
         for (c, v) in tr.input.iter_mut().zip(&self.u) {
+            c.push(*v);
+        }
+        for (c, v) in tr.signals.iter_mut().zip(&self.sig) {
             c.push(*v);
         }
         tr.solve_time_us.push(solve_us);

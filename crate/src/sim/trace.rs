@@ -21,10 +21,17 @@ pub struct Trace {
     pub iterations: Vec<u32>,
     /// Whether the solve took longer than the control period.
     pub deadline_miss: Vec<bool>,
+    /// The controller's named signals, one column each (the last value is held where the
+    /// controller was still busy with an earlier solve).
+    pub signals: Vec<Vec<f64>>,
 }
 
 impl Trace {
     pub fn new(nx: usize, ny: usize, nu: usize, capacity: usize) -> Self {
+        Self::with_signals(nx, ny, nu, 0, capacity)
+    }
+
+    pub fn with_signals(nx: usize, ny: usize, nu: usize, ns: usize, capacity: usize) -> Self {
         let col = |n: usize| (0..n).map(|_| Vec::with_capacity(capacity)).collect();
         Self {
             t: Vec::with_capacity(capacity),
@@ -35,6 +42,7 @@ impl Trace {
             solve_time_us: Vec::with_capacity(capacity),
             iterations: Vec::with_capacity(capacity),
             deadline_miss: Vec::with_capacity(capacity),
+            signals: col(ns),
         }
     }
 
@@ -67,6 +75,7 @@ impl Trace {
             solve_time_us: self.solve_time_us[from..to].to_vec(),
             iterations: self.iterations[from..to].to_vec(),
             deadline_miss: self.deadline_miss[from..to].to_vec(),
+            signals: cols(&self.signals),
         }
     }
 
@@ -78,6 +87,7 @@ impl Trace {
             (&mut self.output, &other.output),
             (&mut self.reference, &other.reference),
             (&mut self.input, &other.input),
+            (&mut self.signals, &other.signals),
         ] {
             for (c, s) in dst.iter_mut().zip(src) {
                 c.extend_from_slice(s);

@@ -311,7 +311,7 @@ mod tests {
             }
         }
         let x = hinf(&a, &b1, &b, &q, &r, hi * 1.01).unwrap();
-        let g = &b * &b.transpose() - &b1 * b1.transpose() / (hi * 1.01f64).powi(2);
+        let g = &b * &b.transpose() - &b1 * b1.transpose() / ((hi * 1.01) * (hi * 1.01));
         assert!(care_residual(&a, &g, &q, &x) <= 1e-8 * x.norm().max(1.0) * a.norm());
         assert!(hi > 1e-3 && hi < 1e3, "γ* = {hi}");
     }

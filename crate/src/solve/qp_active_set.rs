@@ -265,7 +265,8 @@ impl ActiveSetQp {
         }
         for j in pos + 1..k {
             let ljj = self.lw[j * cap + j];
-            let rr = ljj.hypot(self.lv[j]);
+            // libm's hypot: the platform's differs between native and wasm in the last bit.
+            let rr = crate::math::hypot(ljj, self.lv[j]);
             let (c, s) = (rr / ljj, self.lv[j] / ljj);
             self.lw[j * cap + j] = rr;
             for i in j + 1..k {

@@ -1,38 +1,258 @@
-//! The page's three charts, drawn with plotters-canvas on the main thread, sharing one time
-//! axis [0, duration]: joint angles against references, actuator commands, and solve time per
-//! control step with the control-period budget as a line (linear or log scale). Series are
-//! min/max-decimated to the canvas width (crate::chart), so redraws stay within a frame.
+//! The page's charts, drawn with plotters-canvas on the main thread.
+//!
+//! [`Charts`] holds layers — the run streaming now, runs the student kept, an experiment's
+//! variants — and draws them over one another on four canvases: joint angles against their
+//! references, actuator commands, solve time per control step against the control-period
+//! budget (linear or log), and one chart of the student's choice: a phase plane (θ vs θ̇ per
+//! joint, paper 2's Fig. 9), the tip's Cartesian path against the reference path (paper 3's
+//! Fig. 4), or the controller's named signals. One visible layer is drawn in per-signal
+//! colours; several are drawn one colour per layer (later joints in lighter shades of it).
+//! Time series are min/max-decimated to the canvas width ([`crate::chart::Decimator`]) and
+//! 2-D paths thinned ([`crate::chart::Thinner`]), so redraws stay within a frame.
+//!
+//! [`BarChart`] draws one number per variant with the paper's value beside it and an optional
+//! reference line; [`ConvergenceChart`] a tuner's best and mean cost per iteration (log).
 
 use super::{plain_err, RunMeta};
-use crate::chart::Decimator;
+use crate::chart::{Decimator, Thinner};
 use crate::sim::Trace;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
+use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
-const COLORS: [RGBColor; 6] = [
+/// Tableau 10: distinct on white, and the page's legend uses the same list.
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
+
+/// The palette as CSS colours, for the page's legend swatches.
+#[wasm_bindgen]
+pub fn palette() -> Vec<String> {
+    PALETTE
+        .iter()
+        .map(|c| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2))
+        .collect()
+}
+
+/// Colour `c` lightened towards white by `k` steps (later joints of one layer).
+fn shade(c: RGBColor, k: usize) -> RGBColor {
+    let f = (0.38 * k as f64).min(0.75);
+    let mix = |v: u8| (v as f64 + (255.0 - v as f64) * f).round() as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+/// Points kept per 2-D path.
+const PATH_POINTS: usize = 4000;
+
+/// The fourth chart.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Extra {
+    None,
+    Phase,
+    Xy,
+    Signals,
+}
+
+/// Running (min, max).
+#[derive(Clone, Copy)]
+struct Range(f64, f64);
+
+impl Range {
+    const EMPTY: Range = Range(f64::INFINITY, f64::NEG_INFINITY);
+    fn add(&mut self, v: f64) {
+        if v.is_finite() {
+            self.0 = self.0.min(v);
+            self.1 = self.1.max(v);
+        }
+    }
+    fn join(self, o: Range) -> Range {
+        Range(self.0.min(o.0), self.1.max(o.1))
+    }
+    /// Padded by 5 %, never empty.
+    fn padded(self) -> (f64, f64) {
+        if !(self.0 <= self.1) {
+            return (-1.0, 1.0);
+        }
+        let pad = ((self.1 - self.0) * 0.05).max(1e-6 * self.1.abs().max(1.0));
+        (self.0 - pad, self.1 + pad)
+    }
+}
+
+/// Time-series charts by index.
+const ANGLES: usize = 0;
+const INPUTS: usize = 1;
+const SOLVE: usize = 2;
+const SIGNALS: usize = 3;
+
+struct Layer {
+    id: u32,
+    label: String,
+    color: RGBColor,
+    visible: bool,
+    meta: RunMeta,
+    data: Trace,
+    /// Decimators per time-series chart and series, and the width they were built for.
+    dec: [Vec<Decimator>; 4],
+    range: [Range; 4],
+    /// Phase paths per joint (display units), tip path and reference path.
+    phase: Vec<Thinner>,
+    tip: Thinner,
+    tip_ref: Thinner,
+    phase_range: (Range, Range),
+    xy_range: (Range, Range),
+}
+
+impl Layer {
+    fn new(id: u32, label: String, color: RGBColor, meta: RunMeta) -> Self {
+        let data = Trace {
+            state: vec![Vec::new(); meta.states.len()],
+            output: vec![Vec::new(); meta.outputs.len()],
+            reference: vec![Vec::new(); meta.outputs.len()],
+            input: vec![Vec::new(); meta.inputs.len()],
+            signals: vec![Vec::new(); meta.signals.len()],
+            ..Default::default()
+        };
+        Self {
+            phase: (0..meta.joints.len())
+                .map(|_| Thinner::new(PATH_POINTS))
+                .collect(),
+            id,
+            label,
+            color,
+            visible: true,
+            meta,
+            data,
+            dec: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+            range: [Range::EMPTY; 4],
+            tip: Thinner::new(PATH_POINTS),
+            tip_ref: Thinner::new(PATH_POINTS),
+            phase_range: (Range::EMPTY, Range::EMPTY),
+            xy_range: (Range::EMPTY, Range::EMPTY),
+        }
+    }
+
+    fn series(&self, c: usize) -> usize {
+        match c {
+            ANGLES => 2 * self.data.output.len(),
+            INPUTS => self.data.input.len(),
+            SOLVE => 1,
+            _ => self.data.signals.len(),
+        }
+    }
+
+    /// Series s of chart c at sample k, in display units (NaN where there is no value).
+    fn value(&self, c: usize, s: usize, k: usize) -> f64 {
+        let d = &self.data;
+        match c {
+            ANGLES => {
+                let no = d.output.len();
+                let scale = self
+                    .meta
+                    .outputs
+                    .get(s % no.max(1))
+                    .map_or(1.0, |m| m.display_scale);
+                if s < no {
+                    d.output[s][k] * scale
+                } else {
+                    d.reference[s - no][k] * scale
+                }
+            }
+            INPUTS => d.input[s][k],
+            // Steps where no solve ran (controller busy) are not measurements: gaps.
+            SOLVE => {
+                if d.iterations[k] > 0 {
+                    d.solve_time_us[k]
+                } else {
+                    f64::NAN
+                }
+            }
+            _ => d.signals[s][k],
+        }
+    }
+
+    /// Feed samples from `start` on into decimators, ranges and paths.
+    fn feed(&mut self, start: usize, tip: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>) {
+        let n = self.data.t.len();
+        for c in 0..4 {
+            for s in 0..self.dec[c].len() {
+                for k in start..n {
+                    let v = self.value(c, s, k);
+                    self.dec[c][s].push(self.data.t[k], v);
+                }
+            }
+            let mut r = self.range[c];
+            for s in 0..self.series(c) {
+                for k in start..n {
+                    let v = self.value(c, s, k);
+                    if c != SOLVE || v > 0.0 {
+                        r.add(v);
+                    }
+                }
+            }
+            self.range[c] = r;
+        }
+        for (j, jt) in self.meta.joints.clone().iter().enumerate() {
+            let sx = self.meta.states.get(jt[0]).map_or(1.0, |m| m.display_scale);
+            let sy = self.meta.states.get(jt[1]).map_or(1.0, |m| m.display_scale);
+            for k in start..n {
+                let (x, y) = (
+                    self.data.state[jt[0]][k] * sx,
+                    self.data.state[jt[1]][k] * sy,
+                );
+                self.phase[j].push(x, y);
+                self.phase_range.0.add(x);
+                self.phase_range.1.add(y);
+            }
+        }
+        if let Some((tip, tref)) = tip {
+            for k in 0..tip[0].len() {
+                self.tip.push(tip[0][k], tip[1][k]);
+                self.tip_ref.push(tref[0][k], tref[1][k]);
+                for (x, y) in [(tip[0][k], tip[1][k]), (tref[0][k], tref[1][k])] {
+                    self.xy_range.0.add(x);
+                    self.xy_range.1.add(y);
+                }
+            }
+        }
+    }
+
+    /// Chart c's series s as a polyline in `buf`, decimators rebuilt once after a resize.
+    fn polyline(&mut self, c: usize, s: usize, cols: usize, buf: &mut Vec<(f64, f64)>) {
+        if self.dec[c].first().map(|d| d.columns()) != Some(cols) {
+            let dur = self.meta.duration.max(1e-9);
+            self.dec[c] = (0..self.series(c))
+                .map(|_| Decimator::new(0.0, dur, cols))
+                .collect();
+            for si in 0..self.series(c) {
+                for k in 0..self.data.t.len() {
+                    let v = self.value(c, si, k);
+                    self.dec[c][si].push(self.data.t[k], v);
+                }
+            }
+        }
+        self.dec[c][s].polyline(buf);
+    }
+}
 
 #[wasm_bindgen]
 pub struct Charts {
-    ids: [String; 3],
-    meta: RunMeta,
-    data: Trace,
+    ids: [String; 4],
+    layers: Vec<Layer>,
+    next_id: u32,
     log: bool,
+    extra: Extra,
     buf: Vec<(f64, f64)>,
-    /// Which charts have new data since their last draw.
-    dirty: [bool; 3],
-    /// Incremental decimators per chart and series, sized to each canvas's width:
-    /// [outputs…, references…], [inputs…], [solve time].
-    dec: [Vec<Decimator>; 3],
-    /// Running value ranges (display units) per chart.
-    range: [(f64, f64); 3],
+    dirty: bool,
 }
 
 type Chart<'a> = ChartContext<
@@ -40,55 +260,75 @@ type Chart<'a> = ChartContext<
     CanvasBackend,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
+type Area = DrawingArea<CanvasBackend, plotters::coord::Shift>;
 
-/// Time axis over the run's duration, value axis [lo, hi] with its label, light grid: the
-/// frame the angle and command charts share.
-fn axes<'a>(
-    root: &'a DrawingArea<CanvasBackend, plotters::coord::Shift>,
-    duration: f64,
-    lo: f64,
-    hi: f64,
-    y_desc: String,
+/// x range, value range, labels, light grid: the frame every chart here shares.
+fn frame<'a>(
+    root: &'a Area,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+    y_fmt: Option<&dyn Fn(&f64) -> String>,
 ) -> Result<Chart<'a>, JsValue> {
     let mut chart = ChartBuilder::on(root)
         .margin(6)
         .margin_right(18)
-        .x_label_area_size(22)
-        .y_label_area_size(52)
-        .build_cartesian_2d(0.0..duration.max(1e-9), lo..hi)
+        .x_label_area_size(if x_desc.is_empty() { 22 } else { 34 })
+        .y_label_area_size(56)
+        .build_cartesian_2d(x.0..x.1.max(x.0 + 1e-9), y.0..y.1.max(y.0 + 1e-9))
         .map_err(draw_err)?;
-    chart
-        .configure_mesh()
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
         .y_desc(y_desc)
         .light_line_style(RGBColor(240, 240, 240))
         .max_light_lines(2)
         .x_labels(8)
-        .y_labels(6)
-        .draw()
-        .map_err(draw_err)?;
+        .y_labels(6);
+    if let Some(f) = y_fmt {
+        mesh.y_label_formatter(f);
+    }
+    mesh.draw().map_err(draw_err)?;
     Ok(chart)
 }
 
-/// A solid line with its legend entry.
+/// A solid line with its legend entry (none for an empty label).
 fn line(
     chart: &mut Chart,
     pts: &[(f64, f64)],
     style: ShapeStyle,
     label: String,
 ) -> Result<(), JsValue> {
-    chart
+    let s = chart
         .draw_series(LineSeries::new(pts.iter().copied(), style))
-        .map_err(draw_err)?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+        .map_err(draw_err)?;
+    if !label.is_empty() {
+        s.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+    }
+    Ok(())
+}
+
+/// A dashed line (references) with its legend entry (none for an empty label).
+fn dashed(
+    chart: &mut Chart,
+    pts: &[(f64, f64)],
+    c: RGBColor,
+    label: String,
+) -> Result<(), JsValue> {
+    let style = c.mix(0.7).stroke_width(1);
+    let s = chart
+        .draw_series(DashedLineSeries::new(pts.iter().copied(), 6, 4, style))
+        .map_err(draw_err)?;
+    if !label.is_empty() {
+        s.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
+    }
     Ok(())
 }
 
 /// Legend box, then show the frame.
-fn finish(
-    chart: &mut Chart,
-    root: &DrawingArea<CanvasBackend, plotters::coord::Shift>,
-) -> Result<(), JsValue> {
+fn finish(chart: &mut Chart, root: &Area) -> Result<(), JsValue> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -102,301 +342,635 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> JsValue {
     plain_err("chart", format!("{e:?}"))
 }
 
+fn backend(id: &str) -> Result<CanvasBackend, JsValue> {
+    CanvasBackend::new(id).ok_or_else(|| plain_err("chart", format!("no canvas '{id}'")))
+}
+
+/// Log-axis label: the value the position stands for.
+fn log_label(v: &f64) -> String {
+    let x = 10f64.powf(*v);
+    if x >= 10.0 || x == 0.0 {
+        format!("{x:.0}")
+    } else if x >= 1.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
+    }
+}
+
 #[wasm_bindgen]
 impl Charts {
-    /// Canvas ids of the three charts and the run's meta (from `WebRun.meta()`).
+    /// Canvas ids of the angle, command, solve-time and extra charts.
     #[wasm_bindgen(constructor)]
-    pub fn new(angles: &str, inputs: &str, solve: &str, meta: JsValue) -> Result<Charts, JsValue> {
-        let meta: RunMeta =
-            serde_wasm_bindgen::from_value(meta).map_err(|e| plain_err("chart", e))?;
-        let data = Trace {
-            state: vec![Vec::new(); meta.states.len()],
-            output: vec![Vec::new(); meta.outputs.len()],
-            reference: vec![Vec::new(); meta.outputs.len()],
-            input: vec![Vec::new(); meta.inputs.len()],
-            ..Default::default()
-        };
-        Ok(Charts {
-            ids: [angles.into(), inputs.into(), solve.into()],
-            meta,
-            data,
-            log: false,
+    pub fn new(angles: &str, inputs: &str, solve: &str, extra: &str) -> Charts {
+        Charts {
+            ids: [angles.into(), inputs.into(), solve.into(), extra.into()],
+            layers: Vec::new(),
+            next_id: 1,
+            log: true,
+            extra: Extra::None,
             buf: Vec::new(),
-            dirty: [true; 3],
-            dec: [Vec::new(), Vec::new(), Vec::new()],
-            range: [(f64::INFINITY, f64::NEG_INFINITY); 3],
-        })
+            dirty: true,
+        }
     }
 
-    /// Add a batch from the worker (`WebRun.take_batch()`).
-    pub fn append(&mut self, batch: JsValue) -> Result<(), JsValue> {
+    /// A new layer for a run (its `WebRun.meta()`), drawn in palette colour `color`;
+    /// returns its id.
+    pub fn add_layer(&mut self, meta: JsValue, label: &str, color: usize) -> Result<u32, JsValue> {
+        let meta: RunMeta =
+            serde_wasm_bindgen::from_value(meta).map_err(|e| plain_err("chart", e))?;
+        let id = self.next_id;
+        self.next_id += 1;
+        self.layers.push(Layer::new(
+            id,
+            label.into(),
+            PALETTE[color % PALETTE.len()],
+            meta,
+        ));
+        self.dirty = true;
+        Ok(id)
+    }
+
+    fn layer(&mut self, id: u32) -> Result<&mut Layer, JsValue> {
+        self.layers
+            .iter_mut()
+            .find(|l| l.id == id)
+            .ok_or_else(|| plain_err("chart", format!("no layer {id}")))
+    }
+
+    /// Add a batch from the worker (`WebRun.take_batch()`) to layer `id`.
+    pub fn append(&mut self, id: u32, batch: JsValue) -> Result<(), JsValue> {
         let b = super::batch_from_js(&batch)?;
         if b.t.is_empty() {
             return Ok(());
         }
-        let start = self.data.t.len();
-        self.data.extend(&b);
-        self.feed(start);
-        self.dirty = [true; 3];
+        let get = |k: &str| {
+            js_sys::Reflect::get(&batch, &k.into())
+                .ok()
+                .filter(|v| !v.is_undefined())
+        };
+        let cols = |v: JsValue| {
+            js_sys::Array::from(&v)
+                .iter()
+                .map(|c| super::js_f64(&c))
+                .collect::<Vec<_>>()
+        };
+        let tip = match (get("tip"), get("tip_ref")) {
+            (Some(a), Some(b)) => Some((cols(a), cols(b))),
+            _ => None,
+        };
+        let l = self.layer(id)?;
+        let start = l.data.t.len();
+        l.data.extend(&b);
+        l.feed(start, tip);
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn set_visible(&mut self, id: u32, on: bool) -> Result<(), JsValue> {
+        self.layer(id)?.visible = on;
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn set_label(&mut self, id: u32, label: &str) -> Result<(), JsValue> {
+        self.layer(id)?.label = label.into();
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn remove(&mut self, id: u32) {
+        self.layers.retain(|l| l.id != id);
+        self.dirty = true;
+    }
+
+    pub fn clear(&mut self) {
+        self.layers.clear();
+        self.dirty = true;
+    }
+
+    /// The fourth chart: `phase`, `xy`, `signals` or `none`.
+    pub fn set_extra(&mut self, kind: &str) -> Result<(), JsValue> {
+        self.extra = match kind {
+            "phase" => Extra::Phase,
+            "xy" => Extra::Xy,
+            "signals" => Extra::Signals,
+            "none" | "" => Extra::None,
+            k => {
+                return Err(plain_err(
+                    "chart",
+                    format!("unknown chart '{k}' (phase, xy, signals, none)"),
+                ))
+            }
+        };
+        self.dirty = true;
         Ok(())
     }
 
     pub fn set_log(&mut self, on: bool) {
         if self.log != on {
             self.log = on;
-            self.dirty[2] = true;
+            self.dirty = true;
         }
     }
 
-    /// Number of samples held.
-    pub fn len(&self) -> usize {
-        self.data.t.len()
+    /// Samples held by layer `id`.
+    pub fn len(&self, id: u32) -> usize {
+        self.layers
+            .iter()
+            .find(|l| l.id == id)
+            .map_or(0, |l| l.data.t.len())
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.data.t.is_empty()
+    pub fn layer_count(&self) -> usize {
+        self.layers.len()
     }
 
-    /// Redraw the charts that changed (all of them if `force`).
+    /// Redraw if anything changed (always if `force`).
     pub fn draw(&mut self, force: bool) -> Result<(), JsValue> {
-        if force || self.dirty[0] {
-            self.draw_angles()?;
+        if !force && !self.dirty {
+            return Ok(());
         }
-        if force || self.dirty[1] {
-            self.draw_inputs()?;
+        self.draw_time(ANGLES)?;
+        self.draw_time(INPUTS)?;
+        self.draw_solve()?;
+        match self.extra {
+            Extra::Phase => self.draw_phase()?,
+            Extra::Xy => self.draw_xy()?,
+            Extra::Signals => self.draw_time(SIGNALS)?,
+            Extra::None => {}
         }
-        if force || self.dirty[2] {
-            self.draw_solve()?;
-        }
-        self.dirty = [false; 3];
+        self.dirty = false;
         Ok(())
     }
 }
 
 impl Charts {
-    /// Series of chart `c` at sample k, in display units (NaN where there is no value).
-    fn value(&self, c: usize, s: usize, k: usize) -> f64 {
-        let d = &self.data;
-        match c {
-            0 => {
-                let no = d.output.len();
-                let scale = self
+    fn visible(&self) -> Vec<usize> {
+        (0..self.layers.len())
+            .filter(|&i| self.layers[i].visible)
+            .collect()
+    }
+
+    fn duration(&self, vis: &[usize]) -> f64 {
+        vis.iter()
+            .map(|&i| self.layers[i].meta.duration)
+            .fold(1e-9, f64::max)
+    }
+
+    fn range(&self, vis: &[usize], c: usize) -> Range {
+        vis.iter()
+            .fold(Range::EMPTY, |r, &i| r.join(self.layers[i].range[c]))
+    }
+
+    /// Angles, commands or signals over time.
+    fn draw_time(&mut self, c: usize) -> Result<(), JsValue> {
+        let id = if c == SIGNALS {
+            &self.ids[3]
+        } else {
+            &self.ids[c]
+        };
+        let back = backend(id)?;
+        let cols = back.get_size().0 as usize;
+        let root = back.into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let vis = self.visible();
+        let dur = self.duration(&vis);
+        let first = vis.first().map(|&i| &self.layers[i].meta);
+        let y_desc = match c {
+            ANGLES => format!(
+                "angle [{}]",
+                first
+                    .and_then(|m| m.outputs.first())
+                    .map_or("", |s| s.display_unit.as_str())
+            ),
+            INPUTS => {
+                let mut units: Vec<String> = first.map_or(Vec::new(), |m| {
+                    m.inputs.iter().map(|s| s.unit.clone()).collect()
+                });
+                units.dedup();
+                format!("command [{}]", units.join(", "))
+            }
+            _ => "controller signal".into(),
+        };
+        let x_desc = if c == SIGNALS { "t [s]" } else { "" };
+        let mut chart = frame(
+            &root,
+            (0.0, dur),
+            self.range(&vis, c).padded(),
+            x_desc,
+            &y_desc,
+            None,
+        )?;
+        let single = vis.len() == 1;
+        let mut buf = std::mem::take(&mut self.buf);
+        for &li in &vis {
+            let l = &mut self.layers[li];
+            let names: Vec<String> = match c {
+                ANGLES => l.meta.outputs.iter().map(|s| s.name.clone()).collect(),
+                INPUTS => l
                     .meta
-                    .outputs
-                    .get(s % no.max(1))
-                    .map_or(1.0, |m| m.display_scale);
-                if s < no {
-                    d.output[s][k] * scale
+                    .inputs
+                    .iter()
+                    .map(|s| format!("{} [{}]", s.name, s.unit))
+                    .collect(),
+                _ => l.meta.signals.clone(),
+            };
+            for (i, name) in names.iter().enumerate() {
+                let color = if single {
+                    PALETTE[(i + if c == INPUTS { 2 } else { 0 }) % PALETTE.len()]
                 } else {
-                    d.reference[s - no][k] * scale
-                }
-            }
-            1 => d.input[s][k],
-            // Steps where no solve ran (controller busy) are not measurements: gaps.
-            _ => {
-                if d.iterations[k] > 0 {
-                    d.solve_time_us[k]
+                    shade(l.color, i)
+                };
+                // In an overlay the legend names the layer once, at its first series.
+                let label = if single {
+                    name.clone()
+                } else if i == 0 {
+                    l.label.clone()
                 } else {
-                    f64::NAN
+                    String::new()
+                };
+                if c == ANGLES {
+                    l.polyline(c, names.len() + i, cols, &mut buf);
+                    let rl = if single {
+                        format!("{name} ref")
+                    } else {
+                        String::new()
+                    };
+                    dashed(&mut chart, &buf, color, rl)?;
                 }
+                l.polyline(c, i, cols, &mut buf);
+                line(&mut chart, &buf, color.stroke_width(2), label)?;
             }
         }
-    }
-
-    fn series(&self, c: usize) -> usize {
-        match c {
-            0 => 2 * self.data.output.len(),
-            1 => self.data.input.len(),
-            _ => 1,
-        }
-    }
-
-    /// Push samples from `start` on into the decimators and running ranges.
-    fn feed(&mut self, start: usize) {
-        let n = self.data.t.len();
-        for c in 0..3 {
-            for s in 0..self.dec[c].len() {
-                for k in start..n {
-                    let v = self.value(c, s, k);
-                    self.dec[c][s].push(self.data.t[k], v);
-                }
-            }
-            let (mut lo, mut hi) = self.range[c];
-            for s in 0..self.series(c) {
-                for k in start..n {
-                    let v = self.value(c, s, k);
-                    if v.is_finite() && (c < 2 || v > 0.0) {
-                        lo = lo.min(v);
-                        hi = hi.max(v);
-                    }
-                }
-            }
-            self.range[c] = (lo, hi);
-        }
-    }
-
-    /// Make chart c's decimators match `cols` pixel columns (rebuilt from the data once
-    /// after a resize), then write series s's polyline into `self.buf`.
-    fn polyline(&mut self, c: usize, s: usize, cols: usize) {
-        if self.dec[c].first().map(|d| d.columns()) != Some(cols) {
-            let dur = self.meta.duration.max(1e-9);
-            self.dec[c] = (0..self.series(c))
-                .map(|_| Decimator::new(0.0, dur, cols))
-                .collect();
-            let n = self.data.t.len();
-            for si in 0..self.series(c) {
-                for k in 0..n {
-                    let v = self.value(c, si, k);
-                    self.dec[c][si].push(self.data.t[k], v);
-                }
-            }
-        }
-        self.dec[c][s].polyline(&mut self.buf);
-    }
-
-    /// Chart c's value range padded by 5 %, never empty.
-    fn padded(&self, c: usize) -> (f64, f64) {
-        let (lo, hi) = self.range[c];
-        if !(lo <= hi) {
-            return (-1.0, 1.0);
-        }
-        let pad = ((hi - lo) * 0.05).max(1e-6 * hi.abs().max(1.0));
-        (lo - pad, hi + pad)
-    }
-
-    fn backend(&self, i: usize) -> Result<CanvasBackend, JsValue> {
-        CanvasBackend::new(&self.ids[i])
-            .ok_or_else(|| plain_err("chart", format!("no canvas '{}'", self.ids[i])))
-    }
-
-    fn draw_angles(&mut self) -> Result<(), JsValue> {
-        let back = self.backend(0)?;
-        let cols = back.get_size().0 as usize;
-        let root = back.into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let unit = self
-            .meta
-            .outputs
-            .first()
-            .map_or(String::new(), |s| s.display_unit.clone());
-        let names: Vec<String> = self.meta.outputs.iter().map(|s| s.name.clone()).collect();
-        let (lo, hi) = self.padded(0);
-        let mut chart = axes(&root, self.meta.duration, lo, hi, format!("angle [{unit}]"))?;
-        let no = names.len();
-        for (i, name) in names.iter().enumerate() {
-            let c = COLORS[i % COLORS.len()];
-            self.polyline(0, no + i, cols);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    self.buf.iter().copied(),
-                    6,
-                    4,
-                    c.mix(0.7).stroke_width(1),
-                ))
-                .map_err(draw_err)?
-                .label(format!("{name} ref"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
-            self.polyline(0, i, cols);
-            line(&mut chart, &self.buf, c.stroke_width(2), name.clone())?;
-        }
-        finish(&mut chart, &root)
-    }
-
-    fn draw_inputs(&mut self) -> Result<(), JsValue> {
-        let back = self.backend(1)?;
-        let cols = back.get_size().0 as usize;
-        let root = back.into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let inputs: Vec<(String, String)> = self
-            .meta
-            .inputs
-            .iter()
-            .map(|s| (s.name.clone(), s.unit.clone()))
-            .collect();
-        let mut units: Vec<String> = inputs.iter().map(|(_, u)| u.clone()).collect();
-        units.dedup();
-        let (lo, hi) = self.padded(1);
-        let y_desc = format!("command [{}]", units.join(", "));
-        let mut chart = axes(&root, self.meta.duration, lo, hi, y_desc)?;
-        for (i, (name, unit)) in inputs.iter().enumerate() {
-            let c = COLORS[(i + 2) % COLORS.len()];
-            self.polyline(1, i, cols);
-            line(
-                &mut chart,
-                &self.buf,
-                c.stroke_width(2),
-                format!("{name} [{unit}]"),
-            )?;
-        }
+        self.buf = buf;
         finish(&mut chart, &root)
     }
 
     fn draw_solve(&mut self) -> Result<(), JsValue> {
-        let back = self.backend(2)?;
+        let back = backend(&self.ids[SOLVE])?;
         let cols = back.get_size().0 as usize;
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let (budget, timing) = (self.meta.budget_us, self.meta.timing.clone());
-        let dur = self.meta.duration.max(1e-9);
+        let vis = self.visible();
+        let dur = self.duration(&vis);
+        let (budget, timing) = vis.first().map_or((1e3, String::new()), |&i| {
+            (
+                self.layers[i].meta.budget_us,
+                self.layers[i].meta.timing.clone(),
+            )
+        });
         let log = self.log;
         let tf = move |v: f64| if log { v.max(1e-3).log10() } else { v };
-        let (lo, hi) = self.padded(2);
+        let (lo, hi) = self.range(&vis, SOLVE).padded();
         let hi = hi.max(budget * 1.1);
         let lo = if log {
             (lo.max(2e-3) * 0.5).min(budget)
         } else {
             0.0
         };
-        let (ylo, yhi) = (tf(lo), tf(hi));
-        let mut chart = ChartBuilder::on(&root)
-            .margin(6)
-            .margin_right(18)
-            .x_label_area_size(34)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..dur, ylo..yhi.max(ylo + 1e-9))
-            .map_err(draw_err)?;
-        let fmt = move |v: &f64| {
-            let x = if log { 10f64.powf(*v) } else { *v };
-            if x >= 10.0 || x == 0.0 {
-                format!("{x:.0}")
-            } else if x >= 1.0 {
-                format!("{x:.1}")
-            } else {
-                format!("{x:.2}")
-            }
-        };
-        chart
-            .configure_mesh()
-            .x_desc("t [s]")
-            .y_desc(if log {
+        let fmt_log = |v: &f64| log_label(v);
+        let fmt_lin = |v: &f64| format!("{v:.0}");
+        let fmt: &dyn Fn(&f64) -> String = if log { &fmt_log } else { &fmt_lin };
+        let mut chart = frame(
+            &root,
+            (0.0, dur),
+            (tf(lo), tf(hi)),
+            "t [s]",
+            if log {
                 "solve [µs, log]"
             } else {
                 "solve [µs]"
-            })
-            .y_label_formatter(&fmt)
-            .light_line_style(RGBColor(240, 240, 240))
-            .max_light_lines(2)
-            .x_labels(8)
-            .y_labels(6)
-            .draw()
-            .map_err(draw_err)?;
-        self.polyline(2, 0, cols);
-        let blue = COLORS[0];
-        chart
-            .draw_series(
-                self.buf
-                    .iter()
-                    .map(|&(t, y)| Circle::new((t, tf(y)), 1, blue.filled())),
-            )
-            .map_err(draw_err)?
-            .label(format!("solve time ({timing})"))
-            .legend(move |(x, y)| Circle::new((x + 7, y), 3, blue.filled()));
+            },
+            Some(fmt),
+        )?;
+        let single = vis.len() == 1;
+        let mut buf = std::mem::take(&mut self.buf);
+        for &li in &vis {
+            let l = &mut self.layers[li];
+            l.polyline(SOLVE, 0, cols, &mut buf);
+            let color = if single { PALETTE[0] } else { l.color };
+            let label = if single {
+                format!("solve time ({timing})")
+            } else {
+                l.label.clone()
+            };
+            chart
+                .draw_series(
+                    buf.iter()
+                        .map(|&(t, y)| Circle::new((t, tf(y)), 1, color.filled())),
+                )
+                .map_err(draw_err)?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 7, y), 3, color.filled()));
+        }
+        self.buf = buf;
         let budget_line = [(0.0, tf(budget)), (dur, tf(budget))];
         line(
             &mut chart,
             &budget_line,
-            COLORS[1].stroke_width(2),
+            PALETTE[1].stroke_width(2),
             format!("budget: control period {budget:.0} µs"),
+        )?;
+        finish(&mut chart, &root)
+    }
+
+    fn draw_phase(&mut self) -> Result<(), JsValue> {
+        let root = backend(&self.ids[3])?.into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let vis = self.visible();
+        let (rx, ry) = vis.iter().fold((Range::EMPTY, Range::EMPTY), |(a, b), &i| {
+            (
+                a.join(self.layers[i].phase_range.0),
+                b.join(self.layers[i].phase_range.1),
+            )
+        });
+        let units = vis.first().map_or(("", ""), |&i| {
+            let m = &self.layers[i].meta;
+            let j = m.joints.first().copied().unwrap_or([0, 0]);
+            (
+                m.states.get(j[0]).map_or("", |s| s.display_unit.as_str()),
+                m.states.get(j[1]).map_or("", |s| s.display_unit.as_str()),
+            )
+        });
+        let (xd, yd) = (
+            format!("angle θ [{}]", units.0),
+            format!("rate θ̇ [{}]", units.1),
+        );
+        let mut chart = frame(&root, rx.padded(), ry.padded(), &xd, &yd, None)?;
+        let single = vis.len() == 1;
+        for &li in &vis {
+            let l = &self.layers[li];
+            for (j, path) in l.phase.iter().enumerate() {
+                let color = if single {
+                    PALETTE[j % PALETTE.len()]
+                } else {
+                    shade(l.color, j)
+                };
+                let name = l
+                    .meta
+                    .outputs
+                    .get(j)
+                    .map_or(format!("joint {j}"), |s| s.name.clone());
+                let label = if single {
+                    name
+                } else if j == 0 {
+                    l.label.clone()
+                } else {
+                    String::new()
+                };
+                line(&mut chart, path.points(), color.stroke_width(1), label)?;
+            }
+        }
+        finish(&mut chart, &root)
+    }
+
+    fn draw_xy(&mut self) -> Result<(), JsValue> {
+        let back = backend(&self.ids[3])?;
+        let (w, h) = back.get_size();
+        let root = back.into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let vis: Vec<usize> = self
+            .visible()
+            .into_iter()
+            .filter(|&i| self.layers[i].meta.has_tip)
+            .collect();
+        let (rx, ry) = vis.iter().fold((Range::EMPTY, Range::EMPTY), |(a, b), &i| {
+            (
+                a.join(self.layers[i].xy_range.0),
+                b.join(self.layers[i].xy_range.1),
+            )
+        });
+        // Equal scales on both axes (a straight line must look straight): widen the
+        // narrower range to the plotting area's aspect ratio.
+        let ((x0, x1), (y0, y1)) = (rx.padded(), ry.padded());
+        let aspect = (w.saturating_sub(80).max(1)) as f64 / (h.saturating_sub(40).max(1)) as f64;
+        let (cx, cy, sx, sy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, x1 - x0, y1 - y0);
+        let (sx, sy) = if sx / sy > aspect {
+            (sx, sx / aspect)
+        } else {
+            (sy * aspect, sy)
+        };
+        let mut chart = frame(
+            &root,
+            (cx - sx / 2.0, cx + sx / 2.0),
+            (cy - sy / 2.0, cy + sy / 2.0),
+            "x [m]",
+            "y [m]",
+            None,
+        )?;
+        let single = vis.len() == 1;
+        for &li in &vis {
+            let l = &self.layers[li];
+            let color = if single { PALETTE[0] } else { l.color };
+            dashed(
+                &mut chart,
+                l.tip_ref.points(),
+                if single { PALETTE[1] } else { color },
+                if single {
+                    "reference path".into()
+                } else {
+                    String::new()
+                },
+            )?;
+            line(
+                &mut chart,
+                l.tip.points(),
+                color.stroke_width(2),
+                if single {
+                    "tip".into()
+                } else {
+                    l.label.clone()
+                },
+            )?;
+        }
+        finish(&mut chart, &root)
+    }
+}
+
+#[derive(Deserialize)]
+struct Bar {
+    label: String,
+    value: Option<f64>,
+    color: usize,
+    paper: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct BarSpec {
+    title: String,
+    unit: String,
+    bars: Vec<Bar>,
+    line: Option<(String, f64)>,
+}
+
+/// One column of an experiment's summary as bars, one per variant, the paper's value as a
+/// black outline beside ours, and an optional reference line (the control period).
+#[wasm_bindgen]
+pub struct BarChart {
+    id: String,
+}
+
+#[wasm_bindgen]
+impl BarChart {
+    #[wasm_bindgen(constructor)]
+    pub fn new(canvas: &str) -> BarChart {
+        BarChart { id: canvas.into() }
+    }
+
+    /// `{title, unit, bars: [{label, value, color, paper}], line: [label, value] | null}`.
+    pub fn draw(&self, spec: JsValue) -> Result<(), JsValue> {
+        let s: BarSpec = serde_wasm_bindgen::from_value(spec).map_err(|e| plain_err("chart", e))?;
+        let root = backend(&self.id)?.into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let n = s.bars.len().max(1);
+        let mut hi = 0.0f64;
+        for b in &s.bars {
+            hi = hi
+                .max(b.value.unwrap_or(0.0))
+                .max(b.paper.filter(|p| p.is_finite()).unwrap_or(0.0));
+        }
+        if let Some((_, v)) = &s.line {
+            hi = hi.max(*v);
+        }
+        let hi = if hi > 0.0 { hi * 1.12 } else { 1.0 };
+        let labels: Vec<String> = s.bars.iter().map(|b| b.label.clone()).collect();
+        let fmt_x = move |v: &f64| {
+            let i = v.round();
+            if (v - i).abs() < 0.01 && i >= 0.0 {
+                labels.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&s.title, ("sans-serif", 14))
+            .margin(6)
+            .margin_right(18)
+            .x_label_area_size(28)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.6..(n as f64 - 0.4), 0.0..hi)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n * 4 + 1)
+            .x_label_formatter(&fmt_x)
+            .y_desc(s.unit.clone())
+            .light_line_style(RGBColor(240, 240, 240))
+            .max_light_lines(2)
+            .draw()
+            .map_err(draw_err)?;
+        let mut paper_legend = false;
+        for (i, b) in s.bars.iter().enumerate() {
+            let x = i as f64;
+            let c = PALETTE[b.color % PALETTE.len()];
+            if let Some(v) = b.value {
+                let w = if b.paper.is_some() { 0.18 } else { 0.3 };
+                let xo = if b.paper.is_some() { -0.2 } else { 0.0 };
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x + xo - w, 0.0), (x + xo + w, v)],
+                        c.filled(),
+                    )))
+                    .map_err(draw_err)?;
+            }
+            if let Some(p) = b.paper.filter(|p| p.is_finite()) {
+                let series = chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x + 0.02, 0.0), (x + 0.38, p)],
+                        BLACK.stroke_width(2),
+                    )))
+                    .map_err(draw_err)?;
+                if !paper_legend {
+                    paper_legend = true;
+                    series.label("paper").legend(|(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 12, y + 5)], BLACK.stroke_width(2))
+                    });
+                }
+            }
+        }
+        if let Some((label, v)) = &s.line {
+            let pts = [(-0.6, *v), (n as f64 - 0.4, *v)];
+            line(
+                &mut chart,
+                &pts,
+                PALETTE[1].stroke_width(2),
+                format!("{label}: {v:.0}"),
+            )?;
+        }
+        finish(&mut chart, &root)
+    }
+}
+
+#[derive(Deserialize)]
+struct Point {
+    iteration: f64,
+    best_cost: f64,
+    mean_cost: Option<f64>,
+}
+
+/// A tuner's convergence: best cost so far and the iteration's mean cost, log scale.
+#[wasm_bindgen]
+pub struct ConvergenceChart {
+    id: String,
+}
+
+#[wasm_bindgen]
+impl ConvergenceChart {
+    #[wasm_bindgen(constructor)]
+    pub fn new(canvas: &str) -> ConvergenceChart {
+        ConvergenceChart { id: canvas.into() }
+    }
+
+    /// `history`: `[{iteration, best_cost, mean_cost}]` (the tune report's); `total`: the
+    /// iteration limit, for the axis.
+    pub fn draw(&self, history: JsValue, total: f64) -> Result<(), JsValue> {
+        let h: Vec<Point> =
+            serde_wasm_bindgen::from_value(history).map_err(|e| plain_err("chart", e))?;
+        let root = backend(&self.id)?.into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let lg = |v: f64| v.max(1e-12).log10();
+        let mut r = Range::EMPTY;
+        for p in &h {
+            r.add(lg(p.best_cost));
+            if let Some(m) = p.mean_cost {
+                r.add(lg(m));
+            }
+        }
+        let (lo, hi) = r.padded();
+        let fmt = |v: &f64| {
+            let x = 10f64.powf(*v);
+            if (1e-2..1e5).contains(&x.abs()) {
+                format!("{}", (x * 1000.0).round() / 1000.0)
+            } else {
+                format!("{x:.1e}")
+            }
+        };
+        let mut chart = frame(
+            &root,
+            (0.0, total.max(1.0)),
+            (lo, hi),
+            "iteration",
+            "cost [log]",
+            Some(&fmt),
+        )?;
+        let best: Vec<(f64, f64)> = h.iter().map(|p| (p.iteration, lg(p.best_cost))).collect();
+        let mean: Vec<(f64, f64)> = h
+            .iter()
+            .filter_map(|p| p.mean_cost.map(|m| (p.iteration, lg(m))))
+            .collect();
+        line(
+            &mut chart,
+            &mean,
+            PALETTE[8].stroke_width(1),
+            "mean of the iteration's candidates".into(),
+        )?;
+        line(
+            &mut chart,
+            &best,
+            PALETTE[0].stroke_width(2),
+            "best so far".into(),
         )?;
         finish(&mut chart, &root)
     }

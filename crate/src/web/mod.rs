@@ -10,6 +10,8 @@
 //! errors by `console_error_panic_hook` (and none are expected: inputs are validated first).
 
 pub mod charts;
+pub mod experiments;
+pub mod tuning;
 
 use crate::config::RunConfig;
 use crate::params::ConfigError;
@@ -38,11 +40,11 @@ pub(crate) fn to_js_err(e: &ConfigError) -> JsValue {
     .unwrap_or_else(|_| JsValue::from_str(&e.to_string()))
 }
 
-fn plain_err(field: &str, message: impl std::fmt::Display) -> JsValue {
+pub(crate) fn plain_err(field: &str, message: impl std::fmt::Display) -> JsValue {
     to_js_err(&ConfigError::new(field, message.to_string()))
 }
 
-fn ser<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
+pub(crate) fn ser<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
     // Maps as plain objects so JSON-shaped values read naturally in JS.
     v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
         .map_err(|e| plain_err("internal", e))
@@ -71,7 +73,7 @@ pub fn run_to_end(config: JsValue) -> Result<String, JsValue> {
     Ok(r.to_json().to_string())
 }
 
-fn parse_config(config: JsValue) -> Result<RunConfig, JsValue> {
+pub(crate) fn parse_config(config: JsValue) -> Result<RunConfig, JsValue> {
     serde_wasm_bindgen::from_value(config)
         .map_err(|e| plain_err("config", format!("malformed run request: {e}")))
 }
@@ -111,10 +113,11 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
         "deadline_miss",
         &js_sys::Uint8Array::from(miss.as_slice()).into(),
     )?;
+    set(&o, "signals", &cols_to_js(&b.signals))?;
     Ok(o.into())
 }
 
-fn js_f64(v: &JsValue) -> Vec<f64> {
+pub(crate) fn js_f64(v: &JsValue) -> Vec<f64> {
     if v.is_instance_of::<js_sys::Float64Array>() {
         js_sys::Float64Array::from(v.clone()).to_vec()
     } else {
@@ -151,6 +154,11 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
         input: cols("input")?,
         solve_time_us: js_f64(&get("solve_time_us")?),
         iterations: js_f64(&iters).into_iter().map(|x| x as u32).collect(),
+        signals: if get("signals")?.is_undefined() {
+            Vec::new()
+        } else {
+            cols("signals")?
+        },
     })
 }
 
@@ -178,6 +186,44 @@ pub struct RunMeta {
     pub timing: String,
     /// Tip position of a planar arm at the initial state, if any (robot drawing scale).
     pub link_lengths: Vec<f64>,
+    /// The controller's per-step signals (see `Controller::signal_names`).
+    #[serde(default)]
+    pub signals: Vec<String>,
+    /// Whether batches carry the tip's Cartesian path (`tip`, `tip_ref`): planar arms with
+    /// forward kinematics.
+    #[serde(default)]
+    pub has_tip: bool,
+    /// (angle, rate) state indices of each joint, for phase portraits.
+    #[serde(default)]
+    pub joints: Vec<[usize; 2]>,
+}
+
+/// The tip's path (x, y columns) and the reference's, through the plant's forward kinematics;
+/// `None` for plants without it.
+fn tip_paths(sim: &Simulation, b: &Trace) -> Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let p = sim.plant();
+    let info = p.info();
+    p.forward_kinematics(&vec![0.0; info.nx()])?;
+    let n = b.t.len();
+    let mut tip = vec![Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut tref = vec![Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut q = vec![0.0; info.nx()];
+    for k in 0..n {
+        for (i, c) in b.state.iter().enumerate() {
+            q[i] = c[k];
+        }
+        let a = p.forward_kinematics(&q)?;
+        // The reference is in joint angles (one per output): place it on the joints.
+        for (o, j) in info.joints.iter().enumerate() {
+            q[j.pos] = b.reference[o][k];
+        }
+        let r = p.forward_kinematics(&q)?;
+        for d in 0..2 {
+            tip[d].push(a[d]);
+            tref[d].push(r[d]);
+        }
+    }
+    Some((tip, tref))
 }
 
 /// A run stepped by the worker.
@@ -295,6 +341,17 @@ impl WebRun {
             budget_us: st.control_period * 1e6 / st.slowdown,
             timing: self.timing.clone(),
             link_lengths,
+            signals: s
+                .controller()
+                .signal_names()
+                .iter()
+                .map(|n| n.to_string())
+                .collect(),
+            has_tip: s
+                .plant()
+                .forward_kinematics(&vec![0.0; info.nx()])
+                .is_some(),
+            joints: info.joints.iter().map(|j| [j.pos, j.vel]).collect(),
         })
     }
 
@@ -308,7 +365,18 @@ impl WebRun {
             _ => Trace::default(),
         };
         self.sent += slice.t.len();
-        batch_to_js(&slice)
+        let b = batch_to_js(&slice)?;
+        if let Some(sim) = &self.sim {
+            if let Some((tip, tip_ref)) = tip_paths(sim, &slice) {
+                set(&js_sys::Object::from(b.clone()), "tip", &cols_to_js(&tip))?;
+                set(
+                    &js_sys::Object::from(b.clone()),
+                    "tip_ref",
+                    &cols_to_js(&tip_ref),
+                )?;
+            }
+        }
+        Ok(b)
     }
 
     /// Finish (also after a stop): metrics and status as `{ metrics, status, params }`.
@@ -322,7 +390,8 @@ impl WebRun {
             .as_ref()
             .ok_or_else(|| plain_err("run", "no result"))?;
         ser(
-            &serde_json::json!({ "metrics": r.metrics, "status": r.status_json(), "params": r.params, "stopped": r.status == Status::Running }),
+            &serde_json::json!({ "metrics": r.metrics, "status": r.status_json(), "params": r.params,
+                "stopped": r.status == Status::Running, "inputs": r.names.input }),
         )
     }
 

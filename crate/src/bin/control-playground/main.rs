@@ -3,12 +3,22 @@
 //! control-playground list
 //! control-playground run --plant ID --controller ID --scenario ID [--set key=value]...
 //!                        [--seed N] [--duration S] [--format json|csv]
-//! control-playground linearize --plant ID [--set key=value]... [--set x=..,u=..]
+//! control-playground linearize --plant ID [--set key=value]... [--set x=.. --set u=..]
 //! control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...
+//! control-playground experiment list
+//! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
+//! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
+//!                         --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N]
+//!                         [--seed S] [--threads N] [--set key=value]...
 //!
 //! Errors print one line naming the offending id, key or value and exit with status 2.
 
-use control_playground::config::{parse_assignment, RunConfig};
+mod args;
+mod experiment;
+mod tune;
+
+use args::{need, parse, Args};
+use control_playground::config::RunConfig;
 use control_playground::control::mpc_linear::MpcLinear;
 use control_playground::params::ConfigError;
 use control_playground::plant::{self, jacobian};
@@ -19,98 +29,69 @@ const USAGE: &str = "usage:
   control-playground list
   control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
   control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
-  control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...";
+  control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...
+  control-playground experiment list
+  control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
+  control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--seed S] [--threads N] [--set key=value]...";
 
-struct Args {
-    plant: Option<String>,
-    controller: Option<String>,
-    scenario: Option<String>,
-    set: Vec<(String, String)>,
-    format: String,
-    step: Option<usize>,
-}
+const RUN_OPTS: &[&str] = &["--plant", "--controller", "--scenario", "--set"];
 
-fn parse(args: &[String]) -> Result<Args, ConfigError> {
-    let mut a = Args {
-        plant: None,
-        controller: None,
-        scenario: None,
-        set: Vec::new(),
-        format: "json".into(),
-        step: None,
-    };
-    let mut i = 0;
-    while i < args.len() {
-        let flag = args[i].as_str();
-        let value = |i: usize| {
-            args.get(i + 1)
-                .cloned()
-                .ok_or_else(|| ConfigError::new(flag, "missing value"))
-        };
-        match flag {
-            "--plant" => a.plant = Some(value(i)?),
-            "--controller" => a.controller = Some(value(i)?),
-            "--scenario" => a.scenario = Some(value(i)?),
-            "--set" => a.set.push(parse_assignment(&value(i)?)?),
-            "--step" => {
-                let v = value(i)?;
-                a.step = Some(v.parse().map_err(|_| {
-                    ConfigError::new(
-                        "--step",
-                        format!("expected a non-negative integer, got '{v}'"),
-                    )
-                })?);
-            }
-            "--seed" => a.set.push(("sim.seed".into(), value(i)?)),
-            "--duration" => a.set.push(("sim.duration".into(), value(i)?)),
-            "--format" => {
-                a.format = value(i)?;
-                if a.format != "json" && a.format != "csv" {
-                    return Err(ConfigError::new(
-                        "--format",
-                        format!("expected json or csv, got '{}'", a.format),
-                    ));
-                }
-            }
-            _ => return Err(ConfigError::new(flag, "unknown argument")),
-        }
-        i += 2;
-    }
-    Ok(a)
-}
-
-fn need(v: Option<String>, flag: &str) -> Result<String, ConfigError> {
-    v.ok_or_else(|| ConfigError::new(flag, "is required"))
-}
-
-/// The run named by --plant, --controller, --scenario and the --set overrides.
+/// The run named by --plant, --controller, --scenario and the --set overrides (with
+/// `--seed` / `--duration` as `sim.seed` / `sim.duration`).
 fn run_config(a: &Args) -> Result<RunConfig, ConfigError> {
+    let mut set = a.set.clone();
+    if let Some(s) = &a.seed {
+        set.push(("sim.seed".into(), s.clone()));
+    }
+    if let Some(d) = &a.duration {
+        set.push(("sim.duration".into(), d.clone()));
+    }
     Ok(RunConfig {
-        plant: need(a.plant.clone(), "--plant")?,
-        controller: need(a.controller.clone(), "--controller")?,
-        scenario: need(a.scenario.clone(), "--scenario")?,
-        set: a.set.clone(),
+        plant: need(&a.plant, "--plant")?,
+        controller: need(&a.controller, "--controller")?,
+        scenario: need(&a.scenario, "--scenario")?,
+        set,
     })
+}
+
+fn no_positional(a: &Args, cmd: &str) -> Result<(), ConfigError> {
+    match a.positional.first() {
+        Some(p) => Err(ConfigError::new(
+            p.clone(),
+            format!("unexpected argument to '{cmd}'"),
+        )),
+        None => Ok(()),
+    }
 }
 
 fn run(args: &[String]) -> Result<String, ConfigError> {
     let Some(cmd) = args.first() else {
         return Err(ConfigError::new("command", format!("missing\n{USAGE}")));
     };
-    let rest = parse(&args[1..])?;
+    let tail = &args[1..];
+    let opts = |extra: &[&'static str]| -> Vec<&'static str> {
+        RUN_OPTS.iter().chain(extra).copied().collect()
+    };
     match cmd.as_str() {
-        "list" => Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable")),
+        "list" => {
+            no_positional(&parse(cmd, tail, &[])?, cmd)?;
+            Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable"))
+        }
         "run" => {
+            let rest = parse(cmd, tail, &opts(&["--seed", "--duration", "--format"]))?;
+            no_positional(&rest, cmd)?;
             let cfg = run_config(&rest)?;
             let r = report::run(cfg)?;
-            Ok(if rest.format == "csv" {
+            Ok(if rest.format.as_deref() == Some("csv") {
                 r.to_csv()
             } else {
                 serde_json::to_string(&r.to_json()).expect("serialisable")
             })
         }
         "linearize" => {
-            let id = need(rest.plant, "--plant")?;
+            let rest = parse(cmd, tail, &["--plant", "--set"])?;
+            no_positional(&rest, cmd)?;
+            let id = need(&rest.plant, "--plant")?;
             let (mut x, mut u) = (None, None);
             let mut o = Vec::new();
             for (k, v) in rest.set {
@@ -161,6 +142,8 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             Ok(serde_json::json!({ "A": rows(&a), "B": rows(&b), "x": x, "u": u }).to_string())
         }
         "export-qp" => {
+            let rest = parse(cmd, tail, &opts(&["--step"]))?;
+            no_positional(&rest, cmd)?;
             let cfg = run_config(&rest)?;
             let k = rest
                 .step
@@ -194,6 +177,8 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             j["t"] = serde_json::json!(sim.trace().t[k]);
             Ok(j.to_string())
         }
+        "experiment" => experiment::command(tail),
+        "tune" => tune::command(tail),
         "help" | "--help" | "-h" => Ok(USAGE.to_string()),
         other => Err(ConfigError::new(
             "command",

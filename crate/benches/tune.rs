@@ -1,0 +1,65 @@
+//! Tuning throughput natively: closed-loop evaluations per second of a PSO run with 1 and 2
+//! threads (`tune` evaluates each iteration's candidates in parallel). Goal: 2 threads at
+//! least 1.6× faster than 1 on a 2-core machine. The page's figures (1 and 2 workers) come
+//! from `tests/bench_tune_page.mjs`, which `cargo xtask bench` runs after this.
+
+use control_playground::config::RunConfig;
+use control_playground::parallel;
+use control_playground::tune::{evaluate, Method, TuneRequest, Tuner};
+use web_time::Instant;
+
+fn main() {
+    let cases = [
+        (
+            "soft-joint PID, paper 4 step sequence (20 s)",
+            RunConfig::new("soft-joint", "pid", "step-sequence").with("sim.duration", "20"),
+            vec!["controller.kp=1:50:log", "controller.kd=0:3"],
+            "paper4-eq6.7",
+        ),
+        (
+            "triple-pendulum LQR, paper 2 regulation (5 s)",
+            RunConfig::new("triple-pendulum", "lqr", "regulate"),
+            vec!["controller.q_pos=1:1e4:log", "controller.r=1e-3:10:log"],
+            "paper2-eq49",
+        ),
+    ];
+    println!("tuning throughput (PSO, 10 agents × 10 iterations = 110 closed-loop runs, best of 3), native");
+    for (name, cfg, params, objective) in cases {
+        let mut rates = Vec::new();
+        let mut results = Vec::new();
+        for threads in [1usize, 2] {
+            // Best of three: this machine's other load only ever slows a repetition down.
+            let mut best_rate = 0.0f64;
+            for _ in 0..3 {
+                let mut tuner = Tuner::new(TuneRequest {
+                    config: cfg.clone(),
+                    method: Method::Pso,
+                    params: params.iter().map(|s| s.to_string()).collect(),
+                    objective: objective.into(),
+                    iterations: Some(10),
+                    agents: Some(10),
+                    seed: 1,
+                })
+                .expect("valid tuning request");
+                let obj = tuner.objective().clone();
+                let t0 = Instant::now();
+                tuner.run_with(|c| parallel::map(c, threads, |c| evaluate(c, &obj)));
+                let secs = t0.elapsed().as_secs_f64();
+                best_rate = best_rate.max(tuner.evaluations() as f64 / secs);
+                results.push(tuner.report()["best"].clone());
+            }
+            rates.push(best_rate);
+        }
+        assert!(
+            results.windows(2).all(|w| w[0] == w[1]),
+            "the thread count changed the result"
+        );
+        let speedup = rates[1] / rates[0];
+        println!(
+            "  {name}: 1 thread {:.1} runs/s, 2 threads {:.1} runs/s, speed-up {speedup:.2}× (goal ≥ 1.6×: {})",
+            rates[0],
+            rates[1],
+            if speedup >= 1.6 { "met" } else { "NOT met" }
+        );
+    }
+}

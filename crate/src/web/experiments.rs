@@ -1,0 +1,78 @@
+//! Experiments in the page: the catalogue, the jobs of an experiment for the worker pool, and
+//! the report from the workers' results — the same core functions as the CLI, so the page's
+//! summary table is the CLI's.
+
+use super::{plain_err, ser, to_js_err};
+use crate::experiments::{self, Outcome};
+use crate::metrics::Metrics;
+use serde::Deserialize;
+use wasm_bindgen::prelude::*;
+
+/// Every registered experiment (as `experiment list` prints them).
+#[wasm_bindgen]
+pub fn experiments() -> Result<JsValue, JsValue> {
+    ser(&experiments::catalog())
+}
+
+fn extra(set: JsValue) -> Result<Vec<(String, String)>, JsValue> {
+    if set.is_undefined() || set.is_null() {
+        return Ok(Vec::new());
+    }
+    serde_wasm_bindgen::from_value(set)
+        .map_err(|e| plain_err("set", format!("expected [[key, value], …]: {e}")))
+}
+
+/// The runs of experiment `id` with overrides `set` for every variant: `[{variant, seed,
+/// config}]`, or `{field, message}` naming the variant whose keys do not fit.
+#[wasm_bindgen]
+pub fn experiment_jobs(id: &str, set: JsValue) -> Result<JsValue, JsValue> {
+    let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
+    let jobs = experiments::jobs(exp, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    ser(&jobs
+        .iter()
+        .map(|j| serde_json::json!({"variant": j.variant, "seed": j.seed, "config": j.config}))
+        .collect::<Vec<_>>())
+}
+
+#[derive(Deserialize)]
+struct JsOutcome {
+    metrics: Metrics,
+    params: serde_json::Value,
+    status: serde_json::Value,
+    inputs: Vec<String>,
+}
+
+/// The report (the CLI's `experiment run` JSON) from the jobs' results in job order, each
+/// the `{metrics, params, status, inputs}` of `WebRun.finish()`.
+#[wasm_bindgen]
+pub fn experiment_report(id: &str, set: JsValue, outcomes: JsValue) -> Result<JsValue, JsValue> {
+    let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
+    let jobs = experiments::jobs(exp, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    let outs: Vec<JsOutcome> =
+        serde_wasm_bindgen::from_value(outcomes).map_err(|e| plain_err("outcomes", e))?;
+    if outs.len() != jobs.len() {
+        return Err(plain_err(
+            "outcomes",
+            format!("expected {} results, got {}", jobs.len(), outs.len()),
+        ));
+    }
+    let outs: Vec<Outcome> = outs
+        .into_iter()
+        .map(|o| Outcome {
+            metrics: o.metrics,
+            params: o.params,
+            status: o.status,
+            inputs: o.inputs,
+            run: None,
+        })
+        .collect();
+    ser(&experiments::summarise(exp, &jobs, &outs))
+}
+
+/// The report's summary table as CSV.
+#[wasm_bindgen]
+pub fn experiment_csv(report: JsValue) -> Result<String, JsValue> {
+    let v: serde_json::Value =
+        serde_wasm_bindgen::from_value(report).map_err(|e| plain_err("report", e))?;
+    Ok(experiments::summary_csv(&v))
+}

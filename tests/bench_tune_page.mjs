@@ -1,0 +1,44 @@
+// Tuning throughput in the page: closed-loop evaluations per second of the same PSO run with
+// a pool of 1 and of 2 workers, in headless Chromium (Debian's) against the project's own
+// server. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
+import { spawn } from 'node:child_process';
+import { chromium } from 'playwright-core';
+
+const XTASK = process.env.CP_XTASK;
+const port = 20000 + Math.floor(Math.random() * 20000);
+const server = spawn(XTASK, ['serve', '--no-build', '--port', String(port)], { stdio: ['ignore', 'pipe', 'inherit'] });
+await new Promise((resolve, reject) => {
+  const t = setTimeout(() => reject(new Error('server did not start')), 10000);
+  server.stdout.on('data', (d) => { if (String(d).includes('http://')) { clearTimeout(t); resolve(); } });
+});
+const browser = await chromium.launch({
+  executablePath: '/usr/bin/chromium',
+  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+});
+const q = (workers) => new URLSearchParams({
+  plant: 'soft-joint', controller: 'pid', scenario: 'step-sequence', 'sim.duration': '20', tune: '1', 'tune.method': 'pso',
+  'tune.iterations': '10', 'tune.agents': '10', 'tune.objective': 'paper4-eq6.7', 'tune.workers': String(workers), autorun: '1',
+}).toString() + '&tune.param=' + encodeURIComponent('controller.kp=1:50:log') + '&tune.param=' + encodeURIComponent('controller.kd=0:3');
+console.log('tuning throughput in the page (PSO, 10 agents × 10 iterations = 110 runs of the soft joint, best of 3)');
+const rates = {}, overall = {};
+try {
+  for (const workers of [1, 2]) {
+    let best = 0;
+    for (let rep = 0; rep < 3; rep++) {
+      const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+      await page.goto(`http://127.0.0.1:${port}/?${q(workers)}`);
+      await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 300000 });
+      const s = await page.evaluate(() => __app.tuneStats);
+      best = Math.max(best, s.steady);
+      overall[workers] = Math.max(overall[workers] || 0, s.rate);
+      await page.close();
+    }
+    rates[workers] = best;
+    console.log(`  ${workers} worker${workers > 1 ? 's' : ''}: ${best.toFixed(1)} runs/s after the first iteration (${overall[workers].toFixed(1)} runs/s with the workers' start-up)`);
+  }
+  const speedup = rates[2] / rates[1];
+  console.log(`  speed-up ${speedup.toFixed(2)}× (goal ≥ 1.6×: ${speedup >= 1.6 ? 'met' : 'NOT met'})`);
+} finally {
+  await browser.close();
+  server.kill();
+}

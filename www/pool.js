@@ -1,0 +1,118 @@
+// A pool of simulation workers (worker.js). Jobs wait in a queue and go to the first free
+// worker; each job's messages are routed back to it by its id, and its promise resolves with
+// the job's last message ('done', 'evaluated', 'error', or {type: 'stopped'}). Results are
+// collected by the caller in job order, so the number of workers never changes a result.
+
+let nextJob = 1;
+
+export class Pool {
+  /** `module`: the compiled wasm module every worker instantiates. */
+  constructor(module, size, name = 'pool') {
+    this.module = module;
+    this.size = Math.max(1, size);
+    this.name = name;
+    this.slots = [];
+    this.queue = [];
+  }
+
+  spawn() {
+    const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    w.postMessage({ type: 'init', module: this.module });
+    const slot = { w, job: null };
+    w.onmessage = (e) => this.onMessage(slot, e.data);
+    w.onerror = (e) => {
+      // A worker that died (a panic in wasm aborts it): fail its job, replace the worker.
+      e.preventDefault && e.preventDefault();
+      const job = slot.job;
+      this.replace(slot);
+      if (job) job.resolve({ type: 'error', job: job.id, error: { field: 'worker', message: (e.message || 'the simulation worker failed') + '; it has been restarted' }, fatal: true });
+      this.pump();
+    };
+    return slot;
+  }
+
+  replace(slot) {
+    try { slot.w.terminate(); } catch (_) { /* gone */ }
+    const i = this.slots.indexOf(slot);
+    const fresh = this.spawn();
+    if (i >= 0) this.slots[i] = fresh;
+    slot.job = null;
+    return fresh;
+  }
+
+  /** Start every worker now (they load while the page is idle, not at the first job). */
+  warm() {
+    while (this.slots.length < this.size) this.slots.push(this.spawn());
+  }
+
+  resize(size) {
+    this.size = Math.max(1, size);
+    while (this.slots.length > this.size) {
+      const s = this.slots.pop();
+      if (s.job) this.queue.unshift(s.job);
+      s.w.terminate();
+    }
+    this.pump();
+  }
+
+  onMessage(slot, m) {
+    const job = slot.job;
+    if (m.type === 'export') { this.onExport && this.onExport(m); return; }
+    if (!job || m.job !== job.id) return; // a late message of a job already given up
+    if (job.onMessage) job.onMessage(m);
+    if (m.type === 'done' || m.type === 'evaluated' || m.type === 'error') {
+      slot.job = null;
+      job.resolve(m);
+      if (m.fatal) this.replace(slot);
+      this.pump();
+    }
+  }
+
+  pump() {
+    while (this.slots.length < this.size && this.queue.length) this.slots.push(this.spawn());
+    for (const slot of this.slots) {
+      if (slot.job || !this.queue.length) continue;
+      const job = this.queue.shift();
+      slot.job = job;
+      job.started = performance.now();
+      slot.w.postMessage({ ...job.msg, job: job.id });
+    }
+  }
+
+  /** Queue a message ({type: 'run' | 'evaluate', …}); `onMessage` sees every message of the job. */
+  submit(msg, onMessage) {
+    return new Promise((resolve) => {
+      this.queue.push({ id: nextJob++, msg, onMessage, resolve });
+      this.pump();
+    });
+  }
+
+  busy() {
+    return this.queue.length > 0 || this.slots.some((s) => s.job);
+  }
+
+  /** Ask running runs to stop (they send their 'done' at once, with what they simulated);
+   *  queued jobs are dropped. */
+  stopGracefully() {
+    for (const job of this.queue.splice(0)) job.resolve({ type: 'stopped', job: job.id });
+    for (const s of this.slots) if (s.job) s.w.postMessage({ type: 'stop' });
+  }
+
+  /** Stop now: drop queued jobs, terminate busy workers (a candidate's evaluation cannot be
+   *  interrupted otherwise) and replace them. */
+  stopNow() {
+    for (const job of this.queue.splice(0)) job.resolve({ type: 'stopped', job: job.id });
+    for (const s of [...this.slots]) {
+      if (!s.job) continue;
+      const job = s.job;
+      this.replace(s);
+      job.resolve({ type: 'stopped', job: job.id });
+    }
+  }
+
+  /** The worker that ran the last job on slot 0 (exports of a single run). */
+  post(msg) {
+    if (!this.slots.length) this.slots.push(this.spawn());
+    this.slots[0].w.postMessage(msg);
+  }
+}
