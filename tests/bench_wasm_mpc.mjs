@@ -28,3 +28,19 @@ for (const solver of ['active-set', 'admm']) {
       `max ${s[s.length - 1].toFixed(1)} µs, over the 3333 µs period: ${over}`,
   );
 }
+
+// Paper 5's MPC-NSL: the whole control step (linearise + discretise + condense + QP) in wasm,
+// on the direct-drive arm's unit steps at N_p = 20, N_u = 5. Goal: p99 below 250 µs.
+{
+  const times = [];
+  for (let rep = 0; rep < 5; rep++) {
+    const run = new WebRun({ plant: 'direct-drive', controller: 'nmpc-sl', scenario: 'multi-step', set: [['sim.duration', '2']] });
+    run.use_wall_timing(0.001);
+    while (run.advance(1000)) { /* run to the end */ }
+    run.finish();
+    times.push(...JSON.parse(run.result_json()).solve_time_us);
+  }
+  const s = [...times].sort((a, b) => a - b);
+  const q = (p) => s[Math.round((p / 100) * (s.length - 1))];
+  console.log(`nmpc-sl, direct-drive, N_p = 20, N_u = 5 (wasm in Node): ${s.length} steps, p50 ${q(50).toFixed(1)} µs, p99 ${q(99).toFixed(1)} µs, max ${s[s.length - 1].toFixed(0)} µs (goal p99 < 250 µs: ${q(99) < 250 ? 'met' : 'NOT met'})`);
+}

@@ -63,14 +63,60 @@ pub struct SolveTimeStats {
     pub budget_us: f64,
 }
 
+/// Cartesian tracking of a planar arm's tip (paper 3): the distance between the tip and the
+/// reference's tip (both by the true plant's forward kinematics) at every control step.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct TipMetrics {
+    /// Largest distance [m].
+    pub max_error: f64,
+    /// Root mean square distance over the run [m].
+    pub rms_error: f64,
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Metrics {
     pub outputs: Vec<OutputMetrics>,
     /// ∫u² dt per input.
     pub input_energy: Vec<f64>,
+    /// Largest |u| applied, per input.
+    pub input_max: Vec<f64>,
+    /// Largest |command| the controller asked for before the actuator limits, per input (above
+    /// `input_max` when the plant clipped it).
+    pub command_max: Vec<f64>,
     /// cost_error_weight · Σ ISE + cost_input_weight · Σ ∫u².
     pub cost: f64,
     pub solve_time: SolveTimeStats,
+    /// Tip tracking, for plants with forward kinematics (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<TipMetrics>,
+}
+
+/// Tip distance to the reference tip over a trace, if the plant has forward kinematics.
+pub fn tip_metrics(trace: &Trace, plant: &dyn crate::plant::Plant) -> Option<TipMetrics> {
+    let info = plant.info();
+    let n = trace.len();
+    if n == 0 {
+        return None;
+    }
+    let mut q = vec![0.0; info.nx()];
+    let (mut max, mut sum) = (0.0f64, 0.0);
+    for k in 0..n {
+        for (i, c) in trace.state.iter().enumerate() {
+            q[i] = c[k];
+        }
+        let a = plant.forward_kinematics(&q)?;
+        for (o, j) in info.joints.iter().enumerate() {
+            q[j.pos] = trace.reference[o][k];
+        }
+        let r = plant.forward_kinematics(&q)?;
+        let d = ((a[0] - r[0]).powi(2) + (a[1] - r[1]).powi(2)).sqrt();
+        max = max.max(d);
+        sum += d * d;
+    }
+    Some(TipMetrics {
+        max_error: max,
+        rms_error: (sum / n as f64).sqrt(),
+    })
 }
 
 /// Step metrics over samples [i0, i_end] (inclusive) of one output, paper 4 section 6.1.
@@ -243,11 +289,19 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
         .map(|c| c.iter().map(|u| u * u * ts).sum())
         .collect();
     cost += s.cost_input_weight * input_energy.iter().sum::<f64>();
+    let absmax = |c: &Vec<f64>| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     Metrics {
         outputs,
+        input_max: trace.input.iter().map(absmax).collect(),
+        command_max: if trace.command.is_empty() {
+            trace.input.iter().map(absmax).collect()
+        } else {
+            trace.command.iter().map(absmax).collect()
+        },
         input_energy,
         cost,
         solve_time: solve_time_stats(trace, ts),
+        tip: None,
     }
 }
 

@@ -46,8 +46,10 @@ impl RunResult {
         });
         let steps = sim.scenario().steps().to_vec();
         let signals = sim.controller().signal_names();
+        let tip = metrics::tip_metrics(sim.trace(), sim.plant());
         let (trace, status) = sim.into_trace();
-        let metrics = metrics::compute(&trace, &info, &steps, &s);
+        let mut metrics = metrics::compute(&trace, &info, &steps, &s);
+        metrics.tip = tip;
         Self {
             config,
             params,
@@ -89,6 +91,7 @@ impl RunResult {
             "output": Self::rows(&self.trace.output, n),
             "reference": Self::rows(&self.trace.reference, n),
             "input": Self::rows(&self.trace.input, n),
+            "command": Self::rows(&self.trace.command, n),
             "solve_time_us": self.trace.solve_time_us,
             "iterations": self.trace.iterations,
             "metrics": self.metrics,
@@ -100,14 +103,16 @@ impl RunResult {
         v
     }
 
-    /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, solve
-    /// time, iterations, then the controller's signals (if any).
+    /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, the
+    /// controller's commands before saturation (cmd_), solve time, iterations, then the
+    /// controller's signals (if any).
     pub fn to_csv(&self) -> String {
         let mut head = vec!["t".to_string()];
         head.extend(self.names.state.iter().map(|s| s.to_string()));
         head.extend(self.names.output.iter().map(|s| format!("y_{s}")));
         head.extend(self.names.output.iter().map(|s| format!("r_{s}")));
         head.extend(self.names.input.iter().map(|s| s.to_string()));
+        head.extend(self.names.input.iter().map(|s| format!("cmd_{s}")));
         head.push("solve_time_us".into());
         head.push("iterations".into());
         head.extend(self.names.signals.iter().map(|s| s.to_string()));
@@ -116,7 +121,7 @@ impl RunResult {
         let tr = &self.trace;
         for k in 0..tr.len() {
             let mut row = vec![tr.t[k]];
-            for cols in [&tr.state, &tr.output, &tr.reference, &tr.input] {
+            for cols in [&tr.state, &tr.output, &tr.reference, &tr.input, &tr.command] {
                 row.extend(cols.iter().map(|c| c[k]));
             }
             row.push(tr.solve_time_us[k]);

@@ -12,7 +12,9 @@
 //! | `ise`, `iae`, `itae`, `rms_error`, `max_error` | per output (rad, SI) |
 //! | `rise_time`, `overshoot_pct`, `settling_time`, `steady_state_error`, `oscillations` | per output, mean over steps |
 //! | `input_energy` | ∫u² dt per input |
+//! | `max_input`, `max_command` | largest \|u\| applied / asked for before the limits, per input (the largest over the inputs without `@`) |
 //! | `cost` | the run's accumulated cost (`sim.cost_*_weight`) |
+//! | `tip_max_error`, `tip_rms_error` | a planar arm's tip distance to the reference tip (m) |
 //! | `solve_time.mean_us`, `.p50_us`, `.p99_us`, `.max_us`, `.deadline_misses` | solve-time statistics |
 //!
 //! Solve times are wall-clock measurements (unless `sim.timing=iterations`), so they are not
@@ -33,7 +35,11 @@ enum Quantity {
     SteadyStateError,
     Oscillations,
     InputEnergy,
+    MaxInput,
+    MaxCommand,
     Cost,
+    TipMax,
+    TipRms,
     SolveMean,
     SolveP50,
     SolveP99,
@@ -53,7 +59,11 @@ const NAMES: &[(&str, Quantity)] = &[
     ("steady_state_error", Quantity::SteadyStateError),
     ("oscillations", Quantity::Oscillations),
     ("input_energy", Quantity::InputEnergy),
+    ("max_input", Quantity::MaxInput),
+    ("max_command", Quantity::MaxCommand),
     ("cost", Quantity::Cost),
+    ("tip_max_error", Quantity::TipMax),
+    ("tip_rms_error", Quantity::TipRms),
     ("solve_time.mean_us", Quantity::SolveMean),
     ("solve_time.p50_us", Quantity::SolveP50),
     ("solve_time.p99_us", Quantity::SolveP99),
@@ -104,7 +114,7 @@ impl Selector {
             .find(|(n, _)| *n == name)
             .map(|(_, q)| *q)
             .ok_or_else(|| format!("unknown metric '{name}' (known: {})", names().join(", ")))?;
-        if which != Which::All && !(q.per_output() || q == Quantity::InputEnergy) {
+        if which != Which::All && !(q.per_output() || q.per_input()) {
             return Err(format!(
                 "'{t}': {name} is one number per run, it takes no '@'"
             ));
@@ -156,16 +166,35 @@ impl Selector {
         let st = &m.solve_time;
         Ok(match self.q {
             Quantity::Cost => m.cost,
+            Quantity::TipMax | Quantity::TipRms => {
+                let t = m.tip.as_ref().ok_or_else(|| {
+                    format!("{}: the plant has no tip (forward kinematics)", self.text)
+                })?;
+                if self.q == Quantity::TipMax {
+                    t.max_error
+                } else {
+                    t.rms_error
+                }
+            }
             Quantity::SolveMean => st.mean_us,
             Quantity::SolveP50 => st.p50_us,
             Quantity::SolveP99 => st.p99_us,
             Quantity::SolveMax => st.max_us,
             Quantity::DeadlineMisses => st.deadline_misses as f64,
-            Quantity::InputEnergy => {
-                let idx = pick(m.input_energy.len(), &|i| {
+            Quantity::InputEnergy | Quantity::MaxInput | Quantity::MaxCommand => {
+                let col = match self.q {
+                    Quantity::InputEnergy => &m.input_energy,
+                    Quantity::MaxInput => &m.input_max,
+                    _ => &m.command_max,
+                };
+                let idx = pick(col.len(), &|i| {
                     inputs.get(i).map_or(i.to_string(), |s| s.to_string())
                 })?;
-                idx.iter().map(|&i| m.input_energy[i]).sum()
+                if self.q == Quantity::InputEnergy {
+                    idx.iter().map(|&i| col[i]).sum()
+                } else {
+                    idx.iter().map(|&i| col[i]).fold(0.0, f64::max)
+                }
             }
             q => {
                 let idx = pick(m.outputs.len(), &|i| m.outputs[i].name.clone())?;
@@ -201,6 +230,12 @@ impl Selector {
 }
 
 impl Quantity {
+    fn per_input(self) -> bool {
+        matches!(
+            self,
+            Quantity::InputEnergy | Quantity::MaxInput | Quantity::MaxCommand
+        )
+    }
     fn per_step(self) -> bool {
         matches!(
             self,
@@ -261,12 +296,15 @@ mod tests {
         Metrics {
             outputs: vec![out("q1", 1.0, Some((0.3, 10.0))), out("q2", 3.0, None)],
             input_energy: vec![4.0, 6.0],
+            input_max: vec![1.0, 3.0],
+            command_max: vec![1.0, 5.0],
             cost: 7.5,
             solve_time: SolveTimeStats {
                 max_us: 12.0,
                 deadline_misses: 3,
                 ..Default::default()
             },
+            tip: None,
         }
     }
 
@@ -279,6 +317,8 @@ mod tests {
         assert_eq!(v("iae@1"), Ok(30.0));
         assert_eq!(v("input_energy"), Ok(10.0));
         assert_eq!(v("input_energy@tm2"), Ok(6.0));
+        assert_eq!(v("max_command"), Ok(5.0), "the largest, not the sum");
+        assert_eq!(v("max_input@tm1"), Ok(1.0));
         assert_eq!(v("cost"), Ok(7.5));
         assert_eq!(v("solve_time.deadline_misses"), Ok(3.0));
         // Step metrics: only outputs with steps count.
@@ -288,6 +328,7 @@ mod tests {
             .contains("no reference steps"));
         assert!(v("ise@q3").unwrap_err().contains("known: q1, q2"));
         assert!(v("ise@5").unwrap_err().contains("out of range"));
+        assert!(v("tip_rms_error").unwrap_err().contains("no tip"));
     }
 
     #[test]

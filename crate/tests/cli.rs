@@ -40,7 +40,15 @@ fn list_describes_everything() {
     );
     assert_eq!(
         ids("controllers"),
-        ["pid", "pi-zn", "ctc-pd", "lqr", "mpc-linear"]
+        [
+            "pid",
+            "pi-zn",
+            "ctc-pd",
+            "ctc-predictive",
+            "lqr",
+            "mpc-linear",
+            "nmpc-sl"
+        ]
     );
     assert_eq!(
         ids("scenarios"),
@@ -130,7 +138,7 @@ fn csv_has_the_same_columns() {
     let mut lines = out.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,solve_time_us,iterations"
+        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,cmd_P_D0,cmd_P_D1,solve_time_us,iterations"
     );
     assert_eq!(lines.filter(|l| !l.is_empty()).count(), 31); // 0.1 s at 300 Hz, both ends
 }

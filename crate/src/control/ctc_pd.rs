@@ -1,4 +1,5 @@
-//! Computed-torque control with PD feedback (paper 3 eq. 13 form; paper 5 arm).
+//! Computed-torque control with fixed PD gains (paper 3 eq. 24 with gains given directly;
+//! paper 5's arm). Paper 3's predictive gains are [`super::ctc_predictive`].
 //!
 //! τ = M(q)(q̈_d + K_d ė + K_p e) + h(q, q̇), e = q_d − q, where M and h (Coriolis, friction,
 //! known tip load) come from the controller's nominal model. The model's acceleration is
@@ -22,8 +23,9 @@ crate::params! {
     }
 }
 
-pub struct Ctc {
-    p: CtcParams,
+/// The computed-torque law with given per-joint gains; [`Ctc`] and paper 3's predictive
+/// gains ([`super::ctc_predictive`]) both drive it.
+pub struct CtcLaw {
     model: Box<dyn Plant>,
     kp: Vec<f64>,
     kd: Vec<f64>,
@@ -36,10 +38,28 @@ pub struct Ctc {
     rhs: Vec<f64>,
 }
 
-impl Controller for Ctc {
-    fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
+impl CtcLaw {
+    /// The law on `model` with gains K_p, K_d (one per joint).
+    pub fn new(model: Box<dyn Plant>, kp: Vec<f64>, kd: Vec<f64>) -> Self {
+        let info = model.info();
+        let n = info.joints.len();
+        let (nx, nu, nd) = (info.nx(), info.nu(), info.nd());
+        Self {
+            kp,
+            kd,
+            r: RefSample::new(n),
+            zero_u: vec![0.0; nu],
+            zero_d: vec![0.0; nd],
+            dx: vec![0.0; nx],
+            jac: InputJacobian::new(info),
+            bq: vec![0.0; n * n],
+            rhs: vec![0.0; n],
+            model,
+        }
+    }
 
-    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+    /// τ for the measurement and reference (NaN if M is singular there).
+    pub fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         r.sample(m.t, &mut self.r);
         let info = self.model.info();
         let n = info.joints.len();
@@ -64,6 +84,19 @@ impl Controller for Ctc {
         }
         SolveStats { iterations: 1 }
     }
+}
+
+pub struct Ctc {
+    p: CtcParams,
+    law: CtcLaw,
+}
+
+impl Controller for Ctc {
+    fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
+
+    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+        self.law.compute(m, r, u)
+    }
 
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         self.p.to_json()
@@ -79,18 +112,8 @@ pub fn build(
     let n = info.joints.len();
     let kp = per_joint("controller.kp", &p.kp, n)?;
     let kd = per_joint("controller.kd", &p.kd, n)?;
-    let (nx, nu, nd) = (info.nx(), info.nu(), info.nd());
     Ok(Box::new(Ctc {
         p,
-        kp,
-        kd,
-        r: RefSample::new(n),
-        zero_u: vec![0.0; nu],
-        zero_d: vec![0.0; nd],
-        dx: vec![0.0; nx],
-        jac: InputJacobian::new(info),
-        bq: vec![0.0; n * n],
-        rhs: vec![0.0; n],
-        model: ctx.model,
+        law: CtcLaw::new(ctx.model, kp, kd),
     }))
 }

@@ -3,8 +3,10 @@
 //! may preview, and returns a command and solve statistics. The runner owns time.
 
 pub mod ctc_pd;
+pub mod ctc_predictive;
 pub mod lqr;
 pub mod mpc_linear;
+pub mod nmpc_sl;
 pub mod pi_zn;
 pub mod pid;
 
@@ -43,8 +45,13 @@ pub trait Controller: Send {
     }
     /// The signals after the last `compute`, one value per name.
     fn signals(&self, _out: &mut [f64]) {}
-    /// Downcasting hook for tools that inspect a controller (e.g. the CLI's `export-qp`).
+    /// Downcasting hook for tools that inspect a controller.
     fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
+    /// The QP solved at the last step, exactly as solved (`export-qp`), for controllers
+    /// that solve one.
+    fn qp_export(&self) -> Option<mpc_linear::QpExport> {
         None
     }
 }
@@ -104,10 +111,17 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
     },
     ControllerEntry {
         id: "ctc-pd",
-        name: "Computed-torque PD (papers 3, 5)",
+        name: "Computed torque, fixed PD gains K_p, K_d",
         specs: ctc_pd::CtcParams::specs,
         supports: fully_actuated,
         build: ctc_pd::build,
+    },
+    ControllerEntry {
+        id: "ctc-predictive",
+        name: "Computed torque, predictive PD gains from (h, ρ) or (ζ, ω) (paper 3)",
+        specs: ctc_predictive::CtcPredictiveParams::specs,
+        supports: fully_actuated,
+        build: ctc_predictive::build,
     },
     ControllerEntry {
         id: "lqr",
@@ -122,6 +136,13 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
         specs: mpc_linear::MpcLinearParams::specs,
         supports: any_plant,
         build: mpc_linear::build,
+    },
+    ControllerEntry {
+        id: "nmpc-sl",
+        name: "NMPC by successive linearisation, ΔU form (paper 5)",
+        specs: nmpc_sl::NmpcSlParams::specs,
+        supports: any_plant,
+        build: nmpc_sl::build,
     },
 ];
 

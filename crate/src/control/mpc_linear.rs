@@ -696,6 +696,10 @@ impl Controller for MpcLinear {
         Some(self)
     }
 
+    fn qp_export(&self) -> Option<QpExport> {
+        self.export()
+    }
+
     /// `qp_objective`: the QP's optimum ½zᵀHz + qᵀz (the horizon's cost up to a term that
     /// no input changes, so it can be negative); `active_constraints`: how many constraint
     /// rows hold with a non-zero multiplier (input, rate or output bounds binding).

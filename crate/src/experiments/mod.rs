@@ -12,6 +12,7 @@
 //!
 //! One file per paper holds its experiments; [`EXPERIMENTS`] lists them all.
 
+pub mod paper3;
 pub mod paper4;
 pub mod paper5;
 
@@ -105,7 +106,12 @@ pub struct Experiment {
 }
 
 /// Every registered experiment.
-pub const EXPERIMENTS: &[Experiment] = &[paper4::PID_VS_MPC, paper5::PI_VS_CTC];
+pub const EXPERIMENTS: &[Experiment] = &[
+    paper3::LINE,
+    paper4::PID_VS_MPC,
+    paper5::PI_VS_CTC,
+    paper5::PI_VS_MPC,
+];
 
 pub fn find(id: &str) -> Result<&'static Experiment, ConfigError> {
     EXPERIMENTS.iter().find(|e| e.id == id).ok_or_else(|| {
@@ -481,6 +487,37 @@ mod tests {
             }
             for b in e.bars {
                 assert!(e.columns.iter().any(|c| c.key == b.column));
+            }
+        }
+    }
+
+    /// Every registered experiment runs, and every metric column has a value for every
+    /// variant (a selector naming an output the plant lacks would show up as a note).
+    #[test]
+    fn every_registered_experiment_runs_and_fills_its_columns() {
+        for e in EXPERIMENTS {
+            let js = jobs(e, &[]).unwrap();
+            let outs: Vec<Outcome> = js
+                .iter()
+                .map(|j| Outcome::of(&run_job(e, j).unwrap(), false))
+                .collect();
+            let rep = summarise(e, &js, &outs);
+            assert_eq!(rep["summary"]["notes"], json!([]), "{}", e.id);
+            assert_eq!(
+                rep["summary"]["rows"].as_array().unwrap().len(),
+                e.variants.len()
+            );
+            for (v, var) in e.variants.iter().enumerate() {
+                for c in e.columns.iter().filter(|c| !c.value.starts_with("params.")) {
+                    let x = &rep["variants"][v]["values"][c.key];
+                    assert!(
+                        x.as_f64().is_some_and(f64::is_finite),
+                        "{} / {} / {}: {x}",
+                        e.id,
+                        var.label,
+                        c.key
+                    );
+                }
             }
         }
     }

@@ -37,8 +37,15 @@ crate::params! {
         tau1_max: f64 = 225.4, "N·m", [1e-3, 1e5];
         /// Torque limit of joint 2 (paper 5, eq. 5).
         tau2_max: f64 = 36.2, "N·m", [1e-3, 1e5];
+        /// Apply the torque limits (false: paper 5's "unconstrained" cases, a plant and
+        /// controller models without limits — they become ±1e9 N·m).
+        torque_limits: bool = true, "", [0, 0];
     }
 }
+
+/// The "no limit" of an unconstrained arm: far beyond any torque a run here needs, finite so
+/// that bound rows and anti-windup arithmetic stay ordinary numbers.
+const NO_LIMIT: f64 = 1e9;
 
 pub struct DirectDrive {
     p: DirectDriveParams,
@@ -76,8 +83,16 @@ impl DirectDrive {
                 joint_states: vec![vec![0, 2], vec![1, 3]],
                 trim_hold: vec![],
             },
-            lo: [-p.tau1_max, -p.tau2_max],
-            hi: [p.tau1_max, p.tau2_max],
+            lo: if p.torque_limits {
+                [-p.tau1_max, -p.tau2_max]
+            } else {
+                [-NO_LIMIT; 2]
+            },
+            hi: if p.torque_limits {
+                [p.tau1_max, p.tau2_max]
+            } else {
+                [NO_LIMIT; 2]
+            },
             p,
         })
     }

@@ -53,6 +53,8 @@ pub struct Simulation {
     d: Vec<f64>,
     r: RefSample,
     sig: Vec<f64>,
+    /// The controller's last command before saturation.
+    cmd: Vec<f64>,
 }
 
 impl Simulation {
@@ -74,6 +76,7 @@ impl Simulation {
             rk: Rk4::new(info.nx()),
             trace: Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, n_steps + 1),
             sig: vec![0.0; ns],
+            cmd: u0.clone(),
             xm: vec![0.0; info.nx()],
             y: vec![0.0; info.ny()],
             u_new: u0.clone(),
@@ -190,6 +193,7 @@ impl Simulation {
                 };
                 return false;
             }
+            self.cmd.copy_from_slice(&self.u_new);
             self.plant.saturate(&mut self.u_new);
             miss = solve_us > period * 1e6;
             if self.s.deadline && miss {
@@ -247,6 +251,9 @@ impl Simulation {
             c.push(*v);
         }
         for (c, v) in tr.input.iter_mut().zip(&self.u) {
+            c.push(*v);
+        }
+        for (c, v) in tr.command.iter_mut().zip(&self.cmd) {
             c.push(*v);
         }
         for (c, v) in tr.signals.iter_mut().zip(&self.sig) {

@@ -14,6 +14,9 @@ pub struct Trace {
     pub reference: Vec<Vec<f64>>,
     /// Command applied from this time on (after saturation), one column per input.
     pub input: Vec<Vec<f64>>,
+    /// The controller's own command before the actuator limits clipped it (the last one
+    /// computed, where the controller was still busy), one column per input.
+    pub command: Vec<Vec<f64>>,
     /// Solve time of the command computed at this step (0 where the controller was still busy
     /// with an earlier solve).
     pub solve_time_us: Vec<f64>,
@@ -39,6 +42,7 @@ impl Trace {
             output: col(ny),
             reference: col(ny),
             input: col(nu),
+            command: col(nu),
             solve_time_us: Vec::with_capacity(capacity),
             iterations: Vec::with_capacity(capacity),
             deadline_miss: Vec::with_capacity(capacity),
@@ -72,6 +76,7 @@ impl Trace {
             output: cols(&self.output),
             reference: cols(&self.reference),
             input: cols(&self.input),
+            command: cols(&self.command),
             solve_time_us: self.solve_time_us[from..to].to_vec(),
             iterations: self.iterations[from..to].to_vec(),
             deadline_miss: self.deadline_miss[from..to].to_vec(),
@@ -87,6 +92,7 @@ impl Trace {
             (&mut self.output, &other.output),
             (&mut self.reference, &other.reference),
             (&mut self.input, &other.input),
+            (&mut self.command, &other.command),
             (&mut self.signals, &other.signals),
         ] {
             for (c, s) in dst.iter_mut().zip(src) {

@@ -7,17 +7,36 @@
 
 use nalgebra::DMatrix;
 
-/// Zero-order-hold discretisation.
+/// Zero-order-hold discretisation. Each input column is scaled by a power of two (exact)
+/// to a 1-norm no larger than ‖AT‖₁'s order before the exponential and scaled back after:
+/// B_d is linear in B, and a large column (a drift term, an input in small units) would
+/// otherwise set the norm that decides the Padé degree and the squarings.
 pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
+    let at = a * t;
+    let a_norm = (0..n)
+        .map(|j| at.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let target = a_norm.max(1e-3);
     let mut aug = DMatrix::zeros(n + m, n + m);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
-    aug.view_mut((0, n), (n, m)).copy_from(&(b * t));
+    aug.view_mut((0, 0), (n, n)).copy_from(&at);
+    let mut scales = vec![1.0; m];
+    for j in 0..m {
+        let col = b.column(j) * t;
+        let norm: f64 = col.iter().map(|v| v.abs()).sum();
+        let mut s = 1.0;
+        while norm * s > target {
+            s *= 0.5;
+        }
+        scales[j] = s;
+        aug.view_mut((0, n + j), (n, 1)).copy_from(&(col * s));
+    }
     let e = super::expm::expm(&aug);
-    (
-        e.view((0, 0), (n, n)).into_owned(),
-        e.view((0, n), (n, m)).into_owned(),
-    )
+    let mut bd = e.view((0, n), (n, m)).into_owned();
+    for j in 0..m {
+        bd.column_mut(j).unscale_mut(scales[j]);
+    }
+    (e.view((0, 0), (n, n)).into_owned(), bd)
 }
 
 /// Bilinear (Tustin) discretisation; `None` if I − AT/2 is singular.

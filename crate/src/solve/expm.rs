@@ -1,6 +1,10 @@
-//! Matrix exponential by scaling and squaring with the [13/13] Padé approximant (Higham,
-//! "The scaling and squaring method for the matrix exponential revisited", 2005). Written
-//! here, with arithmetic only, so discretised models are bit-identical natively and in wasm.
+//! Matrix exponential by scaling and squaring with Padé approximants (Higham, "The scaling
+//! and squaring method for the matrix exponential revisited", 2005, Algorithm 2.3): the
+//! lowest degree m ∈ {3, 5, 7, 9} whose θ_m bounds ‖A‖₁, else [13/13] after halving A until
+//! ‖A/2^s‖₁ ≤ θ13. A discretisation over one control step usually has a small norm, where
+//! degree 3 or 5 is already accurate to double precision at a fraction of degree 13's cost.
+//! Written here, with arithmetic only, so discretised models are bit-identical natively and
+//! in wasm.
 
 use nalgebra::DMatrix;
 
@@ -22,6 +26,35 @@ const B: [f64; 14] = [
 ];
 /// Largest 1-norm for which [13/13] Padé is accurate to double precision (Higham, Table 2.3).
 const THETA13: f64 = 5.371920351148152;
+/// θ_m and the Padé coefficients b_0 … b_m for m = 3, 5, 7, 9 (Higham, Table 2.3 and eq. 2.4).
+const LOW: [(f64, &[f64]); 4] = [
+    (1.495585217958292e-2, &[120.0, 60.0, 12.0, 1.0]),
+    (
+        2.53939833006323e-1,
+        &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
+    ),
+    (
+        9.504178996162932e-1,
+        &[
+            17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+        ],
+    ),
+    (
+        2.097847961257068,
+        &[
+            17643225600.0,
+            8821612800.0,
+            2075673600.0,
+            302702400.0,
+            30270240.0,
+            2162160.0,
+            110880.0,
+            3960.0,
+            90.0,
+            1.0,
+        ],
+    ),
+];
 
 fn norm1(a: &DMatrix<f64>) -> f64 {
     (0..a.ncols())
@@ -33,10 +66,27 @@ fn norm1(a: &DMatrix<f64>) -> f64 {
 pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     let n = a.nrows();
     let i = DMatrix::<f64>::identity(n, n);
+    let nrm = norm1(a);
+    if let Some((_, b)) = LOW.iter().find(|(theta, _)| nrm <= *theta) {
+        // U = A Σ_odd b_k A^{k−1}, V = Σ_even b_k A^k, from the even powers.
+        let a2 = a * a;
+        let mut pow = i.clone(); // A^{2j}
+        let mut u_inner = &i * 0.0;
+        let mut v = &i * 0.0;
+        for j in 0..b.len() / 2 {
+            v += &pow * b[2 * j];
+            u_inner += &pow * b[2 * j + 1];
+            pow = &pow * &a2;
+        }
+        let u = a * u_inner;
+        return (&v - &u)
+            .lu()
+            .solve(&(&v + &u))
+            .expect("V − U is nonsingular for ‖A‖ ≤ θ_m");
+    }
     // Halve until ‖A/2^s‖₁ ≤ θ13 (exact: powers of two).
     let mut s = 0;
     let mut scale = 1.0;
-    let nrm = norm1(a);
     while nrm * scale > THETA13 {
         scale *= 0.5;
         s += 1;
@@ -69,6 +119,38 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each low Padé degree, used just inside its θ_m, against a 60-term Taylor series (which
+    /// converges to rounding for these norms): relative error at double precision.
+    #[test]
+    fn every_pade_degree_is_accurate_inside_its_theta() {
+        let base = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -1.0, 0.3, 0.0, 0.2, 0.5, -2.0, 1.0, 0.0, 0.0, 0.7, -0.4, 1.1, -0.6, 0.0, 0.2, -1.5,
+            ],
+        );
+        let n1 = norm1(&base);
+        for theta in LOW.iter().map(|(t, _)| *t).chain([THETA13]) {
+            let a = &base * (0.999 * theta / n1);
+            let (mut term, mut y) = (
+                DMatrix::<f64>::identity(4, 4),
+                DMatrix::<f64>::identity(4, 4),
+            );
+            for k in 1..60 {
+                term = &term * &a / k as f64;
+                y += &term;
+            }
+            let e = expm(&a);
+            let err = (&e - &y).amax() / y.amax();
+            assert!(
+                err < 1e-14,
+                "‖A‖₁ = {}: relative error {err:e}",
+                0.999 * theta
+            );
+        }
+    }
 
     #[test]
     fn matches_closed_forms_and_nalgebra() {

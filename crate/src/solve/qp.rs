@@ -679,7 +679,20 @@ pub(crate) mod oracle {
         l: &DVector<f64>,
         u: &DVector<f64>,
     ) {
-        let (ok, _, obj) = solve(p, q, a, l, u);
+        assert_agrees_tol(r, p, q, a, l, u, 1e-12)
+    }
+
+    /// [`assert_agrees`] with the oracle solved to `tol`.
+    pub fn assert_agrees_tol(
+        r: &super::QpResult,
+        p: &DMatrix<f64>,
+        q: &DVector<f64>,
+        a: &DMatrix<f64>,
+        l: &DVector<f64>,
+        u: &DVector<f64>,
+        tol: f64,
+    ) {
+        let (ok, _, obj) = solve_tol(p, q, a, l, u, tol);
         assert!(ok, "oracle failed");
         assert_eq!(r.status, super::QpStatus::Solved);
         assert!(
@@ -744,6 +757,20 @@ pub(crate) mod oracle {
         l: &DVector<f64>,
         u: &DVector<f64>,
     ) -> (bool, DVector<f64>, f64) {
+        solve_tol(p, q, a, l, u, 1e-12)
+    }
+
+    /// [`solve`] to a given gap and feasibility tolerance (a QP with many nearly parallel
+    /// active rows, such as an MPC's output bounds at consecutive stages, stalls an interior
+    /// point short of 1e-12).
+    pub fn solve_tol(
+        p: &DMatrix<f64>,
+        q: &DVector<f64>,
+        a: &DMatrix<f64>,
+        l: &DVector<f64>,
+        u: &DVector<f64>,
+        tol: f64,
+    ) -> (bool, DVector<f64>, f64) {
         let n = q.len();
         let mut eq_rows = Vec::new();
         let mut ineq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
@@ -772,9 +799,9 @@ pub(crate) mod oracle {
         }
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
-            .tol_gap_abs(1e-12)
-            .tol_gap_rel(1e-12)
-            .tol_feas(1e-12)
+            .tol_gap_abs(tol)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
             .build()
             .unwrap();
         let mut s = DefaultSolver::new(

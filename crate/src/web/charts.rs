@@ -119,6 +119,7 @@ impl Layer {
             output: vec![Vec::new(); meta.outputs.len()],
             reference: vec![Vec::new(); meta.outputs.len()],
             input: vec![Vec::new(); meta.inputs.len()],
+            command: vec![Vec::new(); meta.inputs.len()],
             signals: vec![Vec::new(); meta.signals.len()],
             ..Default::default()
         };

@@ -97,6 +97,7 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
     set(&o, "output", &cols_to_js(&b.output))?;
     set(&o, "reference", &cols_to_js(&b.reference))?;
     set(&o, "input", &cols_to_js(&b.input))?;
+    set(&o, "command", &cols_to_js(&b.command))?;
     set(
         &o,
         "solve_time_us",
@@ -152,6 +153,11 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
         output: cols("output")?,
         reference: cols("reference")?,
         input: cols("input")?,
+        command: if get("command")?.is_undefined() {
+            Vec::new()
+        } else {
+            cols("command")?
+        },
         solve_time_us: js_f64(&get("solve_time_us")?),
         iterations: js_f64(&iters).into_iter().map(|x| x as u32).collect(),
         signals: if get("signals")?.is_undefined() {

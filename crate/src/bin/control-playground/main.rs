@@ -4,7 +4,7 @@
 //! control-playground run --plant ID --controller ID --scenario ID [--set key=value]...
 //!                        [--seed N] [--duration S] [--format json|csv]
 //! control-playground linearize --plant ID [--set key=value]... [--set x=.. --set u=..]
-//! control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...
+//! control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
 //! control-playground experiment list
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
@@ -19,7 +19,6 @@ mod tune;
 
 use args::{need, parse, Args};
 use control_playground::config::RunConfig;
-use control_playground::control::mpc_linear::MpcLinear;
 use control_playground::params::ConfigError;
 use control_playground::plant::{self, jacobian};
 use control_playground::{report, schema};
@@ -29,7 +28,7 @@ const USAGE: &str = "usage:
   control-playground list
   control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
   control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
-  control-playground export-qp --plant ID --controller mpc-linear --scenario ID --step K [--set key=value]...
+  control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
   control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--seed S] [--threads N] [--set key=value]...";
@@ -149,11 +148,11 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                 .step
                 .ok_or_else(|| ConfigError::new("--step", "is required"))?;
             let mut sim = cfg.build()?;
-            if MpcLinear::of(sim.controller()).is_none() {
+            if !["mpc-linear", "nmpc-sl"].contains(&cfg.controller.as_str()) {
                 return Err(ConfigError::new(
                     "controller",
                     format!(
-                        "'{}' solves no QP; export-qp needs mpc-linear",
+                        "'{}' solves no QP; export-qp needs mpc-linear or nmpc-sl",
                         cfg.controller
                     ),
                 ));
@@ -167,9 +166,9 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                     ));
                 }
             }
-            let ctrl = MpcLinear::of(sim.controller()).expect("checked");
-            let e = ctrl
-                .export()
+            let e = sim
+                .controller()
+                .qp_export()
                 .ok_or_else(|| ConfigError::new("--step", "no QP was solved at that step"))?;
             let mut j = serde_json::to_value(&e).expect("serialisable");
             j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
