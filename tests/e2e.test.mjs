@@ -398,3 +398,26 @@ test('Stop ends a tuning run at once with the best so far, and the pool works ag
   assert.equal((await waitEnd(page, 60000)).state, 'done');
   await page.close();
 });
+
+test('papers 3 and 5 from links: the SCARA tip path, the PI/MPC comparison and the Ziegler–Nichols oscillation', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper3-line&autorun=1');
+  assert.equal((await waitEnd(page, 120000)).state, 'done');
+  assert.equal(await page.inputValue('#extra-kind'), 'xy');
+  // The tip paths on the XY chart, one colour per variant (the no-force and the known-force
+  // paths lie on the line, within micrometres: the one drawn last covers the other).
+  for (const hex of ['#d62728', '#2ca02c']) assert.ok(await colorPixels(page, 'chart-extra', hex) > 100, `tip path ${hex}`);
+  const tip = await page.$$eval('#exp-summary td[data-column="tip_max"]', (tds) => tds.map((td) => Number(td.dataset.value)));
+  assert.equal(tip.length, 3);
+  assert.ok(tip[0] < 0.01 && tip[1] > 5 && tip[2] < 0.01, `tip deviation [mm]: ${tip}`);
+  await page.goto(base + '/?experiment=paper5-pi-vs-mpc&autorun=1');
+  assert.equal((await waitEnd(page, 120000)).state, 'done');
+  assert.equal(await page.$$eval('#exp-summary tr', (r) => r.length), 5);
+  assert.match(await page.textContent('#exp-summary'), /diverged/);
+  // The two PI variants' Ziegler–Nichols experiments, per joint.
+  assert.ok(await page.isVisible('#zn'));
+  assert.equal(await page.$$eval('#zn-charts canvas', (c) => c.length), 4);
+  assert.ok(await colorPixels(page, 'zn-0-0', '#1f77b4') > 300, 'the oscillation is drawn');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});

@@ -3,7 +3,7 @@
 // the charts: a single run (with runs the student keeps drawn under it), an experiment (a
 // paper's comparison: its variants overlaid, the summary beside the paper's numbers) and
 // tuning (PSO or Nelder–Mead over a pool of workers).
-import init, { catalog, validate, experiments, experiment_jobs, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, WebTuner, palette } from './pkg/control_playground.js';
+import init, { catalog, validate, experiments, experiment_jobs, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
 import { drawRobot } from './robot.js';
 import { Form } from './form.js';
 import { Pool } from './pool.js';
@@ -305,6 +305,7 @@ function onRunEnd(m) {
     : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
   if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
   renderMetrics(m.summary);
+  renderZn([m.summary.params]);
   $('results').hidden = false;
   $('share').href = linkFor({ autorun: '1' });
   app.state = m.stopped ? 'stopped' : 'done';
@@ -344,6 +345,7 @@ function run() {
   runConfig = cfg;
   chunks = []; samples = 0;
   $('results').hidden = true;
+  $('zn').hidden = true;
   $('status').textContent = 'Starting…';
   busyUi('running');
   app.summary = null;
@@ -423,6 +425,29 @@ function replay() {
     if (k < samples - 1) replayTimer = requestAnimationFrame(step);
   };
   step();
+}
+
+// ---------- the Ziegler–Nichols experiment of a pi-zn run ----------
+function renderZn(paramsList) {
+  const box = $('zn-charts');
+  box.replaceChildren();
+  const tests = paramsList.flatMap((p) => (p && p.controller && p.controller.zn_test) || []);
+  $('zn').hidden = tests.length === 0;
+  for (const z of tests) {
+    const canvas = Object.assign(document.createElement('canvas'), { className: 'chart', id: `zn-${z.joint}-${box.children.length}` });
+    canvas.setAttribute('aria-label', `Ziegler–Nichols oscillation of joint ${z.joint + 1}`);
+    box.append(canvas);
+    sizeCanvas(canvas);
+    // Mark one period between two peaks of the same sign, after the step's first swings.
+    const k0 = z.t.findIndex((t, i) => t >= 1.0 && i > 0 && i < z.e.length - 1 && (z.e[i] - z.e[i - 1]) * (z.e[i + 1] - z.e[i]) < 0);
+    const marks = k0 > 0 ? [[z.t[k0], `T_u = ${z.tu.toFixed(4)} s`], [z.t[k0] + z.tu, '']] : [];
+    new LineChart(canvas.id).draw({
+      title: `joint ${z.joint + 1}: P-only at K_u = ${z.gain.toFixed(1)}`,
+      x_label: 't [s]', y_label: 'error [rad]',
+      series: [{ label: 'e = r − y', x: z.t, y: z.e, color: z.joint }],
+      marks,
+    });
+  }
 }
 
 // ---------- experiments ----------
@@ -563,6 +588,7 @@ async function runExperiment() {
   app.experiment = report;
   app.experimentWall = wall;
   renderSummary(report);
+  renderZn(report.variants.map((v) => v.params));
   const stopped = done.some((m) => m.stopped);
   $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished ${jobs.length} runs in ${wall.toFixed(1)} s`;
   $('exp-share').href = linkFor({ autorun: '1' });

@@ -19,9 +19,11 @@
 //! would finish it. The reference is previewed over the horizon.
 //!
 //! Constraints: input bounds, input-rate bounds |u_k − u_{k−1}| ≤ Δu_max (paper 4's
-//! |ΔP_D| ≤ ΔP_max, paper 5's ΔU), and output bounds |y_k| ≤ y_max made soft by one slack
-//! ε ≥ 0 priced linearly and quadratically, so a disturbed state never makes the QP
-//! infeasible. The QP's matrices are fixed, so the solver's factorisations are reused; q, l,
+//! |ΔP_D| ≤ ΔP_max, paper 5's ΔU), and per-output bounds |y_k| ≤ y_max made soft by one
+//! slack ε ≥ 0 priced linearly and quadratically, so a disturbed state never makes the QP
+//! infeasible. With a control horizon N_u < N the input moves N_u times and is then held
+//! (the decision variables are the N_u moves). One `Layout` places every variable and row;
+//! the matrix, the bounds, the warm start's shift and the export all read it. The QP's matrices are fixed, so the solver's factorisations are reused; q, l,
 //! u change per step, and each solve is warm-started from the previous solution (and active
 //! set) shifted by one stage. Solver: the dual active-set method of
 //! [`crate::solve::qp_active_set`] by default, ADMM ([`crate::solve::qp`]) as the option.
@@ -97,8 +99,11 @@ impl Backend {
 crate::params! {
     /// Linear MPC settings.
     pub struct MpcLinearParams {
-        /// Prediction (and control) horizon N (paper 4: 20 at 300 Hz).
+        /// Prediction horizon N (paper 4: 20 at 300 Hz).
         horizon: usize = 20, "steps", [1, 200];
+        /// Control horizon N_u ≤ N: the input moves N_u times, then is held (0 = N, a move at
+        /// every stage). Fewer moves, a smaller QP.
+        control_horizon: usize = 0, "moves", [0, 200];
         /// Weight on output tracking error (paper 4's hand-tuned Q = 6.5).
         q: f64 = 6.5, "1/rad²", [0.0, 1e9];
         /// Weight on input deviation from the steady state (paper 4's R = 0.01).
@@ -107,8 +112,9 @@ crate::params! {
         s: f64 = 0.0005, "1/input²", [0.0, 1e9];
         /// Input-rate bound per control step (one value = all inputs; 0 = none).
         slew_max: Vec<f64> = vec![0.0], "input/step", [0.0, 1e9];
-        /// Output bound |y| ≤ y_max (soft; 0 = none).
-        y_max: f64 = 0.0, "rad", [0.0, 100.0];
+        /// Output bound |y| ≤ y_max per output (soft; one value = all outputs; 0 = no bound
+        /// on that output).
+        y_max: Vec<f64> = vec![0.0], "rad", [0.0, 100.0];
         /// Price of violating the output bound (quadratic and linear in the slack).
         soft_weight: f64 = 1e4, "", [0.0, 1e12];
         /// Re-linearise about the measured state at every step (paper 5's successive
@@ -167,8 +173,8 @@ pub struct MpcLinear {
     op: Design,
     d: Design,
     solver: Backend,
-    /// Output-bound rows of A (2 per output per stage when y_max > 0).
-    rows_out: usize,
+    /// Output bounds |y_o| ≤ y_max[o] (0 = none), per output.
+    y_max: Vec<f64>,
     u_prev: DVector<f64>,
     /// Warm start: the shifted previous solution in absolute inputs (so it survives a change
     /// of linearisation point) and its shifted multipliers.
@@ -179,11 +185,87 @@ pub struct MpcLinear {
     integ: DVector<f64>,
 }
 
+/// The condensed QP's variables and constraint rows — the one description that the matrix
+/// (`Design::new`), the bounds (`MpcLinear::vectors`), the warm start's shift and the export
+/// all follow. Variables: the moves δu_0 … δu_{N_u−1} (stage k uses move min(k, N_u − 1)),
+/// then the output bounds' slack ε. Rows, in blocks: one per move and input (input bounds),
+/// one per move and slew-bounded input (rate bounds), two per stage and output when any
+/// output has a bound (upper, lower; relaxed by ε), and ε ≥ 0 (ε = 0 without output bounds).
+#[derive(Clone, Debug)]
+struct Layout {
+    n: usize,
+    nc: usize,
+    nu: usize,
+    ny: usize,
+    /// Inputs with a rate bound.
+    rated: Vec<usize>,
+    /// Whether output-bound rows are present.
+    outputs: bool,
+}
+
+impl Layout {
+    fn new(n: usize, nc: usize, nu: usize, ny: usize, slew: &[f64], y_max: &[f64]) -> Self {
+        Self {
+            n,
+            nc,
+            nu,
+            ny,
+            rated: (0..nu).filter(|&j| slew[j] > 0.0).collect(),
+            outputs: y_max.iter().any(|&y| y > 0.0),
+        }
+    }
+    /// Decision variables: moves, then the slack.
+    fn nz(&self) -> usize {
+        self.nc * self.nu + 1
+    }
+    fn slack(&self) -> usize {
+        self.nc * self.nu
+    }
+    /// The move stage k uses.
+    fn move_of(&self, k: usize) -> usize {
+        k.min(self.nc - 1)
+    }
+    fn input_row(&self, i: usize, j: usize) -> usize {
+        i * self.nu + j
+    }
+    fn rate_row(&self, i: usize, r: usize) -> usize {
+        self.nc * self.nu + i * self.rated.len() + r
+    }
+    fn output_rows(&self, k: usize, o: usize) -> (usize, usize) {
+        let base = self.nc * (self.nu + self.rated.len()) + 2 * (k * self.ny + o);
+        (base, base + 1)
+    }
+    fn slack_row(&self) -> usize {
+        self.nc * (self.nu + self.rated.len())
+            + if self.outputs {
+                2 * self.n * self.ny
+            } else {
+                0
+            }
+    }
+    fn rows(&self) -> usize {
+        self.slack_row() + 1
+    }
+    /// (first row, rows per stage, stages) of each block that shifts with time.
+    fn blocks(&self) -> [(usize, usize, usize); 3] {
+        [
+            (0, self.nu, self.nc),
+            (self.nc * self.nu, self.rated.len(), self.nc),
+            (
+                self.nc * (self.nu + self.rated.len()),
+                if self.outputs { 2 * self.ny } else { 0 },
+                self.n,
+            ),
+        ]
+    }
+}
+
 /// One linearisation point (x̄, ū), its discrete affine model δx⁺ = A δx + B δu + d
 /// (δx = x − x̄, δu = u − ū, d the drift f(x̄, ū) held over a period; d = 0 at an equilibrium),
 /// the condensed QP's matrices, and the products each step's q, l, u need.
 #[derive(Clone)]
 struct Design {
+    layout: Layout,
     /// Terminal weight P (DARE).
     pf: DMatrix<f64>,
     x_lin: DVector<f64>,
@@ -195,7 +277,7 @@ struct Design {
     /// [CΦ₁; …; CΦ_N] (N·ny × nx) and the outputs' response to the drift [CD₁; …; CD_N].
     cphi: DMatrix<f64>,
     cdrift: DVector<f64>,
-    /// [CΓ₁; …; CΓ_N]ᵀ (N·nu × N·ny).
+    /// [CΓ₁; …; CΓ_N]ᵀ (N_u·nu × N·ny), Γ over the moves (the held tail folded in).
     cgt: DMatrix<f64>,
     /// Γ_Nᵀ P, Γ_Nᵀ P Φ_N and the drift's share of the terminal state D_N.
     gnpf: DMatrix<f64>,
@@ -219,7 +301,7 @@ impl Design {
     fn new(
         model: &dyn Plant,
         p: &MpcLinearParams,
-        slew: &[f64],
+        layout: &Layout,
         period: f64,
         x_lin: &[f64],
         u_lin: &[f64],
@@ -227,6 +309,7 @@ impl Design {
     ) -> Result<Self, String> {
         let info = model.info();
         let (nx, nu, ny, n) = (info.nx(), info.nu(), info.ny(), p.horizon);
+        let nc = layout.nc;
         let (ac, bc) = super::linearization_at(model, x_lin, u_lin, p.friction_rate);
         let mut fbar = vec![0.0; nx];
         model.f(x_lin, u_lin, &vec![0.0; info.nd()], &mut fbar);
@@ -242,9 +325,10 @@ impl Design {
         let mut y_lin = vec![0.0; ny];
         model.output(x_lin, &mut y_lin);
         let y_lin = DVector::from_vec(y_lin);
-        // Φ, Γ and the drift's response D_k = Σ_{j<k} A^j d.
+        // Φ, Γ and the drift's response D_k = Σ_{j<k} A^j d; Γ over the moves: stage k's
+        // input is move min(k, N_u − 1), so the held tail's columns fold into the last move.
         let mut phi = DMatrix::zeros(n * nx, nx);
-        let mut gamma = DMatrix::zeros(n * nx, n * nu);
+        let mut gamma = DMatrix::zeros(n * nx, nc * nu);
         let mut dk = DMatrix::zeros(n * nx, 1);
         let mut ak = DMatrix::identity(nx, nx);
         let mut powers = Vec::with_capacity(n);
@@ -258,9 +342,9 @@ impl Design {
         }
         for k in 0..n {
             for j in 0..=k {
-                gamma
-                    .view_mut((k * nx, j * nu), (nx, nu))
-                    .copy_from(&(&powers[k - j] * &b));
+                let mv = layout.move_of(j);
+                let mut blk = gamma.view_mut((k * nx, mv * nu), (nx, nu));
+                blk += &powers[k - j] * &b;
             }
         }
         // Terminal weight from the DARE of the output-weighted problem.
@@ -272,116 +356,25 @@ impl Design {
                 dare(&a, &b, &qx, &rr).map_err(|e| format!("terminal cost (DARE) failed: {e}"))?
             }
         };
-        // Steady-state target of the continuous affine model, as in the LQR: A_c δx + B_c δu
-        // = −f̄, C δx = ρ, solved by the pseudo-inverse. Where the steady states form a family
-        // (the soft joint's co-contraction: more inputs than outputs need) a re-linearised
-        // target takes the inputs nearest the operating point's, not the last command's, so
-        // it cannot drift along the family: δ = pinv·rhs + (I − pinv·sys) δ_op with
-        // δ_op = (0, u_op − ū).
-        let mut sys = DMatrix::zeros(nx + ny, nx + nu);
-        sys.view_mut((0, 0), (nx, nx)).copy_from(&ac);
-        sys.view_mut((0, nx), (nx, nu)).copy_from(&bc);
-        sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-        let target =
-            crate::solve::dense::pinv(&sys).ok_or("steady-state target equations are singular")?;
-        let mut s_off = target.columns(0, nx) * -&fbar;
-        if anchor.is_some() {
-            let (_, u_op) = model.operating_point();
-            let d_op = DVector::from_fn(nx + nu, |i, _| {
-                if i < nx {
-                    0.0
-                } else {
-                    u_op[i - nx] - u_lin[i - nx]
-                }
-            });
-            s_off += &d_op - &target * (&sys * &d_op);
-        }
-        let (tx, tu, sx, su) = (
-            target.view((0, nx), (nx, ny)).into_owned(),
-            target.view((nx, nx), (nu, ny)).into_owned(),
-            s_off.rows(0, nx).into_owned(),
-            s_off.rows(nx, nu).into_owned(),
-        );
-        // Hessian.
-        let nz = n * nu + 1;
-        let mut h = DMatrix::zeros(nz, nz);
-        {
-            let mut hu = DMatrix::zeros(n * nu, n * nu);
-            for k in 1..=n {
-                let g = &c * gamma.rows((k - 1) * nx, nx);
-                hu += g.transpose() * &g * p.q;
-            }
-            hu += DMatrix::identity(n * nu, n * nu) * p.r;
-            // Rate: Σ_k ‖δu_k − δu_{k−1}‖² with δu_{−1} a constant (in q).
-            for k in 0..n {
-                for j in 0..nu {
-                    let i = k * nu + j;
-                    hu[(i, i)] += p.s;
-                    if k > 0 {
-                        let im = (k - 1) * nu + j;
-                        hu[(im, im)] += p.s;
-                        hu[(i, im)] -= p.s;
-                        hu[(im, i)] -= p.s;
-                    }
-                }
-            }
-            let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
-            hu += g_n.transpose() * &pf * &g_n;
-            // Exactly symmetric, whatever the rounding of the products.
-            let hu = (&hu + hu.transpose()) * 0.5;
-            h.view_mut((0, 0), (n * nu, n * nu)).copy_from(&(hu * 2.0));
-        }
-        let soft = p.y_max > 0.0;
-        h[(nz - 1, nz - 1)] = if soft { 2.0 * p.soft_weight } else { 1.0 };
-        // Constraint rows: inputs, rates, outputs (soft), slack.
-        let rows_rate = n * slew.iter().filter(|&&s| s > 0.0).count();
-        let rows_out = if soft { 2 * n * ny } else { 0 };
-        let mrows = n * nu + rows_rate + rows_out + 1;
-        let mut am = DMatrix::zeros(mrows, nz);
-        for i in 0..n * nu {
-            am[(i, i)] = 1.0;
-        }
-        let mut row = n * nu;
-        for k in 0..n {
-            for j in 0..nu {
-                if slew[j] > 0.0 {
-                    am[(row, k * nu + j)] = 1.0;
-                    if k > 0 {
-                        am[(row, (k - 1) * nu + j)] = -1.0;
-                    }
-                    row += 1;
-                }
-            }
-        }
+        let (tx, tu, sx, su) = Self::target(model, &ac, &bc, &c, &fbar, u_lin, anchor.is_some())?;
+        let h = Self::hessian(layout, p, &c, &gamma, &pf, nx);
         let mut cphi = DMatrix::zeros(n * ny, nx);
-        let mut cg = DMatrix::zeros(n * ny, n * nu);
+        let mut cg = DMatrix::zeros(n * ny, nc * nu);
         let mut cdrift = DVector::zeros(n * ny);
         for k in 0..n {
             cphi.view_mut((k * ny, 0), (ny, nx))
                 .copy_from(&(&c * phi.rows(k * nx, nx)));
-            cg.view_mut((k * ny, 0), (ny, n * nu))
+            cg.view_mut((k * ny, 0), (ny, nc * nu))
                 .copy_from(&(&c * gamma.rows(k * nx, nx)));
             cdrift
                 .rows_mut(k * ny, ny)
                 .copy_from(&(&c * dk.view((k * nx, 0), (nx, 1))));
         }
-        if soft {
-            for k in 0..n {
-                for o in 0..ny {
-                    for jj in 0..n * nu {
-                        am[(row, jj)] = cg[(k * ny + o, jj)];
-                        am[(row + 1, jj)] = cg[(k * ny + o, jj)];
-                    }
-                    am[(row, nz - 1)] = -1.0;
-                    am[(row + 1, nz - 1)] = 1.0;
-                    row += 2;
-                }
-            }
-        }
-        am[(row, nz - 1)] = 1.0;
+        let am = Self::constraint_matrix(layout, &cg);
         let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
         let gnpf = g_n.transpose() * &pf;
         Ok(Design {
+            layout: layout.clone(),
             pf,
             x_lin: DVector::from_column_slice(x_lin),
             u_lin: DVector::from_column_slice(u_lin),
@@ -400,6 +393,134 @@ impl Design {
             su,
         })
     }
+
+    /// Steady-state target of the continuous affine model, as in the LQR: A_c δx + B_c δu
+    /// = −f̄, C δx = ρ, solved by the pseudo-inverse: δx_s = tx ρ + sx, δu_s = tu ρ + su. Where
+    /// the steady states form a family (the soft joint's co-contraction: more inputs than
+    /// outputs need) a re-linearised target takes the inputs nearest the operating point's,
+    /// not the last command's, so it cannot drift along the family: δ = pinv·rhs +
+    /// (I − pinv·sys) δ_op with δ_op = (0, u_op − ū).
+    fn target(
+        model: &dyn Plant,
+        ac: &DMatrix<f64>,
+        bc: &DMatrix<f64>,
+        c: &DMatrix<f64>,
+        fbar: &DVector<f64>,
+        u_lin: &[f64],
+        anchored: bool,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>, DVector<f64>, DVector<f64>), String> {
+        let (nx, nu, ny) = (ac.nrows(), bc.ncols(), c.nrows());
+        let mut sys = DMatrix::zeros(nx + ny, nx + nu);
+        sys.view_mut((0, 0), (nx, nx)).copy_from(ac);
+        sys.view_mut((0, nx), (nx, nu)).copy_from(bc);
+        sys.view_mut((nx, 0), (ny, nx)).copy_from(c);
+        let target =
+            crate::solve::dense::pinv(&sys).ok_or("steady-state target equations are singular")?;
+        let mut s_off = target.columns(0, nx) * -fbar;
+        if anchored {
+            let (_, u_op) = model.operating_point();
+            let d_op = DVector::from_fn(nx + nu, |i, _| {
+                if i < nx {
+                    0.0
+                } else {
+                    u_op[i - nx] - u_lin[i - nx]
+                }
+            });
+            s_off += &d_op - &target * (&sys * &d_op);
+        }
+        Ok((
+            target.view((0, nx), (nx, ny)).into_owned(),
+            target.view((nx, nx), (nu, ny)).into_owned(),
+            s_off.rows(0, nx).into_owned(),
+            s_off.rows(nx, nu).into_owned(),
+        ))
+    }
+
+    /// The Hessian (½ zᵀ H z) over the moves and the slack: output tracking through Γ, R on
+    /// every stage's input (a move counts once per stage that uses it), S on the moves'
+    /// rates (the held tail does not move; δu_{−1} is a constant, in q), the terminal weight.
+    fn hessian(
+        layout: &Layout,
+        p: &MpcLinearParams,
+        c: &DMatrix<f64>,
+        gamma: &DMatrix<f64>,
+        pf: &DMatrix<f64>,
+        nx: usize,
+    ) -> DMatrix<f64> {
+        let (n, nc, nu) = (layout.n, layout.nc, layout.nu);
+        let nm = nc * nu;
+        let mut h = DMatrix::zeros(layout.nz(), layout.nz());
+        let mut hu = DMatrix::zeros(nm, nm);
+        for k in 1..=n {
+            let g = c * gamma.rows((k - 1) * nx, nx);
+            hu += g.transpose() * &g * p.q;
+        }
+        for k in 0..n {
+            let mv = layout.move_of(k);
+            for j in 0..nu {
+                hu[(mv * nu + j, mv * nu + j)] += p.r;
+            }
+        }
+        for k in 0..nc {
+            for j in 0..nu {
+                let i = k * nu + j;
+                hu[(i, i)] += p.s;
+                if k > 0 {
+                    let im = (k - 1) * nu + j;
+                    hu[(im, im)] += p.s;
+                    hu[(i, im)] -= p.s;
+                    hu[(im, i)] -= p.s;
+                }
+            }
+        }
+        let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
+        hu += g_n.transpose() * pf * &g_n;
+        // Exactly symmetric, whatever the rounding of the products.
+        let hu = (&hu + hu.transpose()) * 0.5;
+        h.view_mut((0, 0), (nm, nm)).copy_from(&(hu * 2.0));
+        let es = layout.slack();
+        h[(es, es)] = if layout.outputs {
+            2.0 * p.soft_weight
+        } else {
+            1.0
+        };
+        h
+    }
+
+    /// The constraint matrix, row by row as the layout places them (`cg`: the outputs'
+    /// response to the moves, stage by stage).
+    fn constraint_matrix(layout: &Layout, cg: &DMatrix<f64>) -> DMatrix<f64> {
+        let (n, nc, nu, ny) = (layout.n, layout.nc, layout.nu, layout.ny);
+        let es = layout.slack();
+        let mut am = DMatrix::zeros(layout.rows(), layout.nz());
+        for i in 0..nc {
+            for j in 0..nu {
+                am[(layout.input_row(i, j), i * nu + j)] = 1.0;
+            }
+            for (r, &j) in layout.rated.iter().enumerate() {
+                let row = layout.rate_row(i, r);
+                am[(row, i * nu + j)] = 1.0;
+                if i > 0 {
+                    am[(row, (i - 1) * nu + j)] = -1.0;
+                }
+            }
+        }
+        if layout.outputs {
+            for k in 0..n {
+                for o in 0..ny {
+                    let (up, lo) = layout.output_rows(k, o);
+                    for jj in 0..nc * nu {
+                        am[(up, jj)] = cg[(k * ny + o, jj)];
+                        am[(lo, jj)] = cg[(k * ny + o, jj)];
+                    }
+                    am[(up, es)] = -1.0;
+                    am[(lo, es)] = 1.0;
+                }
+            }
+        }
+        am[(layout.slack_row(), es)] = 1.0;
+        am
+    }
 }
 
 impl MpcLinear {
@@ -409,7 +530,7 @@ impl MpcLinear {
     }
 
     fn nz(&self) -> usize {
-        self.n * self.nu + 1
+        self.d.layout.nz()
     }
 
     fn backend(p: &MpcLinearParams, d: &Design) -> Result<Backend, String> {
@@ -442,7 +563,7 @@ impl MpcLinear {
     }
 
     /// q, l, u of this step's QP for the current design (a handful of matrix–vector
-    /// products with matrices fixed by the design).
+    /// products with matrices fixed by the design), row by row as the layout places them.
     fn vectors(
         &mut self,
         m: &Measurement,
@@ -451,6 +572,8 @@ impl MpcLinear {
     ) -> (DVector<f64>, DVector<f64>, DVector<f64>) {
         let (n, nu, ny) = (self.n, self.nu, self.ny);
         let d = &self.d;
+        let lay = &d.layout;
+        let nc = lay.nc;
         let dx0 = DVector::from_column_slice(m.x) - &d.x_lin;
         // References at stages 0..=N (shifted by the integral action), as offsets from ȳ.
         let mut roff = DVector::zeros((n + 1) * ny);
@@ -462,15 +585,17 @@ impl MpcLinear {
         }
         // Free response of the outputs (offsets from ȳ) at stages 1..=N.
         let yfree = &d.cphi * &dx0 + &d.cdrift;
-        let nz = self.nz();
+        let nz = lay.nz();
         let mut q = DVector::zeros(nz);
         {
             let e = &yfree - roff.rows(ny, n * ny);
-            let mut qu = q.rows_mut(0, n * nu);
+            let mut qu = q.rows_mut(0, nc * nu);
             qu.gemv(2.0 * self.p.q, &d.cgt, &e, 0.0);
+            // Every stage's input is pulled towards its steady state, through its move.
             for k in 0..n {
                 let us = &d.tu * roff.rows(k * ny, ny) + &d.su;
-                qu.rows_mut(k * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
+                let mv = lay.move_of(k);
+                qu.rows_mut(mv * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
             }
             let du_prev = &self.u_prev - &d.u_lin;
             qu.rows_mut(0, nu).axpy(-2.0 * self.p.s, &du_prev, 1.0);
@@ -479,53 +604,48 @@ impl MpcLinear {
             qu.gemv(2.0, &d.gnpf_phi, &dx0, 1.0);
             qu.gemv(2.0, &d.gnpf, &(&d.dn - xs), 1.0);
         }
-        q[nz - 1] = if self.rows_out > 0 {
-            self.p.soft_weight
-        } else {
-            0.0
-        };
+        q[lay.slack()] = if lay.outputs { self.p.soft_weight } else { 0.0 };
 
-        let mrows = d.am.nrows();
+        let mrows = lay.rows();
         let (mut l, mut u) = (
             DVector::from_element(mrows, -INF),
             DVector::from_element(mrows, INF),
         );
-        for k in 0..n {
+        for i in 0..nc {
             for j in 0..nu {
-                l[k * nu + j] = self.lo[j] - d.u_lin[j];
-                u[k * nu + j] = self.hi[j] - d.u_lin[j];
+                let row = lay.input_row(i, j);
+                l[row] = self.lo[j] - d.u_lin[j];
+                u[row] = self.hi[j] - d.u_lin[j];
+            }
+            for (r, &j) in lay.rated.iter().enumerate() {
+                // Row: δu_i − δu_{i−1}; for the first move the previous input is a constant.
+                let row = lay.rate_row(i, r);
+                let off = if i == 0 {
+                    self.u_prev[j] - d.u_lin[j]
+                } else {
+                    0.0
+                };
+                l[row] = -self.slew[j] + off;
+                u[row] = self.slew[j] + off;
             }
         }
-        let mut row = n * nu;
-        for k in 0..n {
-            for j in 0..nu {
-                if self.slew[j] > 0.0 {
-                    // Row: δu_k − δu_{k−1}; for k = 0 the previous move is a constant.
-                    let off = if k == 0 {
-                        self.u_prev[j] - d.u_lin[j]
-                    } else {
-                        0.0
-                    };
-                    l[row] = -self.slew[j] + off;
-                    u[row] = self.slew[j] + off;
-                    row += 1;
-                }
-            }
-        }
-        if self.rows_out > 0 {
+        if lay.outputs {
             for k in 0..n {
                 for o in 0..ny {
-                    // y = ȳ + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free.
-                    let yf = d.y_lin[o] + yfree[k * ny + o];
-                    u[row] = self.p.y_max - yf;
-                    l[row + 1] = -self.p.y_max - yf;
-                    row += 2;
+                    // y = ȳ + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free;
+                    // an output without a bound keeps both rows open.
+                    if self.y_max[o] > 0.0 {
+                        let yf = d.y_lin[o] + yfree[k * ny + o];
+                        let (up, lo) = lay.output_rows(k, o);
+                        u[up] = self.y_max[o] - yf;
+                        l[lo] = -self.y_max[o] - yf;
+                    }
                 }
             }
-            l[row] = 0.0; // ε ≥ 0
+            l[lay.slack_row()] = 0.0; // ε ≥ 0
         } else {
-            l[row] = 0.0;
-            u[row] = 0.0;
+            l[lay.slack_row()] = 0.0;
+            u[lay.slack_row()] = 0.0;
         }
         (q, l, u)
     }
@@ -556,21 +676,13 @@ impl MpcLinear {
     /// The multipliers moved one stage earlier within each block of rows (inputs, rates,
     /// outputs), the last stage repeated: the active set the next step most likely has.
     fn shift_duals(&self, y: &DVector<f64>) -> DVector<f64> {
-        let n = self.n;
-        let rates = self.slew.iter().filter(|&&s| s > 0.0).count();
         let mut out = y.clone();
-        let mut start = 0;
-        for stride in [
-            self.nu,
-            rates,
-            if self.rows_out > 0 { 2 * self.ny } else { 0 },
-        ] {
-            for k in 0..n.saturating_sub(1) {
+        for (start, stride, stages) in self.d.layout.blocks() {
+            for k in 0..stages.saturating_sub(1) {
                 for j in 0..stride {
                     out[start + k * stride + j] = y[start + (k + 1) * stride + j];
                 }
             }
-            start += n * stride;
         }
         out
     }
@@ -593,7 +705,7 @@ impl Controller for MpcLinear {
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         let period = self.period_s;
-        let (n, nu) = (self.n, self.nu);
+        let nu = self.nu;
         if self.p.relinearize {
             // Paper 5's successive linearisation: about the measured state and (by default)
             // the input that holds the current reference, as the operating point's design
@@ -617,7 +729,7 @@ impl Controller for MpcLinear {
             if let Ok(d) = Design::new(
                 self.model.as_ref(),
                 &self.p,
-                &self.slew,
+                &self.op.layout,
                 period,
                 m.x,
                 &u_lin,
@@ -634,9 +746,10 @@ impl Controller for MpcLinear {
             u.fill(f64::NAN);
             return SolveStats { iterations: 0 };
         }
+        let nc = self.d.layout.nc;
         if let Some((xa, y)) = &self.warm {
             let mut x = xa.clone();
-            for k in 0..n {
+            for k in 0..nc {
                 for j in 0..nu {
                     x[k * nu + j] -= self.d.u_lin[j];
                 }
@@ -655,11 +768,11 @@ impl Controller for MpcLinear {
                 }
                 u[j] = v.clamp(self.lo[j], self.hi[j]);
             }
-            // Shift by one stage (in absolute inputs) for the next warm start.
+            // Shift by one move (in absolute inputs) for the next warm start.
             let mut xs = res.x.clone();
-            for k in 0..n {
+            for k in 0..nc {
                 for j in 0..nu {
-                    let src = (k + 1).min(n - 1) * nu + j;
+                    let src = (k + 1).min(nc - 1) * nu + j;
                     xs[k * nu + j] = res.x[src] + self.d.u_lin[j];
                 }
             }
@@ -724,8 +837,21 @@ pub fn build(
     let info = model.info();
     let (nu, ny, n) = (info.nu(), info.ny(), p.horizon);
     let slew = super::per_item("controller.slew_max", &p.slew_max, nu, "input")?;
+    let y_max = super::per_item("controller.y_max", &p.y_max, ny, "output")?;
+    if p.control_horizon > n {
+        return Err(ConfigError::new(
+            "controller.control_horizon",
+            format!("N_u = {} exceeds the horizon N = {n}", p.control_horizon),
+        ));
+    }
+    let nc = if p.control_horizon == 0 {
+        n
+    } else {
+        p.control_horizon
+    };
+    let layout = Layout::new(n, nc, nu, ny, &slew, &y_max);
     let (x_op, u_op) = model.operating_point();
-    let d = Design::new(model.as_ref(), &p, &slew, ctx.period, &x_op, &u_op, None)
+    let d = Design::new(model.as_ref(), &p, &layout, ctx.period, &x_op, &u_op, None)
         .map_err(|e| ConfigError::new("controller", e))?;
     let solver = MpcLinear::backend(&p, &d)
         .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
@@ -740,7 +866,7 @@ pub fn build(
         slew,
         period_s: ctx.period,
         solver,
-        rows_out: if p.y_max > 0.0 { 2 * n * ny } else { 0 },
+        y_max,
         u_prev: DVector::from_vec(u_op),
         warm: None,
         r: RefSample::new(ny),
@@ -813,6 +939,77 @@ mod tests {
         crate::report::run(cfg).unwrap()
     }
 
+    /// A control horizon N_u < N: the QP has N_u moves (plus the slack), every QP of a run
+    /// with one output bounded and the other not still matches Clarabel, the bound holds, and
+    /// the loop still reaches the step.
+    #[test]
+    fn control_horizon_and_per_output_bounds() {
+        let cfg = RunConfig::new("direct-drive", "mpc-linear", "multi-step")
+            .with("controller.control_horizon", "4")
+            .with("controller.y_max", "1.02,0")
+            .with("sim.duration", "1.5");
+        let mut sim = cfg.build().unwrap();
+        let (mut checked, mut bound_active) = (0, 0);
+        while sim.step() {
+            let e = MpcLinear::of(sim.controller()).unwrap().export().unwrap();
+            assert_eq!(e.q.len(), 4 * 2 + 1, "four moves of two inputs, and ε");
+            let dm = |rows: &Vec<Vec<f64>>| {
+                DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+            };
+            let res = QpResult {
+                x: DVector::from_vec(e.x.clone()),
+                y: DVector::zeros(e.l.len()),
+                status: e.status,
+                iterations: e.iterations,
+                prim_res: e.prim_res,
+                dual_res: e.dual_res,
+                objective: e.objective,
+                polished: false,
+            };
+            oracle::assert_agrees(
+                &res,
+                &dm(&e.p),
+                &DVector::from_vec(e.q.clone()),
+                &dm(&e.a),
+                &DVector::from_vec(e.l.clone()),
+                &DVector::from_vec(e.u.clone()),
+            );
+            // Output 2 (q2) has no bound: its rows stay open.
+            let lay = &MpcLinear::of(sim.controller()).unwrap().d.layout;
+            let (up, lo) = lay.output_rows(3, 1);
+            assert!(e.u[up] >= INF && e.l[lo] <= -INF);
+            let (up1, _) = lay.output_rows(0, 0);
+            bound_active += (e.u[up1] < INF) as usize;
+            checked += 1;
+        }
+        assert!(checked > 1000 && bound_active == checked);
+        let (tr, _) = sim.into_trace();
+        let q1_max = tr.state[0].iter().fold(f64::MIN, |m, v| m.max(*v));
+        assert!(q1_max <= 1.02 + 0.01, "soft bound on q1 held: {q1_max}");
+        // Both joints approach their steps (the fixed model's offset: 0.966 rad at 1.5 s) as
+        // with a move at every stage.
+        let full = run(RunConfig::new("direct-drive", "mpc-linear", "multi-step")
+            .with("controller.y_max", "1.02,0")
+            .with("sim.duration", "1.5"));
+        for j in 0..2 {
+            let (a, b) = (
+                *tr.state[j].last().unwrap(),
+                *full.trace.state[j].last().unwrap(),
+            );
+            assert!(
+                (a - 1.0).abs() < 0.05 && (a - b).abs() < 1e-3,
+                "joint {j}: {a} with N_u = 4, {b} with N_u = N"
+            );
+        }
+        // N_u > N is refused, naming the field.
+        let e = RunConfig::new("direct-drive", "mpc-linear", "step")
+            .with("controller.control_horizon", "30")
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(e.field, "controller.control_horizon");
+    }
+
     #[test]
     fn relinearised_design_at_the_operating_point_is_the_fixed_design() {
         // At (x_op, u_op) with the operating point as anchor, every matrix is the same.
@@ -823,7 +1020,7 @@ mod tests {
         let d = Design::new(
             m.model.as_ref(),
             &m.p,
-            &m.slew,
+            &m.op.layout,
             m.period_s,
             &x,
             &u,

@@ -2,9 +2,15 @@
 //!
 //! For each joint k, on the controller's own nominal model and on the same discrete loop the
 //! runner closes (zero-order hold at the control period, RK4 sub-steps, optionally extra
-//! samples of delay): apply P-only control v_k = K (r_k − y_k) to a step, the other joints
-//! locked (their states reset to the start after every integration step; their reaction
-//! torques are not modelled, so joint k moves with its free-joint inertia 1/(M⁻¹)_kk), and fit the growth rate σ of the error's extrema. The experiment is
+//! samples of delay): apply P-only control v_k = K (r_k − y_k) to a step with the other joints
+//! locked, and fit the growth rate σ of the error's extrema. Locked means braked, as one tunes a
+//! joint of an arm on the bench: the other joints' accelerations are held at zero by a
+//! constraint torque on them (λ = −S_LL⁻¹ a_L from the free accelerations a and their
+//! sensitivity S to a torque on those joints — the joint-torque inputs of an arm, or the
+//! joint-torque disturbances of the soft arm), so joint k moves with its own inertia M_kk and
+//! feels the locked joints' reaction through the coupling terms. (Earlier versions reset the
+//! locked joints' states after each integration step, which left joint k with the free-joint
+//! inertia 1/(M⁻¹)_kk — 25 % lighter for the direct-drive arm's joint 2.) The experiment is
 //! virtual, so the actuator limits are lifted: the oscillation can then be watched at an
 //! amplitude where Coulomb friction (whose decrement does not scale with amplitude) is small
 //! against the viscous and sampling effects that set K_u — on hardware the step must instead
@@ -49,6 +55,83 @@ pub struct Ultimate {
     pub tu: f64,
 }
 
+/// How the other joints are held during one joint's experiment: a torque on each locked
+/// joint, through the plant's joint-torque inputs (arms) or its joint-torque disturbances.
+#[derive(Clone, Copy, PartialEq)]
+enum Channel {
+    Inputs,
+    Disturbances,
+}
+
+struct Lock {
+    channel: Option<Channel>,
+    /// (velocity state, channel index) of each locked joint.
+    joints: Vec<(usize, usize)>,
+}
+
+impl Lock {
+    fn new(info: &PlantInfo, joint: usize) -> Self {
+        let torque = |s: &[crate::plant::Signal]| {
+            s.len() == info.joints.len() && s.iter().all(|s| s.unit == "N·m")
+        };
+        let channel = if torque(&info.inputs) {
+            Some(Channel::Inputs)
+        } else if torque(&info.disturbances) && info.id != "triple-pendulum" {
+            Some(Channel::Disturbances)
+        } else {
+            None
+        };
+        let joints = (0..info.joints.len())
+            .filter(|&j| j != joint)
+            .map(|j| (info.joints[j].vel, j))
+            .collect();
+        Self { channel, joints }
+    }
+
+    /// ẋ with the locked joints' accelerations held at zero by their constraint torques.
+    fn f(&self, model: &dyn Plant, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64]) {
+        model.f(x, u, d, dx);
+        let Some(ch) = self.channel else { return };
+        let n = self.joints.len();
+        if n == 0 {
+            return;
+        }
+        // Sensitivity of ẋ to a torque on each locked joint (exact: one dual evaluation each).
+        use num_dual::Dual64;
+        let dual = |v: &[f64]| v.iter().map(|&a| Dual64::from(a)).collect::<Vec<_>>();
+        let (xd, mut ud, mut dd) = (dual(x), dual(u), dual(d));
+        let mut out = vec![Dual64::from(0.0); x.len()];
+        let mut cols = Vec::with_capacity(n);
+        for &(_, c) in &self.joints {
+            let w = if ch == Channel::Inputs {
+                &mut ud
+            } else {
+                &mut dd
+            };
+            w[c].eps = 1.0;
+            model.f_dual(&xd, &ud, &dd, &mut out);
+            cols.push(out.iter().map(|o| o.eps).collect::<Vec<f64>>());
+            let w = if ch == Channel::Inputs {
+                &mut ud
+            } else {
+                &mut dd
+            };
+            w[c].eps = 0.0;
+        }
+        let mut s_ll: Vec<f64> = (0..n * n)
+            .map(|i| cols[i % n][self.joints[i / n].0])
+            .collect();
+        let mut rhs: Vec<f64> = self.joints.iter().map(|&(v, _)| -dx[v]).collect();
+        if crate::solve::dense::solve_in_place(&mut s_ll, &mut rhs, n) {
+            for (col, lambda) in cols.iter().zip(&rhs) {
+                for (o, c) in dx.iter_mut().zip(col) {
+                    *o += c * lambda;
+                }
+            }
+        }
+    }
+}
+
 pub fn supports(info: &PlantInfo) -> Result<(), String> {
     if info.id == "triple-pendulum" {
         return Err("the upright pendulum is open-loop unstable and underactuated; a per-joint P-only oscillation experiment is not defined".into());
@@ -64,6 +147,7 @@ fn experiment(
     p: &PiZnParams,
     period: f64,
     dt: f64,
+    mut record: Option<&mut Vec<f64>>,
 ) -> Result<(f64, Option<f64>), String> {
     let info = model.info();
     // Start at rest at the operating point's outputs, held by the trim input u0.
@@ -77,6 +161,7 @@ fn experiment(
         .filter(|&j| j != joint)
         .flat_map(|j| info.joint_states[j].iter().copied())
         .collect();
+    let lock = Lock::new(info, joint);
     let e_map = model.effort_map();
     let n_sub = ((period / dt) - 1e-9).ceil().max(1.0) as usize;
     let h = period / n_sub as f64;
@@ -102,10 +187,15 @@ fn experiment(
             u[j] = u0[j] + e_map[(j, joint)] * v;
         }
         for _ in 0..n_sub {
-            rk.step(model, &mut x, &u, &d, h);
+            rk.step_with(|x, dx| lock.f(model, x, &u, &d, dx), &mut x, h);
+            // The locked joints do not move (their accelerations are zero; this removes the
+            // rounding, and holds any other state of theirs, such as bladder pressures).
             for &i in &locked {
                 x[i] = x_start[i];
             }
+        }
+        if let Some(r) = record.as_mut() {
+            r.push(e);
         }
         if model.check_state(&x).is_some() || x.iter().any(|v| !v.is_finite()) {
             return Ok((f64::INFINITY, None));
@@ -149,7 +239,7 @@ pub fn ultimate(
     // Bracket: grow K until the loop oscillates with growing amplitude.
     let mut found = false;
     for _ in 0..60 {
-        let (sigma, _) = experiment(model, joint, hi, p, period, dt)?;
+        let (sigma, _) = experiment(model, joint, hi, p, period, dt, None)?;
         if sigma > 0.0 {
             found = true;
             break;
@@ -164,7 +254,7 @@ pub fn ultimate(
     }
     for _ in 0..40 {
         let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-        if experiment(model, joint, mid, p, period, dt)?.0 > 0.0 {
+        if experiment(model, joint, mid, p, period, dt, None)?.0 > 0.0 {
             hi = mid;
         } else {
             lo = mid;
@@ -173,7 +263,7 @@ pub fn ultimate(
             break;
         }
     }
-    let (_, half) = experiment(model, joint, hi, p, period, dt)?;
+    let (_, half) = experiment(model, joint, hi, p, period, dt, None)?;
     let half = half.ok_or("no oscillation at the ultimate gain")?;
     Ok(Ultimate {
         ku: hi,
@@ -181,10 +271,27 @@ pub fn ultimate(
     })
 }
 
+/// The error e(t) of joint `joint`'s P-only experiment at gain `gain`, one sample per
+/// control period (what the page draws: the sustained oscillation at K_u).
+pub fn experiment_trace(
+    model: &dyn Plant,
+    joint: usize,
+    gain: f64,
+    p: &PiZnParams,
+    period: f64,
+    dt: f64,
+) -> Result<Vec<f64>, String> {
+    let mut e = Vec::new();
+    experiment(model, joint, gain, p, period, dt, Some(&mut e))?;
+    Ok(e)
+}
+
 pub struct PiZn {
     p: PiZnParams,
     found: Vec<Ultimate>,
     loops: PidLoops,
+    /// Per joint: the P-only experiment's error at K_u, thinned for the page's chart.
+    zn_test: Vec<serde_json::Value>,
 }
 
 impl Controller for PiZn {
@@ -207,6 +314,13 @@ impl Controller for PiZn {
         );
         j.insert("kp".into(), self.loops.kp.clone().into());
         j.insert("ki".into(), self.loops.ki.clone().into());
+        let ti: Vec<f64> = self
+            .found
+            .iter()
+            .map(|f| self.p.ti_fraction * f.tu)
+            .collect();
+        j.insert("ti".into(), ti.into());
+        j.insert("zn_test".into(), self.zn_test.clone().into());
         j
     }
 }
@@ -234,8 +348,27 @@ pub fn build(
         .map(|(f, kp)| kp / (p.ti_fraction * f.tu))
         .collect();
     let n = kp.len();
+    // The experiment at K_u, for the chart: about 600 points per joint.
+    let mut zn_test = Vec::new();
+    for (j, f) in found.iter().enumerate() {
+        let e = experiment_trace(model, j, f.ku, &p, ctx.period, ctx.dt)
+            .map_err(|m| ConfigError::new("controller", m))?;
+        let stride = (e.len() / 600).max(1);
+        let (t, v): (Vec<f64>, Vec<f64>) = e
+            .iter()
+            .enumerate()
+            .step_by(stride)
+            .map(|(k, &v)| (k as f64 * ctx.period, v))
+            .unzip();
+        zn_test.push(serde_json::json!({"joint": j, "gain": f.ku, "tu": f.tu, "t": t, "e": v}));
+    }
     let loops = PidLoops::new(model, ctx.period, kp, ki, vec![0.0; n], 0.0, p.tt);
-    Ok(Box::new(PiZn { p, found, loops }))
+    Ok(Box::new(PiZn {
+        p,
+        found,
+        loops,
+        zn_test,
+    }))
 }
 
 #[cfg(test)]
@@ -256,11 +389,53 @@ mod tests {
         .unwrap();
         let p = PiZnParams::default();
         let u = ultimate(pl.as_ref(), 1, &p, 1e-3, 1e-4).unwrap();
-        // Joint 2's effective inertia with joint 1 free: p2 − (p2 + p3)²/(p1 + 2p3) at q2 = 0.
-        let j = 0.193 - (0.193f64 + 0.242).powi(2) / (3.473 + 2.0 * 0.242);
+        // Joint 2's inertia with joint 1 braked: M22 = p2 (with joint 1 free it would be
+        // p2 − (p2 + p3)²/(p1 + 2p3) = 0.145 at q2 = 0, and K_u 25 % lower).
+        let j: f64 = 0.193;
         let w2 = 2.0 * 0.88 / (j * 1e-3);
         let (ku, tu) = (j * w2, 2.0 * std::f64::consts::PI / w2.sqrt());
         assert!((u.ku / ku - 1.0).abs() < 0.1, "Ku {} vs {ku}", u.ku);
         assert!((u.tu / tu - 1.0).abs() < 0.1, "Tu {} vs {tu}", u.tu);
+    }
+}
+
+#[cfg(test)]
+mod oscillation_tests {
+    use super::*;
+    use crate::plant;
+
+    /// At the K_u it finds, the P-only loop oscillates neither growing nor decaying: over ten
+    /// periods the swing's amplitude stays within 10 % (each joint of the direct-drive arm,
+    /// the other braked).
+    #[test]
+    fn the_ultimate_gain_gives_a_sustained_oscillation() {
+        let pl = plant::build("direct-drive", &[]).unwrap();
+        let p = PiZnParams {
+            test_time: 4.0,
+            ..Default::default()
+        };
+        for joint in 0..2 {
+            let u = ultimate(pl.as_ref(), joint, &p, 1e-3, 1e-3).unwrap();
+            let e = experiment_trace(pl.as_ref(), joint, u.ku, &p, 1e-3, 1e-3).unwrap();
+            // Peaks of |e| (one per half period), after the step's first swing.
+            let peaks: Vec<(usize, f64)> = (1..e.len() - 1)
+                .filter(|&k| (e[k] - e[k - 1]) * (e[k + 1] - e[k]) < 0.0)
+                .map(|k| (k, e[k].abs()))
+                .collect();
+            let first = peaks[1];
+            let period_steps = (u.tu / 1e-3).round() as usize;
+            let last = *peaks
+                .iter()
+                .filter(|(k, _)| *k >= first.0 + 10 * period_steps)
+                .min_by_key(|(k, _)| *k)
+                .expect("ten periods recorded");
+            let ratio = last.1 / first.1;
+            assert!(
+                (0.9..1.1).contains(&ratio),
+                "joint {joint}: amplitude ×{ratio} over ten periods (K_u {}, T_u {})",
+                u.ku,
+                u.tu
+            );
+        }
     }
 }

@@ -11,7 +11,8 @@ pub const PI_VS_CTC: Experiment = Experiment {
     paper: "Paper 5 — direct-drive 2-DoF arm, NMPC by successive linearisation vs PI",
     reproduces: "Figs. 2–6: the ultimate-gain experiment, the PI's and the MPC's unit-step responses and ISE",
     explanation: "Both joints step by 1 rad at t = 0 (eq. 3). The PI is tuned by Ziegler–Nichols on our discrete \
-loop (1 ms sampling; the paper does not state its period): K_p = 0.45 K_u, T_i = T_u/1.2. The paper finds \
+loop (1 ms sampling; the paper does not state its period), each joint with the other braked: K_p = 0.45 K_u, \
+T_i = T_u/1.2; the page draws the P-only oscillation at K_u. The paper finds \
 K_u = 2080 and 407.7, T_u = 0.2 s, and an overshoot above 40 % with torques at the joint-2 limit; it also \
 reports that the MPC's joint-1 ISE is remarkably larger than the PI's while its settling is much shorter. \
 The computed-torque PD (papers 3 and 5) uses the model's M and C. The MPC is nmpc-sl, paper 5's MPC-NSL \
@@ -35,6 +36,10 @@ limited to eq. (5)'s ±225.4 and ±36.2 N·m in every run.",
         Column { key: "ku_q2", label: "K_u q2", value: "params.controller.ku.1", unit: "N·m/rad", scale: 1.0 },
         Column { key: "tu_q1", label: "T_u q1", value: "params.controller.tu.0", unit: "s", scale: 1.0 },
         Column { key: "tu_q2", label: "T_u q2", value: "params.controller.tu.1", unit: "s", scale: 1.0 },
+        Column { key: "kp_q1", label: "K_p q1", value: "params.controller.kp.0", unit: "N·m/rad", scale: 1.0 },
+        Column { key: "kp_q2", label: "K_p q2", value: "params.controller.kp.1", unit: "N·m/rad", scale: 1.0 },
+        Column { key: "ti_q1", label: "T_i q1", value: "params.controller.ti.0", unit: "s", scale: 1.0 },
+        Column { key: "ti_q2", label: "T_i q2", value: "params.controller.ti.1", unit: "s", scale: 1.0 },
     ],
     paper_values: &[
         PaperValue { variant: "PI (Ziegler–Nichols)", column: "ku_q1", value: 2080.0, text: "", source: "Fig. 2 and text",
@@ -43,6 +48,10 @@ limited to eq. (5)'s ±225.4 and ±36.2 N·m in every run.",
             note: "the paper's joint-2 loop differs from ours: its K_u is far below what sampling alone allows (see control::pi_zn)" },
         PaperValue { variant: "PI (Ziegler–Nichols)", column: "tu_q1", value: 0.2, text: "", source: "Fig. 2", note: "oscillation period" },
         PaperValue { variant: "PI (Ziegler–Nichols)", column: "tu_q2", value: 0.2, text: "", source: "Fig. 2", note: "oscillation period" },
+        PaperValue { variant: "PI (Ziegler–Nichols)", column: "kp_q1", value: 936.0, text: "", source: "text after Fig. 2", note: "K_p = 0.45 K_u" },
+        PaperValue { variant: "PI (Ziegler–Nichols)", column: "kp_q2", value: 184.0, text: "", source: "text after Fig. 2", note: "K_p = 0.45 K_u" },
+        PaperValue { variant: "PI (Ziegler–Nichols)", column: "ti_q1", value: 0.167, text: "", source: "text after Fig. 2", note: "T_i = T_u/1.2" },
+        PaperValue { variant: "PI (Ziegler–Nichols)", column: "ti_q2", value: 0.167, text: "", source: "text after Fig. 2", note: "T_i = T_u/1.2" },
         PaperValue { variant: "PI (Ziegler–Nichols)", column: "overshoot_q1", value: 40.0, text: "> 40", source: "text after Fig. 3", note: PI_NOTE },
         PaperValue { variant: "PI (Ziegler–Nichols)", column: "overshoot_q2", value: 40.0, text: "> 40", source: "text after Fig. 3", note: PI_NOTE },
         PaperValue { variant: "MPC-NSL", column: "ise_q1", value: f64::NAN, text: "remarkably larger than the PI's", source: "text after Fig. 6",

@@ -23,20 +23,25 @@ impl Rk4 {
 
     /// Advance x by one step h with u and d held.
     pub fn step(&mut self, p: &dyn Plant, x: &mut [f64], u: &[f64], d: &[f64], h: f64) {
+        self.step_with(|x, dx| p.f(x, u, d, dx), x, h);
+    }
+
+    /// Advance x by one step h of ẋ = f(x) (a modified model, e.g. with joints locked).
+    pub fn step_with(&mut self, mut f: impl FnMut(&[f64], &mut [f64]), x: &mut [f64], h: f64) {
         let n = x.len();
-        p.f(x, u, d, &mut self.k1);
+        f(x, &mut self.k1);
         for i in 0..n {
             self.tmp[i] = x[i] + 0.5 * h * self.k1[i];
         }
-        p.f(&self.tmp, u, d, &mut self.k2);
+        f(&self.tmp, &mut self.k2);
         for i in 0..n {
             self.tmp[i] = x[i] + 0.5 * h * self.k2[i];
         }
-        p.f(&self.tmp, u, d, &mut self.k3);
+        f(&self.tmp, &mut self.k3);
         for i in 0..n {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
-        p.f(&self.tmp, u, d, &mut self.k4);
+        f(&self.tmp, &mut self.k4);
         for i in 0..n {
             x[i] += h / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
         }
