@@ -1,8 +1,9 @@
 //! Build, test and benchmark automation: `cargo xtask <command>`.
 //!
 //! - `test`  — everything CI runs: installs the wasm target (and Chromium) if missing, runs the
-//!   native test suite, the wasm tests in Node, Chromium and a worker, builds the benchmarks
-//!   and the release CLI, and runs the browser end-to-end tests; prints the total.
+//!   native test suite, the wasm tests in Node, Chromium and a worker, the browser end-to-end
+//!   tests against the release wasm module, builds the benchmarks; prints the total and the
+//!   time of each step.
 //! - `bench` — runs the benchmarks: real-time factors, kernel times, the MPC QP solvers, the
 //!   tuning throughput natively (1 and 2 threads) and in the page (1 and 2 workers).
 //! - `web`   — builds the release wasm module and its JS bindings into `www/pkg`.
@@ -24,10 +25,81 @@ fn cargo() -> Command {
     c
 }
 
+/// Wall-clock time of every step run so far, printed as one table at the end of `test`
+/// (so that a slow CI run says which step was slow).
+static STEPS: std::sync::Mutex<Vec<(String, f64)>> = std::sync::Mutex::new(Vec::new());
+
+fn step_label(c: &Command) -> String {
+    let prog = Path::new(c.get_program())
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let args: Vec<String> = c
+        .get_args()
+        .map(|a| a.to_string_lossy().into_owned())
+        .filter(|a| !a.contains('/'))
+        .collect();
+    format!("{prog} {}", args.join(" "))
+}
+
+fn record_step(c: &Command, t0: std::time::Instant) {
+    let secs = t0.elapsed().as_secs_f64();
+    eprintln!("xtask: step took {secs:.1} s");
+    STEPS.lock().unwrap().push((step_label(c), secs));
+}
+
+fn print_steps() {
+    let steps = STEPS.lock().unwrap();
+    let total: f64 = steps.iter().map(|s| s.1).sum();
+    eprintln!("xtask: time per step");
+    for (label, secs) in steps.iter() {
+        eprintln!("xtask: {secs:>7.1} s  {label}");
+    }
+    eprintln!("xtask: {total:>7.1} s  in all");
+}
+
+const FUZZ_FIGURES: [&str; 3] = [
+    "target/tmp/fuzz-library.json",
+    "target/tmp/fuzz-cli.json",
+    "target/wasm32-unknown-unknown/tmp/fuzz-wasm.json",
+];
+
+/// The robustness suites' figures (crate/tests/fuzz.rs, crate/tests/wasm_node.rs write
+/// them), one line each and their total, so a CI log shows how much was tried.
+fn print_fuzz() {
+    let mut total = 0;
+    for f in FUZZ_FIGURES {
+        let Some(v) = std::fs::read_to_string(root().join(f))
+            .ok()
+            .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+        else {
+            eprintln!("xtask: fuzz: {f} missing (its suite did not run)");
+            continue;
+        };
+        let n = |k: &str| v[k].as_u64().unwrap_or(0);
+        total += n("cases");
+        eprintln!(
+            "xtask: fuzz {:<8} {:>5} cases: {} rejected, {} ran ({} diverged), {} panics, {} hangs, {} failures",
+            v["suite"].as_str().unwrap_or("?"),
+            n("cases"),
+            n("rejected"),
+            n("ran"),
+            n("diverged"),
+            n("panics"),
+            n("hangs"),
+            v["failures"].as_array().map_or(n("failures"), |a| a.len() as u64),
+        );
+    }
+    eprintln!("xtask: fuzz in all {total} cases");
+}
+
 /// Run a command, echoing it; exit with its status on failure.
 fn run(mut c: Command) {
     eprintln!("xtask: {:?}", c);
-    match c.status() {
+    let t0 = std::time::Instant::now();
+    let status = c.status();
+    record_step(&c, t0);
+    match status {
         Ok(s) if s.success() => {}
         Ok(s) => {
             eprintln!("xtask: command failed with {s}");
@@ -66,6 +138,7 @@ fn ensure_wasm_target() {
 fn run_counting(mut c: Command) -> (usize, usize) {
     use std::io::{BufRead, BufReader};
     eprintln!("xtask: {:?}", c);
+    let t0 = std::time::Instant::now();
     c.stdout(std::process::Stdio::piped());
     let mut child = c.spawn().unwrap_or_else(|e| {
         eprintln!("xtask: could not start command: {e}");
@@ -90,7 +163,10 @@ fn run_counting(mut c: Command) -> (usize, usize) {
         }
     }
     let status = child.wait().expect("cargo test ran");
+    record_step(&c, t0);
     if !status.success() {
+        print_steps();
+        print_fuzz();
         println!("tests: {passed} passed, {failed} failed");
         exit(status.code().unwrap_or(1));
     }
@@ -136,10 +212,12 @@ fn run_e2e(cli: &Path) -> (usize, usize) {
         .env("CP_DOCS", root().join("docs"))
         .env("TMPDIR", scratch_tmp());
     eprintln!("xtask: {:?}", c);
+    let t0 = std::time::Instant::now();
     let out = c.output().unwrap_or_else(|e| {
         eprintln!("xtask: could not start node: {e}");
         exit(1)
     });
+    record_step(&c, t0);
     let text = String::from_utf8_lossy(&out.stdout);
     print!("{text}");
     eprint!("{}", String::from_utf8_lossy(&out.stderr));
@@ -155,6 +233,8 @@ fn run_e2e(cli: &Path) -> (usize, usize) {
     };
     let (passed, failed) = (count("pass "), count("fail "));
     if !out.status.success() || passed == 0 {
+        print_steps();
+        print_fuzz();
         println!("tests: {passed} passed, {} failed", failed.max(1));
         exit(1);
     }
@@ -162,10 +242,16 @@ fn run_e2e(cli: &Path) -> (usize, usize) {
 }
 
 fn test() {
+    // No figures from an earlier run may stand in for a suite that does not run now.
+    for f in FUZZ_FIGURES {
+        let _ = std::fs::remove_file(root().join(f));
+    }
     ensure_wasm_target();
     ensure_chromium();
     let mut c = cargo();
-    c.args(["test", "--workspace"]);
+    // xtask itself has no tests; building it again in the test profile (with the whole
+    // wasm-bindgen test runner under it) cost minutes on a clean clone.
+    c.args(["test", "--workspace", "--exclude", "xtask"]);
     let (mut passed, mut failed) = run_counting(c);
 
     // wasm-bindgen-test in Node, headless Chromium and a dedicated worker, through this
@@ -197,32 +283,26 @@ fn test() {
     failed += f;
 
     build_web("wasm-release");
-    let mut c = cargo();
-    c.args([
-        "build",
-        "-p",
-        "control-playground",
-        "--bin",
-        "control-playground",
-        "--release",
-    ]);
-    run(c);
-    let (p, f) = run_e2e(&root().join("target/release/control-playground"));
+    // The CLI the end-to-end tests compare the page with is the one `cargo test` built
+    // (profile `test`, target/debug): floating point does not depend on the optimisation
+    // level, and a separate release build cost a minute on a clean clone.
+    let (p, f) = run_e2e(&root().join("target/debug/control-playground"));
     passed += p;
     failed += f;
+    // The benchmarks must compile; built in the `test` profile they reuse the library that
+    // `cargo test` compiled (a `cargo bench --no-run` recompiled everything in release).
     let mut c = cargo();
     c.args([
         "build",
         "-p",
         "control-playground",
-        "--lib",
-        "--target",
-        "wasm32-unknown-unknown",
+        "--profile",
+        "test",
+        "--benches",
     ]);
     run(c);
-    let mut c = cargo();
-    c.args(["bench", "-p", "control-playground", "--no-run"]);
-    run(c);
+    print_steps();
+    print_fuzz();
     // One closing line over every suite, so CI reads the total rather than the last binary's.
     println!("tests: {passed} passed, {failed} failed");
 }
@@ -313,8 +393,16 @@ fn mime(path: &Path) -> &'static str {
 
 /// Serve `dir` on `addr` until killed. COOP/COEP make the page cross-origin isolated, which
 /// gives `performance.now()` its finest resolution for solve-time measurements.
+///
+/// A deliberately small HTTP/1.1 server on `std::net`: one thread per connection, one request
+/// per connection (`Connection: close`), every socket read and write bounded by a timeout.
+/// It replaced tiny_http after page loads in the end-to-end tests stalled about one run in
+/// ten, with the server's log showing the last module imports never requested: a server
+/// that cannot be held up by one socket (a speculative preconnect that never sends, a worker
+/// terminated mid-fetch) and that drains the request before closing (closing with unread
+/// bytes sends a reset, which may discard the response in flight) leaves nothing to stall.
 pub fn serve_dir(dir: &Path, addr: &str) {
-    let server = tiny_http::Server::http(addr).unwrap_or_else(|e| {
+    let listener = std::net::TcpListener::bind(addr).unwrap_or_else(|e| {
         eprintln!("xtask: cannot listen on {addr}: {e}");
         exit(1)
     });
@@ -323,45 +411,85 @@ pub fn serve_dir(dir: &Path, addr: &str) {
     // page does not load).
     let log = std::env::var_os("CP_SERVE_LOG").is_some();
     let t0 = std::time::Instant::now();
-    for req in server.incoming_requests() {
-        if log {
-            eprintln!(
-                "serve {:>9.3} s {} {}",
-                t0.elapsed().as_secs_f64(),
-                req.method(),
-                req.url()
-            );
-        }
-        let url = req.url().split('?').next().unwrap_or("/").to_string();
-        let rel = url.trim_start_matches('/');
-        let rel = if rel.is_empty() { "index.html" } else { rel };
-        let path = dir.join(rel);
-        // No escaping the served folder.
-        let ok = !rel.split('/').any(|p| p == "..") && path.is_file();
-        let header = |k: &str, v: &str| {
-            tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("valid header")
-        };
-        let resp = if ok {
-            let body = std::fs::read(&path).unwrap_or_default();
-            tiny_http::Response::from_data(body).with_header(header("Content-Type", mime(&path)))
-        } else {
-            tiny_http::Response::from_string("not found").with_status_code(404)
-        };
-        let resp = resp
-            .with_header(header("Cross-Origin-Opener-Policy", "same-origin"))
-            .with_header(header("Cross-Origin-Embedder-Policy", "require-corp"))
-            .with_header(header("Cache-Control", "no-cache"))
-            // One request per connection: with keep-alive, a connection left half-used by a
-            // page that navigated away (or a worker terminated mid-fetch) sometimes held up a
-            // later page's module imports until the browser gave up (seen in the end-to-end
-            // tests, about one run in four). Fresh connections cost nothing on loopback.
-            .with_header(header("Connection", "close"));
-        // Each response on its own thread: a client that stops reading half-way (a page
-        // that navigated away, a worker terminated mid-fetch) must not stall the others.
+    let dir = dir.to_path_buf();
+    for stream in listener.incoming() {
+        let Ok(stream) = stream else { continue };
+        let dir = dir.clone();
         std::thread::spawn(move || {
-            let _ = req.respond(resp);
+            if let Err(e) = serve_connection(stream, &dir, log, t0) {
+                if log {
+                    eprintln!("serve {:>9.3} s connection error: {e}", t0.elapsed().as_secs_f64());
+                }
+            }
         });
     }
+}
+
+/// One request on one connection: read the head, answer, close.
+fn serve_connection(
+    mut stream: std::net::TcpStream,
+    dir: &Path,
+    log: bool,
+    t0: std::time::Instant,
+) -> std::io::Result<()> {
+    use std::io::{Read, Write};
+    use std::time::Duration;
+    stream.set_nodelay(true)?;
+    stream.set_read_timeout(Some(Duration::from_secs(20)))?;
+    stream.set_write_timeout(Some(Duration::from_secs(20)))?;
+    let mut head = Vec::new();
+    let mut buf = [0u8; 4096];
+    while !head.windows(4).any(|w| w == b"\r\n\r\n") {
+        let n = stream.read(&mut buf)?;
+        if n == 0 {
+            return Ok(()); // a preconnect closed without a request
+        }
+        head.extend_from_slice(&buf[..n]);
+        if head.len() > 64 * 1024 {
+            return Err(std::io::Error::other("request head over 64 KiB"));
+        }
+    }
+    let text = String::from_utf8_lossy(&head);
+    let mut first = text.lines().next().unwrap_or("").split_whitespace();
+    let (method, target) = (first.next().unwrap_or(""), first.next().unwrap_or("/"));
+    if log {
+        eprintln!("serve {:>9.3} s {method} {target}", t0.elapsed().as_secs_f64());
+    }
+    let url = target.split('?').next().unwrap_or("/");
+    let rel = url.trim_start_matches('/');
+    let rel = if rel.is_empty() { "index.html" } else { rel };
+    let path = dir.join(rel);
+    // No escaping the served folder.
+    let ok = !rel.split('/').any(|p| p == "..") && path.is_file();
+    let (status, ctype, body) = match (method, ok) {
+        ("GET" | "HEAD", true) => ("200 OK", mime(&path), std::fs::read(&path)?),
+        ("GET" | "HEAD", false) => ("404 Not Found", "text/plain", b"not found".to_vec()),
+        _ => ("405 Method Not Allowed", "text/plain", b"GET only".to_vec()),
+    };
+    let header = format!(
+        "HTTP/1.1 {status}\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\n\
+         Cross-Origin-Opener-Policy: same-origin\r\nCross-Origin-Embedder-Policy: require-corp\r\n\
+         Cache-Control: no-cache\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
+    stream.write_all(header.as_bytes())?;
+    if method != "HEAD" {
+        stream.write_all(&body)?;
+    }
+    stream.flush()?;
+    stream.shutdown(std::net::Shutdown::Write)?;
+    // Drain until the client closes (bounded by the read timeout) so that the close is a FIN,
+    // not a reset that could cut the response short.
+    stream.set_read_timeout(Some(Duration::from_secs(5)))?;
+    while matches!(stream.read(&mut buf), Ok(n) if n > 0) {}
+    if log {
+        eprintln!(
+            "serve {:>9.3} s sent {} bytes for {target}",
+            t0.elapsed().as_secs_f64(),
+            body.len()
+        );
+    }
+    Ok(())
 }
 
 fn main() {
