@@ -61,6 +61,9 @@ pub struct SolveTimeStats {
     pub max_us: f64,
     pub deadline_misses: usize,
     pub budget_us: f64,
+    /// Steps whose optimisation did not solve (the controller's fallback command applied).
+    #[serde(default)]
+    pub unsolved: usize,
 }
 
 /// Cartesian tracking of a planar arm's tip (paper 3): the distance between the tip and the
@@ -215,6 +218,7 @@ pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
         max_us: v.last().copied().unwrap_or(0.0),
         deadline_misses: trace.deadline_miss.iter().filter(|&&m| m).count(),
         budget_us: period * 1e6,
+        unsolved: trace.unsolved.iter().filter(|&&m| m).count(),
     }
 }
 

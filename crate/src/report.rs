@@ -94,6 +94,7 @@ impl RunResult {
             "command": Self::rows(&self.trace.command, n),
             "solve_time_us": self.trace.solve_time_us,
             "iterations": self.trace.iterations,
+            "unsolved": self.trace.unsolved,
             "metrics": self.metrics,
             "status": self.status_json(),
         });
@@ -104,8 +105,8 @@ impl RunResult {
     }
 
     /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, the
-    /// controller's commands before saturation (cmd_), solve time, iterations, then the
-    /// controller's signals (if any).
+    /// controller's commands before saturation (cmd_), solve time, iterations, unsolved (1
+    /// where the controller's optimisation did not solve), then the controller's signals.
     pub fn to_csv(&self) -> String {
         let mut head = vec!["t".to_string()];
         head.extend(self.names.state.iter().map(|s| s.to_string()));
@@ -115,6 +116,7 @@ impl RunResult {
         head.extend(self.names.input.iter().map(|s| format!("cmd_{s}")));
         head.push("solve_time_us".into());
         head.push("iterations".into());
+        head.push("unsolved".into());
         head.extend(self.names.signals.iter().map(|s| s.to_string()));
         let mut out = head.join(",");
         out.push('\n');
@@ -127,6 +129,7 @@ impl RunResult {
             row.push(tr.solve_time_us[k]);
             let mut line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
             line.push(tr.iterations[k].to_string());
+            line.push((tr.unsolved[k] as u8).to_string());
             line.extend(tr.signals.iter().map(|c| format!("{}", c[k])));
             out.push_str(&line.join(","));
             out.push('\n');

@@ -82,7 +82,7 @@ impl CtcLaw {
         } else {
             u.fill(f64::NAN); // the runner reports a non-finite command
         }
-        SolveStats { iterations: 1 }
+        SolveStats { iterations: 1, unsolved: false }
     }
 }
 

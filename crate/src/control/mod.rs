@@ -27,6 +27,10 @@ pub struct Measurement<'a> {
 pub struct SolveStats {
     /// Solver iterations (1 for closed-form laws).
     pub iterations: u32,
+    /// The controller's optimisation did not solve (an iteration limit, an infeasible or
+    /// numerically failed QP): the command is its fallback (it says which), and the trace
+    /// and the metrics count the step.
+    pub unsolved: bool,
 }
 
 pub trait Controller: Send {

@@ -378,6 +378,7 @@ impl Controller for NmpcSl {
         self.u_prev.copy_from_slice(u);
         SolveStats {
             iterations: (iterations as u32).max(1),
+            unsolved: self.held,
         }
     }
 

@@ -24,6 +24,9 @@ pub struct Trace {
     pub iterations: Vec<u32>,
     /// Whether the solve took longer than the control period.
     pub deadline_miss: Vec<bool>,
+    /// Whether the controller's optimisation did not solve at this step (its fallback
+    /// command was applied).
+    pub unsolved: Vec<bool>,
     /// The controller's named signals, one column each (the last value is held where the
     /// controller was still busy with an earlier solve).
     pub signals: Vec<Vec<f64>>,
@@ -46,6 +49,7 @@ impl Trace {
             solve_time_us: Vec::with_capacity(capacity),
             iterations: Vec::with_capacity(capacity),
             deadline_miss: Vec::with_capacity(capacity),
+            unsolved: Vec::with_capacity(capacity),
             signals: col(ns),
         }
     }
@@ -80,6 +84,7 @@ impl Trace {
             solve_time_us: self.solve_time_us[from..to].to_vec(),
             iterations: self.iterations[from..to].to_vec(),
             deadline_miss: self.deadline_miss[from..to].to_vec(),
+            unsolved: self.unsolved[from..to].to_vec(),
             signals: cols(&self.signals),
         }
     }
@@ -102,5 +107,6 @@ impl Trace {
         self.solve_time_us.extend_from_slice(&other.solve_time_us);
         self.iterations.extend_from_slice(&other.iterations);
         self.deadline_miss.extend_from_slice(&other.deadline_miss);
+        self.unsolved.extend_from_slice(&other.unsolved);
     }
 }

@@ -45,13 +45,10 @@ pub fn care_residual(
     (a.transpose() * x + x * a - x * g * x + q).norm()
 }
 
-/// Largest real part of the eigenvalues of M.
+/// Largest real part of the eigenvalues of M (+∞ if they cannot be computed: treated as
+/// not stable).
 pub fn spectral_abscissa(m: &DMatrix<f64>) -> f64 {
-    m.clone()
-        .complex_eigenvalues()
-        .iter()
-        .map(|e| e.re)
-        .fold(f64::NEG_INFINITY, f64::max)
+    super::dense::spectral_abscissa(m).unwrap_or(f64::INFINITY)
 }
 
 /// sign(H) by scaled Newton iteration.

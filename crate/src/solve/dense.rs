@@ -92,6 +92,28 @@ pub fn lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(DMatrix::from_column_slice(n, n, x.as_slice()))
 }
 
+/// Eigenvalues of a square matrix by the real Schur form, with a bound on the QR sweeps:
+/// nalgebra's `complex_eigenvalues` iterates without limit and never returns on some
+/// matrices (a run that asked for an LQR with R = 1e8 on the soft arm hung there). `None` if
+/// the form did not converge or the matrix is not finite.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
+    if m.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let schur = m.clone().try_schur(f64::EPSILON, 100 * m.nrows().max(10))?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Largest |λ| (None: see [`eigenvalues`]).
+pub fn spectral_radius(m: &DMatrix<f64>) -> Option<f64> {
+    eigenvalues(m).map(|e| e.iter().map(|e| (e.re * e.re + e.im * e.im).sqrt()).fold(0.0, f64::max))
+}
+
+/// Largest Re λ (None: see [`eigenvalues`]).
+pub fn spectral_abscissa(m: &DMatrix<f64>) -> Option<f64> {
+    eigenvalues(m).map(|e| e.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -68,6 +68,9 @@ pub enum QpStatus {
     PrimalInfeasible,
     DualInfeasible,
     IterationLimit,
+    /// The active-set method could not go on: its working set was full of dependent rows, or
+    /// a held row stayed violated beyond rounding. Not a solution.
+    NumericalFailure,
 }
 
 #[derive(Clone, Debug)]

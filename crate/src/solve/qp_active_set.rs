@@ -408,7 +408,7 @@ impl ActiveSetQp {
                 return if viol <= 1e3 * self.s.eps_feas {
                     QpStatus::Solved
                 } else {
-                    QpStatus::IterationLimit
+                    QpStatus::NumericalFailure
                 };
             }
             let mut slack = p.sigma * self.ax[p.row] - self.rhs(p);
@@ -451,7 +451,7 @@ impl ActiveSetQp {
                     }
                     _ => {
                         if self.w.len() + 1 >= self.cap {
-                            return QpStatus::IterationLimit;
+                            return QpStatus::NumericalFailure;
                         }
                         self.append(p, t_p, d2);
                         break;

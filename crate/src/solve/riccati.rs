@@ -99,11 +99,9 @@ pub fn dlqr(
         .lu()
         .solve(&(b.transpose() * &x * a))
         .ok_or(RiccatiError::BadWeights)?;
-    let rho = (a - b * &k)
-        .complex_eigenvalues()
-        .iter()
-        .map(|e| (e.re * e.re + e.im * e.im).sqrt())
-        .fold(0.0, f64::max);
+    let rho = super::dense::spectral_radius(&(a - b * &k)).ok_or_else(|| {
+        RiccatiError::NoSolution("the closed loop's eigenvalues did not converge".into())
+    })?;
     if rho >= 1.0 {
         return Err(RiccatiError::NoSolution(format!(
             "closed loop not stable (spectral radius {rho:.6})"
