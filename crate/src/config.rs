@@ -80,6 +80,12 @@ impl RunConfig {
             dest.push((k.to_string(), v.to_string()));
         }
         for (key, v) in &self.set {
+            if key.trim().is_empty() {
+                return Err(ConfigError::new(
+                    "set",
+                    format!("an override without a parameter name ('={v}')"),
+                ));
+            }
             let (ns, k) = match key.split_once('.') {
                 Some((ns, k)) => (ns.to_string(), k.to_string()),
                 None => {

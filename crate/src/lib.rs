@@ -34,6 +34,7 @@ pub mod chart;
 pub mod config;
 pub mod control;
 pub mod experiments;
+pub mod fuzz;
 pub mod math;
 pub mod metrics;
 #[cfg(not(target_arch = "wasm32"))]

@@ -147,6 +147,7 @@ fn experiment(
     p: &PiZnParams,
     period: f64,
     dt: f64,
+    budget: &mut usize,
     mut record: Option<&mut Vec<f64>>,
 ) -> Result<(f64, Option<f64>), String> {
     let info = model.info();
@@ -166,6 +167,15 @@ fn experiment(
     let n_sub = ((period / dt) - 1e-9).ceil().max(1.0) as usize;
     let h = period / n_sub as f64;
     let steps = (p.test_time / period).ceil() as usize;
+    let need = steps.saturating_mul(n_sub);
+    if need > *budget {
+        return Err(format!(
+            "{OVER_BUDGET}: {steps} control steps × {n_sub} integration steps per trial gain, \
+             {SEARCH_BUDGET} model steps in all per joint; shorten controller.test_time or \
+             lengthen sim.dt"
+        ));
+    }
+    *budget -= need;
     let mut rk = Rk4::new(x.len());
     let d = vec![0.0; info.nd()];
     let mut u = u0.clone();
@@ -226,6 +236,14 @@ fn experiment(
     Ok((sxy / sxx, Some(half)))
 }
 
+/// Model integration steps the search for one joint's K_u may take (every trial gain). The
+/// search runs about 30 trials; at the defaults (4 s at 1 ms, one step per period) it needs
+/// ~1.2·10⁵, and the paper's setting with a 10× finer integration 1.2·10⁶. The cap turns a
+/// valid but hopeless request (100 s trials at sim.dt = 1 µs: ~10¹⁰ steps, hours) into an
+/// error that says why, deterministically (it counts steps, not seconds).
+pub const SEARCH_BUDGET: usize = 2_000_000;
+const OVER_BUDGET: &str = "the experiment is over its work budget";
+
 /// Ultimate gain and period of joint `joint` on the discrete loop.
 pub fn ultimate(
     model: &dyn Plant,
@@ -236,10 +254,12 @@ pub fn ultimate(
 ) -> Result<Ultimate, String> {
     let mut lo = 0.0;
     let mut hi = 1.0;
+    let mut left = SEARCH_BUDGET;
+    let budget = &mut left;
     // Bracket: grow K until the loop oscillates with growing amplitude.
     let mut found = false;
     for _ in 0..60 {
-        let (sigma, _) = experiment(model, joint, hi, p, period, dt, None)?;
+        let (sigma, _) = experiment(model, joint, hi, p, period, dt, budget, None)?;
         if sigma > 0.0 {
             found = true;
             break;
@@ -254,7 +274,7 @@ pub fn ultimate(
     }
     for _ in 0..40 {
         let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-        if experiment(model, joint, mid, p, period, dt, None)?.0 > 0.0 {
+        if experiment(model, joint, mid, p, period, dt, budget, None)?.0 > 0.0 {
             hi = mid;
         } else {
             lo = mid;
@@ -263,7 +283,7 @@ pub fn ultimate(
             break;
         }
     }
-    let (_, half) = experiment(model, joint, hi, p, period, dt, None)?;
+    let (_, half) = experiment(model, joint, hi, p, period, dt, budget, None)?;
     let half = half.ok_or("no oscillation at the ultimate gain")?;
     Ok(Ultimate {
         ku: hi,
@@ -282,7 +302,8 @@ pub fn experiment_trace(
     dt: f64,
 ) -> Result<Vec<f64>, String> {
     let mut e = Vec::new();
-    experiment(model, joint, gain, p, period, dt, Some(&mut e))?;
+    let mut left = SEARCH_BUDGET;
+    experiment(model, joint, gain, p, period, dt, &mut left, Some(&mut e))?;
     Ok(e)
 }
 
@@ -300,7 +321,7 @@ impl Controller for PiZn {
     }
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         self.loops.compute(m, r, u);
-        SolveStats { iterations: 1 }
+        SolveStats { iterations: 1, unsolved: false }
     }
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut j = self.p.to_json();
@@ -335,7 +356,11 @@ pub fn build(
     for j in 0..model.info().ny() {
         let u = ultimate(model, j, &p, ctx.period, ctx.dt).map_err(|e| {
             ConfigError::new(
-                "controller",
+                if e.starts_with(OVER_BUDGET) {
+                    "controller.test_time"
+                } else {
+                    "controller"
+                },
                 format!("Ziegler–Nichols experiment on joint {}: {e}", j + 1),
             )
         })?;
@@ -437,5 +462,18 @@ mod oscillation_tests {
                 u.tu
             );
         }
+    }
+
+    /// 100 s trials at sim.dt = 1 µs would take hours: an error naming the field, at once.
+    #[test]
+    fn a_search_over_its_work_budget_is_an_error_naming_test_time() {
+        let e = crate::config::RunConfig::new("scara", "pi-zn", "step")
+            .with("sim.dt", "1e-6")
+            .build()
+            .err()
+            .expect("over the budget");
+        assert_eq!(e.field, "controller.test_time", "{e}");
+        // The default experiment is far inside it.
+        assert!(crate::config::RunConfig::new("scara", "pi-zn", "step").build().is_ok());
     }
 }

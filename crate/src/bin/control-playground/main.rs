@@ -65,7 +65,10 @@ fn no_positional(a: &Args, cmd: &str) -> Result<(), ConfigError> {
 
 fn run(args: &[String]) -> Result<String, ConfigError> {
     let Some(cmd) = args.first() else {
-        return Err(ConfigError::new("command", format!("missing\n{USAGE}")));
+        return Err(ConfigError::new(
+            "command",
+            "missing (control-playground help lists the commands)",
+        ));
     };
     let tail = &args[1..];
     let opts = |extra: &[&'static str]| -> Vec<&'static str> {
@@ -133,6 +136,14 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                 ));
             }
             let (a, b) = jacobian(p.as_ref(), &x, &u, &vec![0.0; info.nd()]);
+            // A point where the model overflows (x = 1e300) has no Jacobian to print: say so
+            // rather than print null where a number belongs.
+            if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+                return Err(ConfigError::new(
+                    "x",
+                    "the model is not finite at this point (its Jacobian overflows); give a physically meaningful x and u",
+                ));
+            }
             let rows = |m: &nalgebra::DMatrix<f64>| {
                 (0..m.nrows())
                     .map(|i| m.row(i).iter().copied().collect::<Vec<_>>())
@@ -181,7 +192,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
         "help" | "--help" | "-h" => Ok(USAGE.to_string()),
         other => Err(ConfigError::new(
             "command",
-            format!("unknown command '{other}'\n{USAGE}"),
+            format!("unknown command '{other}' (control-playground help lists the commands)"),
         )),
     }
 }
