@@ -99,6 +99,7 @@ test('step and sine on two plants: charts drawn, metrics equal the CLI', async (
   await page.goto(base + '/');
   await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
   figures.ready_ms = await page.evaluate(() => __app.readyMs);
+  assert.ok(figures.ready_ms > 0 && figures.ready_ms < 6000, `page ready after ${figures.ready_ms} ms (CI: ~0.6 s)`);
   // Through the controls, as a student would: pick, then Run.
   for (const [plant, controller, scenario] of [['soft-joint', 'pid', 'step'], ['soft-joint', 'pid', 'sine'], ['direct-drive', 'ctc-pd', 'step'], ['direct-drive', 'ctc-pd', 'sine']]) {
     await page.selectOption('#plant', plant);
@@ -155,7 +156,7 @@ test('Stop ends a long run promptly', async () => {
     poll();
   }));
   figures.stop_ms = ms;
-  assert.ok(ms < 500, `stop took ${ms} ms`);
+  assert.ok(ms < 200, `stop took ${ms} ms`);
   assert.match(await page.textContent('#status'), /Stopped/);
   // The worker stays usable.
   await page.fill('input[data-key="sim.duration"]', '1');
@@ -175,12 +176,22 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#dl-json')]);
   const got = JSON.parse(readFileSync(await dl.path(), 'utf8'));
   const want = cli(cfg);
-  assert.deepEqual(got.state, want.state);
-  assert.deepEqual(got.input, want.input);
+  // Everything but the wall-clock solve times (which differ between any two runs).
+  const noClock = (v) => JSON.parse(JSON.stringify(v, (k, x) => (['solve_time_us', 'solve_time'].includes(k) ? undefined : x)));
+  assert.deepEqual(noClock(got), noClock(want));
   const [dl2] = await Promise.all([page.waitForEvent('download'), page.click('#dl-csv')]);
-  const csv = readFileSync(await dl2.path(), 'utf8').split('\n');
+  const csv = readFileSync(await dl2.path(), 'utf8').trimEnd().split('\n');
+  const wantCsv = execFileSync(CLI, ['run', '--plant', cfg.plant, '--controller', cfg.controller, '--scenario', cfg.scenario,
+    ...cfg.set.flatMap(([k, v]) => ['--set', `${k}=${v}`]), '--format', 'csv'], { maxBuffer: 1 << 30 }).toString().trimEnd().split('\n');
   assert.match(csv[0], /^t,theta1,theta2,theta3,/);
-  assert.equal(csv.filter((l) => l).length, want.t.length + 1);
+  assert.equal(csv[0], wantCsv[0], 'CSV header');
+  assert.equal(csv.length, want.t.length + 1);
+  assert.equal(csv.length, wantCsv.length);
+  // Every cell of every row, bit for bit (shortest round-trip decimals), but the solve times.
+  const clockCols = csv[0].split(',').map((h, i) => (h.startsWith('solve_time') ? i : -1)).filter((i) => i >= 0);
+  assert.ok(clockCols.length >= 1, 'the CSV has a solve-time column');
+  const cells = (l) => l.split(',').filter((_, i) => !clockCols.includes(i)).join(',');
+  for (let i = 1; i < csv.length; i++) assert.equal(cells(csv[i]), cells(wantCsv[i]), `CSV row ${i}`);
   assert.equal(await page.inputValue('input[data-key="true.i1"]'), '0.7194');
   // Angles are shown in degrees but carried in rad: a link's value round-trips exactly.
   const ang = { plant: 'soft-joint', controller: 'pid', scenario: 'step', set: [['scenario.size', '0.3'], ['sim.duration', '2']] };
@@ -221,6 +232,8 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
     const r = await waitEnd(page);
     assert.equal(r.state, 'done', `${plant}: ${JSON.stringify(r.error)}`);
     figures.rtf[plant] = Math.round(r.rtf);
+    // Bounds that catch a 10x regression (CI has measured 89-334x real time on this machine).
+    assert.ok(r.rtf >= 8, `${plant}: real-time factor ${r.rtf}`);
   }
   // A long run at 1 kHz (300 s, 300 001 samples) while it streams: main-thread frame times.
   await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'pid', scenario: 'sine', set: [['sim.duration', '300']] }, { autorun: '1' }));
@@ -228,12 +241,15 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   const ft = (await page.evaluate(() => __app.frameTimes)).sort((a, b) => a - b);
   figures.frames = ft.length;
   figures.frame_p95_ms = ft[Math.floor(0.95 * (ft.length - 1))];
+  assert.ok(figures.frame_p95_ms <= 400, `p95 frame ${figures.frame_p95_ms} ms while streaming (CI: ~42 ms)`);
   // The linear MPC on paper 4's problem in the browser: solve times as the page measures them.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence' }, { autorun: '1' }));
   const mpc = await waitEnd(page, 120000);
   assert.equal(mpc.state, 'done');
   const st = mpc.summary.metrics.solve_time;
   figures.wasm_mpc = { timing: await page.evaluate(() => document.getElementById('timing-note').textContent), p50_us: st.p50_us, p99_us: st.p99_us, max_us: st.max_us, misses: st.deadline_misses };
+  // Median solve ~45 us in CI against the 3.3 ms period: 10x slower still fits, 100x does not.
+  assert.ok(st.p50_us > 0 && st.p50_us <= 500, `median MPC solve ${st.p50_us} us`);
   const wasm = readFileSync(join(WWW, 'pkg', readdirSync(join(WWW, 'pkg')).find((f) => f.endsWith('.wasm'))));
   figures.wasm_kb = Math.round(wasm.length / 1024);
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);
@@ -365,6 +381,27 @@ test('tuning streams a convergence chart whose best never rises; Apply best fill
   await page.close();
 });
 
+test('Stop ends an experiment with its variants still running within 200 ms, and the next run works', async () => {
+  const page = await newPage();
+  // Three variants of an hour each on two workers: all still running when Stop is pressed.
+  await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=3600&autorun=1');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'experiment'
+    && [...document.querySelectorAll('#exp-progress .state')].some((s) => s.textContent === 'running'), null, { timeout: 60000 });
+  await page.waitForTimeout(300);
+  const ms = await page.evaluate(() => new Promise((resolve) => {
+    const t0 = performance.now();
+    document.getElementById('stop').click();
+    const poll = () => (window.__app.state !== 'experiment' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
+    poll();
+  }));
+  figures.experiment_stop_ms = ms;
+  assert.ok(ms < 200, `stop took ${ms} ms`);
+  assert.equal(await page.evaluate(() => __app.state), 'stopped');
+  await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&sim.duration=1&autorun=1');
+  assert.equal((await waitEnd(page)).state, 'done');
+  await page.close();
+});
+
 test('on a phone-sized screen nothing scrolls sideways and the charts fit', async () => {
   const page = await browser.newPage({ viewport: { width: 390, height: 844 } });
   await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=2&autorun=1');
@@ -389,7 +426,7 @@ test('Stop ends a tuning run at once with the best so far, and the pool works ag
     poll();
   }));
   figures.tune_stop_ms = ms;
-  assert.ok(ms < 500, `stop took ${ms} ms`);
+  assert.ok(ms < 200, `stop took ${ms} ms`);
   const rep = await page.evaluate(() => __app.tune);
   assert.equal(rep.status, 'stopped');
   assert.ok(Number.isFinite(rep.best.cost) && rep.history.length >= 2);

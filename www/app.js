@@ -298,7 +298,13 @@ function onRunEnd(m) {
     setIdle();
     return;
   }
-  if (m.type === 'stopped') { setIdle(); return; }
+  if (m.type === 'stopped') {
+    // Stopped before the first sample (the controller was still being built).
+    $('status').textContent = 'Stopped before the run started';
+    app.state = 'stopped';
+    setIdle(true);
+    return;
+  }
   app.summary = m.summary;
   const st = m.summary.status;
   $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`

@@ -58,6 +58,7 @@ export class Pool {
   onMessage(slot, m) {
     const job = slot.job;
     if (m.type === 'export') { this.onExport && this.onExport(m); return; }
+    if (m.type === 'stopping') { slot.heard = job; return; }
     if (!job || m.job !== job.id) return; // a late message of a job already given up
     if (job.onMessage) job.onMessage(m);
     if (m.type === 'done' || m.type === 'evaluated' || m.type === 'error') {
@@ -91,11 +92,24 @@ export class Pool {
     return this.queue.length > 0 || this.slots.some((s) => s.job);
   }
 
-  /** Ask running runs to stop (they send their 'done' at once, with what they simulated);
-   *  queued jobs are dropped. */
-  stopGracefully() {
+  /** Ask running runs to stop (they send their 'done' at the end of the slice, with what they
+   *  simulated); queued jobs are dropped. A worker that has not even heard the request
+   *  within `graceMs` is busy in something a message cannot interrupt (building a controller
+   *  whose design runs an experiment, such as pi-zn's Ziegler–Nichols search): it is
+   *  terminated and replaced, its job resolved as stopped (nothing was simulated yet), so
+   *  Stop answers within the grace in every state. */
+  stopGracefully(graceMs = 100) {
     for (const job of this.queue.splice(0)) job.resolve({ type: 'stopped', job: job.id });
-    for (const s of this.slots) if (s.job) s.w.postMessage({ type: 'stop' });
+    const asked = this.slots.filter((s) => s.job).map((s) => [s, s.job]);
+    for (const [s] of asked) s.w.postMessage({ type: 'stop' });
+    setTimeout(() => {
+      for (const [s, job] of asked) {
+        if (s.job !== job || s.heard === job) continue; // done, or finishing its slice
+        this.replace(s);
+        job.resolve({ type: 'stopped', job: job.id });
+      }
+      this.pump();
+    }, graceMs);
   }
 
   /** Stop now: drop queued jobs, terminate busy workers (a candidate's evaluation cannot be

@@ -100,6 +100,9 @@ self.onmessage = async (ev) => {
   }
   if (msg.type === 'stop') {
     stopRequested = true;
+    // Heard between two slices: the pool now waits for this run's 'done' instead of
+    // terminating the worker (see Pool.stopGracefully).
+    self.postMessage({ type: 'stopping' });
     return;
   }
   if (msg.type === 'export') {

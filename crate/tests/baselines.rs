@@ -40,8 +40,9 @@ fn lqr_stabilises_triple_pendulum_from_paper2_initial_state() {
         // Excursions stay far from falling (paper 2 reports overshoots of 6–12°).
         assert!(max_abs(&r.trace.state[i]).to_degrees() < 20.0);
     }
-    // Within the ±20 N·m motor limit with margin (paper: start-up torques of about 2 N·m).
-    assert!(max_abs(&r.trace.input[0]) < 10.0 && max_abs(&r.trace.input[1]) < 10.0);
+    // The LQR's own torque (before the actuator clip) stays within the ±20 N·m motor limit
+    // with margin (paper: start-up torques of about 2 N·m).
+    assert!(max_abs(&r.trace.command[0]) < 10.0 && max_abs(&r.trace.command[1]) < 10.0);
 }
 
 #[test]
@@ -87,8 +88,9 @@ fn pid_tracks_paper4_step_sequence_on_soft_joint() {
         assert!(s.steady_state_error < 0.01, "{s:?}");
         assert!(s.settling_time < 6.0, "{s:?}");
     }
-    // Pressures stay within 0–25 psig.
-    for c in &r.trace.input {
+    // The PID asks for pressures within 0–25 psig itself (its anti-windup clamp), so the
+    // actuator never has to clip them.
+    for c in &r.trace.command {
         assert!(c.iter().all(|&p| (0.0..=25.0).contains(&p)));
     }
 }
@@ -108,8 +110,11 @@ fn pid_tracks_paper1_sine_on_hybrid_actuator() {
 }
 
 #[test]
-fn pid_and_ctc_reach_paper5_unit_step_within_torque_limits() {
-    for c in ["pid", "ctc-pd"] {
+fn pid_and_ctc_reach_paper5_unit_step_saturating_only_right_after_it() {
+    // (controller, most control steps whose own command exceeds a torque limit): the PID
+    // clamps itself (anti-windup); computed torque asks for ~1 760 N·m at the step and must
+    // fall back inside the limits within ~0.15 s.
+    for (c, most_saturated) in [("pid", 0), ("ctc-pd", 150)] {
         let r = go("direct-drive", c, "multi-step", &[]);
         assert_eq!(r.status, Status::Finished, "{c}");
         for j in 0..2 {
@@ -120,8 +125,16 @@ fn pid_and_ctc_reach_paper5_unit_step_within_torque_limits() {
                 last(&r.trace.state[j])
             );
         }
+        let over: Vec<usize> = (0..r.trace.len())
+            .filter(|&k| {
+                r.trace.command[0][k].abs() > 225.4 + 1e-9 || r.trace.command[1][k].abs() > 36.2 + 1e-9
+            })
+            .collect();
+        assert!(over.len() <= most_saturated, "{c}: {} saturated steps", over.len());
         assert!(
-            max_abs(&r.trace.input[0]) <= 225.4 + 1e-9 && max_abs(&r.trace.input[1]) <= 36.2 + 1e-9
+            over.iter().all(|&k| r.trace.t[k] < 0.2),
+            "{c}: saturated after the step settled: {:?}",
+            over.iter().map(|&k| r.trace.t[k]).find(|&t| t >= 0.2)
         );
     }
 }
@@ -158,8 +171,8 @@ fn pi_zn_finds_ultimate_gain_and_regulates_soft_joint() {
     // Paper 5: K_u = 2080, T_u = 0.2 s. Our loop at 1 ms: near 2 f_v / T = 2600.
     assert!((2000.0..3500.0).contains(&ku), "Ku {ku}");
     assert!((0.15..0.3).contains(&tu), "Tu {tu}");
-    let kp = r.params["controller"]["kp"][0].as_f64().unwrap();
-    assert!((kp - 0.45 * ku).abs() < 1e-9 * ku);
+    // (kp = 0.45·K_u restated the code; the ZN rule's inputs are what is checked here, the
+    // oscillation at K_u in pi_zn's own tests.)
 
     let r = go("soft-joint", "pi-zn", "step-sequence", &[]);
     assert_eq!(r.status, Status::Finished);
@@ -276,7 +289,9 @@ fn mpc_linear_stabilises_pendulum_and_tracks_arm_within_limits() {
         assert!(last(&r.trace.state[i]).abs() < 1e-4, "theta{}", i + 1);
         assert!(max_abs(&r.trace.state[i]).to_degrees() < 20.0);
     }
-    assert!(max_abs(&r.trace.input[0]) <= 20.0 && max_abs(&r.trace.input[1]) <= 20.0);
+    // The QP's own solution respects the ±20 N·m bounds: the controller's final clamp (which
+    // makes the command meet them exactly) never had to move it.
+    assert!(max_abs(&r.trace.signals[3]) < 1e-6, "clamped {}", max_abs(&r.trace.signals[3]));
     assert_eq!(r.metrics.solve_time.solves, r.trace.len());
     let r = go("direct-drive", "mpc-linear", "multi-step", &[]);
     assert_eq!(r.status, Status::Finished);
@@ -288,9 +303,7 @@ fn mpc_linear_stabilises_pendulum_and_tracks_arm_within_limits() {
             last(&r.trace.state[j])
         );
     }
-    assert!(
-        max_abs(&r.trace.input[0]) <= 225.4 + 1e-9 && max_abs(&r.trace.input[1]) <= 36.2 + 1e-9
-    );
+    assert!(max_abs(&r.trace.signals[3]) < 1e-6, "clamped {}", max_abs(&r.trace.signals[3]));
 }
 
 #[test]
@@ -302,8 +315,12 @@ fn mpc_linear_tracks_paper4_step_sequence_with_the_slew_limit_active() {
     // The rate bound holds at every step and is reached (active) at some.
     // The controller's own signal counts binding constraints: wherever a move reached the
     // rate bound, the QP of that step had at least one active row.
-    assert_eq!(r.names.signals, ["qp_objective", "active_constraints"]);
+    assert_eq!(r.names.signals, ["qp_objective", "active_constraints", "held", "clamped"]);
     let binding = &r.trace.signals[1];
+    // The QP's own first move meets the rate and pressure bounds (the controller's final
+    // clamp, which makes the applied moves meet them exactly, had nothing to do).
+    let clamped = max_abs(&r.trace.signals[3]);
+    assert!(clamped < 1e-6, "the QP's move violated its bounds by {clamped}");
     let mut active = 0;
     for c in &r.trace.input {
         for (k, w) in c.windows(2).enumerate() {
@@ -387,4 +404,23 @@ fn calibrating_first_changes_nothing_in_the_run() {
             }
         }
     }
+}
+
+/// A QP that does not solve is not applied: with one active-set change allowed per solve, the
+/// steps after a reference step stop at the iteration limit; there the controller holds its
+/// last command, marks the step, and the metrics count it.
+#[test]
+fn an_unsolved_mpc_step_holds_the_last_command_and_is_counted() {
+    let r = go("soft-joint", "mpc-linear", "step", &[("controller.max_iter", "1"), ("sim.duration", "2")]);
+    let held: Vec<usize> = (1..r.trace.len()).filter(|&k| r.trace.unsolved[k]).collect();
+    assert!(!held.is_empty(), "some QP stopped at the iteration limit");
+    assert_eq!(r.metrics.solve_time.unsolved, held.len());
+    for &k in &held {
+        for c in &r.trace.input {
+            assert_eq!(c[k], c[k - 1], "step {k}: an unsolved QP's move was applied");
+        }
+        assert_eq!(r.trace.signals[2][k], 1.0);
+    }
+    // Solved steps do move the input (so the check above is not vacuous).
+    assert!((1..r.trace.len()).any(|k| !r.trace.unsolved[k] && r.trace.input[0][k] != r.trace.input[0][k - 1]));
 }

@@ -138,7 +138,7 @@ fn csv_has_the_same_columns() {
     let mut lines = out.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,cmd_P_D0,cmd_P_D1,solve_time_us,iterations"
+        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,cmd_P_D0,cmd_P_D1,solve_time_us,iterations,unsolved"
     );
     assert_eq!(lines.filter(|l| !l.is_empty()).count(), 31); // 0.1 s at 300 Hz, both ends
 }
@@ -148,6 +148,7 @@ fn linearize_pendulum_upright() {
     let (code, out, _) = cli(&["linearize", "--plant", "triple-pendulum"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let up = v.clone();
     assert_eq!(v["A"].as_array().unwrap().len(), 6);
     assert_eq!(v["B"][3].as_array().unwrap().len(), 2);
     assert_eq!(v["x"], serde_json::json!([0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
@@ -163,6 +164,43 @@ fn linearize_pendulum_upright() {
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["x"][1], 1.0);
+    // The exact Jacobians against central differences of the plant's own f (an independent
+    // method: a wrong dual-number path or a transposed export shows here, not in the shapes).
+    for (plant, v) in [("triple-pendulum", &up), ("direct-drive", &v)] {
+        let p = (control_playground::plant::entry(plant).unwrap().build)(&[]).unwrap();
+        let num = |k: &str| -> Vec<f64> {
+            v[k].as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect()
+        };
+        let (x, u) = (num("x"), num("u"));
+        let d = vec![0.0; p.info().nd()];
+        let n = x.len();
+        let f = |x: &[f64], u: &[f64]| {
+            let mut dx = vec![0.0; n];
+            p.f(x, u, &d, &mut dx);
+            dx
+        };
+        for (name, at, len) in [("A", &x, n), ("B", &u, u.len())] {
+            for j in 0..len {
+                let h = 1e-6 * (1.0 + at[j].abs());
+                let (mut lo, mut hi) = (at.clone(), at.clone());
+                lo[j] -= h;
+                hi[j] += h;
+                let (fl, fh) = if name == "A" {
+                    (f(&lo, &u), f(&hi, &u))
+                } else {
+                    (f(&x, &lo), f(&x, &hi))
+                };
+                for i in 0..n {
+                    let fd = (fh[i] - fl[i]) / (2.0 * h);
+                    let exact = v[name][i][j].as_f64().unwrap();
+                    assert!(
+                        (fd - exact).abs() <= 1e-5 * (1.0 + exact.abs()),
+                        "{plant}: {name}[{i}][{j}] = {exact}, central difference {fd}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 #[test]
@@ -736,4 +774,131 @@ fn tune_errors_name_the_option() {
             "{args:?}: {err}"
         );
     }
+}
+
+#[test]
+fn export_qp_of_paper5s_nmpc_sl() {
+    let (code, out, err) = cli(&[
+        "export-qp", "--plant", "direct-drive", "--controller", "nmpc-sl", "--scenario", "multi-step",
+        "--step", "40", "--set", "controller.du_max=60,10",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // N_u = 5 moves of two inputs; rows: ΔU bounds (10) and input bounds (10).
+    assert_eq!(v["q"].as_array().unwrap().len(), 10);
+    assert_eq!(v["A"].as_array().unwrap().len(), 20);
+    assert_eq!(v["status"], "solved");
+    assert_eq!(v["step"], 40);
+    // The solution meets its rows.
+    let x: Vec<f64> = v["x"].as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect();
+    for (i, row) in v["A"].as_array().unwrap().iter().enumerate() {
+        let ax: f64 = row.as_array().unwrap().iter().zip(&x).map(|(a, x)| a.as_f64().unwrap() * x).sum();
+        assert!(ax >= v["l"][i].as_f64().unwrap() - 1e-7 && ax <= v["u"][i].as_f64().unwrap() + 1e-7, "row {i}");
+    }
+}
+
+/// Every command line README.md shows (its `cargo run … --` lines, any section) runs as
+/// written and prints what the README says it prints; every link it shows is a valid
+/// configuration. A renamed option or id in the code breaks this test, not a reader.
+#[test]
+fn every_readme_command_and_link_works_as_written() {
+    let readme = include_str!("../../README.md");
+    const PREFIX: &str = "cargo run --release -p control-playground -- ";
+    let mut commands = 0;
+    for line in readme.lines().map(str::trim) {
+        let Some(rest) = line.strip_prefix(PREFIX) else {
+            continue;
+        };
+        let args: Vec<&str> = rest.split_whitespace().collect();
+        let (code, out, err) = cli(&args);
+        assert_eq!(code, 0, "README: `{line}` failed: {err}");
+        if args.contains(&"csv") {
+            let header = out.lines().next().unwrap_or_default();
+            assert!(header.split(',').count() > 2 && out.lines().count() > 1, "`{line}`: not CSV");
+        } else {
+            let v: serde_json::Value = serde_json::from_str(&out)
+                .unwrap_or_else(|e| panic!("`{line}`: not JSON ({e})"));
+            if args[0] == "run" {
+                assert_eq!(v["status"]["finished"], true, "`{line}`: {}", v["status"]);
+            }
+        }
+        commands += 1;
+    }
+    assert!(commands >= 9, "found only {commands} README commands");
+
+    // Links: `?plant=…&controller=…&scenario=…&key=value…` as the page reads them (the page's
+    // own flags dropped); the configuration they name must build.
+    let page_flags = ["autorun", "embed", "chart", "tune"];
+    let mut links = 0;
+    for (i, _) in readme.match_indices('?').filter(|(i, _)| {
+        readme[i + 1..].starts_with("plant=") || readme[i + 1..].starts_with("experiment=")
+    }) {
+        let query: String = readme[i + 1..]
+            .chars()
+            .take_while(|c| !c.is_whitespace() && !"\"`)".contains(*c))
+            .collect();
+        let mut cfg = control_playground::config::RunConfig::default();
+        let mut experiment = None;
+        for kv in query.split('&') {
+            let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
+            match k {
+                "plant" => cfg.plant = v.into(),
+                "controller" => cfg.controller = v.into(),
+                "scenario" => cfg.scenario = v.into(),
+                "experiment" => experiment = Some(v.to_string()),
+                k if page_flags.contains(&k) || k.starts_with("tune.") => {}
+                k => cfg.set.push((k.into(), v.into())),
+            }
+        }
+        match experiment {
+            Some(id) => {
+                let mut args = vec!["experiment".to_string(), "run".into(), id];
+                for (k, v) in &cfg.set {
+                    args.push("--set".into());
+                    args.push(format!("{k}={v}"));
+                }
+                let args: Vec<&str> = args.iter().map(String::as_str).collect();
+                let (code, _, err) = cli(&args);
+                assert_eq!(code, 0, "README link ?{query}: {err}");
+            }
+            None => {
+                if let Err(e) = cfg.build() {
+                    panic!("README link ?{query}: {e}");
+                }
+            }
+        }
+        links += 1;
+    }
+    assert!(links >= 3, "found only {links} README links");
+}
+
+/// The native half of "wasm gives the same numbers, bit for bit": this run's JSON goes to
+/// `target/tmp/native-pendulum-lqr.json`, which the Node test (crate/tests/wasm_node.rs)
+/// compares with what the wasm build computes (`cargo xtask test` runs this suite first).
+/// Here: two processes give the identical output (determinism across runs).
+#[test]
+fn native_reference_run_for_the_wasm_comparison() {
+    let args = [
+        "run",
+        "--plant",
+        "triple-pendulum",
+        "--controller",
+        "lqr",
+        "--scenario",
+        "regulate",
+        "--set",
+        "sim.duration=1",
+        "--set",
+        "sim.noise=0.0005",
+    ];
+    let (code, a, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let (_, b, _) = cli(&args);
+    let strip = |s: &str| without_solve_times(serde_json::from_str(s).unwrap());
+    assert_eq!(strip(&a), strip(&b));
+    std::fs::write(
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("native-pendulum-lqr.json"),
+        &a,
+    )
+    .unwrap();
 }

@@ -3,6 +3,7 @@
 
 use control_playground::web::{catalog, run_to_end, validate, WebRun};
 use serde::Serialize;
+use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -31,27 +32,41 @@ fn field(e: &JsValue) -> String {
         .unwrap()
 }
 
+/// Every number of a run but the wall-clock solve times (which differ between any two runs).
+fn without_solve_times(mut v: serde_json::Value) -> serde_json::Value {
+    let o = v.as_object_mut().unwrap();
+    o.remove("solve_time_us");
+    if let Some(m) = o.get_mut("metrics").and_then(|m| m.as_object_mut()) {
+        m.remove("solve_time");
+    }
+    v
+}
+
 #[wasm_bindgen_test]
-fn runs_and_matches_the_library() {
+fn runs_and_matches_the_native_build_bit_for_bit() {
+    // The native CLI's output for this run, written by crate/tests/cli.rs
+    // (`native_reference_run_for_the_wasm_comparison`), which `cargo xtask test` runs first.
+    let path = concat!(env!("CARGO_TARGET_TMPDIR"), "/../../tmp/native-pendulum-lqr.json");
+    let native = read_file_sync(path, "utf8").unwrap_or_else(|_| {
+        panic!("{path} is missing: run the native tests first (cargo xtask test does)")
+    });
     let json = run_to_end(cfg(
         "triple-pendulum",
         "lqr",
         "regulate",
-        vec![("sim.duration", "1")],
+        vec![("sim.duration", "1"), ("sim.noise", "0.0005")],
     ))
     .unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["t"].as_array().unwrap().len(), 1001);
-    // The JSON carries the exact numbers the library computed (shortest round-trip form).
-    let native = control_playground::report::run(
-        control_playground::config::RunConfig::new("triple-pendulum", "lqr", "regulate")
-            .with("sim.duration", "1"),
-    )
-    .unwrap();
-    assert_eq!(
-        v["metrics"]["outputs"][2]["ise"].as_f64().unwrap(),
-        native.metrics.outputs[2].ise
-    );
+    let n: serde_json::Value = serde_json::from_str(&native).unwrap();
+    // Shortest round-trip decimal on both sides: equal JSON is equal bits. Noise is seeded,
+    // so the comparison also covers the RNG.
+    let (v, n) = (without_solve_times(v), without_solve_times(n));
+    for k in ["state", "input", "command", "output", "metrics", "params"] {
+        assert!(v[k] == n[k], "wasm and native differ in `{k}`");
+    }
+    assert_eq!(v, n);
 }
 
 #[wasm_bindgen_test]
@@ -206,4 +221,93 @@ fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
         .as_string()
         .unwrap()
         .contains("plant.inertia"));
+}
+
+#[wasm_bindgen(module = "fs")]
+extern "C" {
+    /// Node's `fs.writeFileSync`: the fuzz figures go where `cargo xtask test` reads them.
+    #[wasm_bindgen(js_name = writeFileSync, catch)]
+    fn write_file_sync(path: &str, data: &str) -> Result<(), JsValue>;
+    #[wasm_bindgen(js_name = readFileSync, catch)]
+    fn read_file_sync(path: &str, encoding: &str) -> Result<String, JsValue>;
+}
+
+/// Cases of the shared generator ([`control_playground::fuzz`]) that cross the wasm
+/// boundary: every one through `validate` (what the page's URL parser calls), a sample of
+/// the accepted and cheap ones through `run_to_end`.
+const WASM_CASES: usize = 3100;
+/// One accepted case in this many is also run to its end in wasm.
+const RUN_EVERY: usize = 8;
+
+#[wasm_bindgen_test]
+fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors() {
+    use control_playground::fuzz;
+    // Another seed than the native suites: together they cover more of the surface.
+    let cases = fuzz::cases(20261217, WASM_CASES);
+    let (mut rejected, mut accepted, mut ran, mut diverged) = (0usize, 0usize, 0usize, 0usize);
+    let mut failures = Vec::new();
+    for case in &cases {
+        let js = serde_wasm_bindgen::to_value(&case.config).unwrap();
+        let e = validate(js.clone());
+        if !e.is_null() {
+            rejected += 1;
+            let f = field(&e);
+            let m = js_field(&e, "message").as_string().unwrap_or_default();
+            if !case.names_its_field(&f) || m.trim().is_empty() || m.contains('\n') {
+                failures.push(format!("case {}: {f}: {m} ({})", case.index, case.mutation));
+            }
+            continue;
+        }
+        accepted += 1;
+        if accepted % RUN_EVERY != 0
+            || !case.config.build().is_ok_and(|s| case.runnable(s.settings()))
+        {
+            continue;
+        }
+        let json = match run_to_end(js) {
+            Ok(j) => j,
+            Err(e) => {
+                failures.push(format!("case {}: validated but run_to_end failed: {}", case.index, field(&e)));
+                continue;
+            }
+        };
+        ran += 1;
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let div = v["status"]["diverged"] == serde_json::json!(true);
+        diverged += div as usize;
+        // Nulls are how JSON writes NaN/inf; a finished (not diverged) run has none in its
+        // trajectory or metrics (`mean_step`/`tip` are optional by design).
+        let text = json.replace("\"mean_step\":null", "").replace("\"tip\":null", "");
+        if !div && text.contains("null") {
+            failures.push(format!("case {}: null in a run that did not diverge", case.index));
+        }
+    }
+    // Requests that are not configurations at all: the page's own worker messages malformed.
+    for (i, bad) in [
+        JsValue::NULL,
+        JsValue::UNDEFINED,
+        JsValue::from_f64(f64::NAN),
+        JsValue::from_str(&"x".repeat(5000)),
+        js_sys::Array::new().into(),
+        js_sys::Object::new().into(),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let e = validate(bad);
+        if e.is_null() || field(&e) != "config" {
+            failures.push(format!("malformed request {i} accepted or misnamed"));
+        }
+        rejected += 1;
+    }
+    let figures = serde_json::json!({
+        "suite": "wasm", "cases": cases.len() + 6, "rejected": rejected, "accepted": accepted,
+        "ran": ran, "diverged": diverged, "panics": 0, "failures": failures.len(),
+    });
+    write_file_sync(
+        concat!(env!("CARGO_TARGET_TMPDIR"), "/fuzz-wasm.json"),
+        &figures.to_string(),
+    )
+    .expect("the figures are written");
+    assert!(failures.is_empty(), "{} failures, first: {:?}", failures.len(), &failures[..failures.len().min(10)]);
 }

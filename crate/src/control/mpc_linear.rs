@@ -183,6 +183,11 @@ pub struct MpcLinear {
     last: Option<(DVector<f64>, DVector<f64>, DVector<f64>, QpResult)>,
     /// Integral-action shift of the reference.
     integ: DVector<f64>,
+    /// The last QP did not solve; its command was the previous one.
+    held: bool,
+    /// How far the final clamp moved the QP's first move (largest over the inputs): the
+    /// solver's own constraint violation, ~0 for a solved QP.
+    clamped: f64,
 }
 
 /// The condensed QP's variables and constraint rows — the one description that the matrix
@@ -699,6 +704,8 @@ impl Controller for MpcLinear {
         }
         self.warm = None;
         self.last = None;
+        self.held = false;
+        self.clamped = 0.0;
         self.u_prev = DVector::from_column_slice(u0);
         self.integ.fill(0.0);
     }
@@ -744,7 +751,7 @@ impl Controller for MpcLinear {
         let (q, l, uu) = self.vectors(m, r, period);
         if self.solver.update(&q, &l, &uu).is_err() {
             u.fill(f64::NAN);
-            return SolveStats { iterations: 0 };
+            return SolveStats { iterations: 0, unsolved: true };
         }
         let nc = self.d.layout.nc;
         if let Some((xa, y)) = &self.warm {
@@ -757,16 +764,23 @@ impl Controller for MpcLinear {
             self.solver.warm_start(&x, y);
         }
         let res = self.solver.solve();
-        // Apply the first move (if the QP failed, hold the last command: the safest fallback).
-        if matches!(res.status, QpStatus::Solved | QpStatus::IterationLimit) {
+        // Apply the first move of a solved QP only. An unsolved one (iteration limit,
+        // infeasible, numerical failure) holds the last command — a move the solver did not
+        // finish could violate the constraints — and the step is marked (`held`, and
+        // `unsolved` in the trace and the metrics).
+        self.held = res.status != QpStatus::Solved;
+        self.clamped = 0.0;
+        if !self.held {
             // The QP meets its constraints to the solver tolerance; the applied move meets
             // the hard ones (input and rate bounds) exactly.
             for j in 0..nu {
-                let mut v = self.d.u_lin[j] + res.x[j];
+                let raw = self.d.u_lin[j] + res.x[j];
+                let mut v = raw;
                 if self.slew[j] > 0.0 {
                     v = v.clamp(self.u_prev[j] - self.slew[j], self.u_prev[j] + self.slew[j]);
                 }
                 u[j] = v.clamp(self.lo[j], self.hi[j]);
+                self.clamped = self.clamped.max((u[j] - raw).abs());
             }
             // Shift by one move (in absolute inputs) for the next warm start.
             let mut xs = res.x.clone();
@@ -795,6 +809,7 @@ impl Controller for MpcLinear {
         self.last = Some((q, l, uu, res));
         SolveStats {
             iterations: it.max(1),
+            unsolved: self.held,
         }
     }
 
@@ -815,9 +830,12 @@ impl Controller for MpcLinear {
 
     /// `qp_objective`: the QP's optimum ½zᵀHz + qᵀz (the horizon's cost up to a term that
     /// no input changes, so it can be negative); `active_constraints`: how many constraint
-    /// rows hold with a non-zero multiplier (input, rate or output bounds binding).
+    /// rows hold with a non-zero multiplier (input, rate or output bounds binding); `held`:
+    /// 1 when the QP did not solve and the last command was kept; `clamped`: how far the
+    /// final clamp to the input and rate bounds moved the QP's first move (its constraint
+    /// violation, in input units).
     fn signal_names(&self) -> Vec<&'static str> {
-        vec!["qp_objective", "active_constraints"]
+        vec!["qp_objective", "active_constraints", "held", "clamped"]
     }
 
     fn signals(&self, out: &mut [f64]) {
@@ -825,6 +843,8 @@ impl Controller for MpcLinear {
             out[0] = res.objective;
             out[1] = res.y.iter().filter(|y| y.abs() > 1e-9).count() as f64;
         }
+        out[2] = self.held as u8 as f64;
+        out[3] = self.clamped;
     }
 }
 
@@ -872,6 +892,8 @@ pub fn build(
         r: RefSample::new(ny),
         last: None,
         integ: DVector::zeros(ny),
+        held: false,
+        clamped: 0.0,
         op: d.clone(),
         d,
         model,

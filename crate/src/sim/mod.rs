@@ -8,7 +8,7 @@ pub mod scenario;
 pub mod settings;
 pub mod trace;
 
-pub use runner::{Simulation, Status};
+pub use runner::{Calibration, Simulation, Status};
 pub use scenario::{RefSample, Reference, Scenario};
 pub use settings::SimSettings;
 pub use trace::Trace;

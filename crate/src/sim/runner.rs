@@ -6,7 +6,7 @@
 //! Deadline emulation (`sim.deadline`): a solve whose (scaled) time τ exceeds T takes effect
 //! only at t_k + τ, the previous command held until then, and the controller, still busy,
 //! skips the ticks before that. With `sim.timing = iterations` τ = iterations × cost, so such
-//! runs are reproducible.
+//! runs are reproducible (after [`Simulation::calibrate`], τ = fixed + iterations × cost).
 
 use super::clock::Stopwatch;
 use super::integrate::Rk4;
@@ -16,6 +16,37 @@ use super::trace::Trace;
 use crate::control::{Controller, Measurement};
 use crate::plant::Plant;
 use rand::{rngs::StdRng, Rng, SeedableRng};
+
+/// Windows [`Simulation::calibrate`] splits its budget into (half steady, half alternating).
+pub const CALIBRATION_WINDOWS: usize = 8;
+
+/// The solve-time model [`Simulation::calibrate`] found: `fixed_us + iterations ×
+/// per_iteration_us`, and what it was fitted to.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Calibration {
+    pub fixed_us: f64,
+    pub per_iteration_us: f64,
+    /// µs per solve in each window, in the order taken (even: steady, odd: alternating).
+    pub window_us: Vec<f64>,
+    /// Iterations per solve in each window.
+    pub window_iterations: Vec<f64>,
+}
+
+impl Calibration {
+    /// Slowest over fastest steady window: how much the machine disturbed the measurement
+    /// (1 on a quiet machine; the fit uses the fastest, so a large spread is harmless).
+    pub fn spread(&self) -> f64 {
+        let steady = self.window_us.iter().step_by(2);
+        let lo = steady.clone().copied().fold(f64::INFINITY, f64::min);
+        let hi = steady.copied().fold(0.0, f64::max);
+        if lo > 0.0 { hi / lo } else { 1.0 }
+    }
+
+    /// The model's time for a solve of `iterations`.
+    pub fn solve_us(&self, iterations: f64) -> f64 {
+        self.fixed_us + iterations * self.per_iteration_us
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
@@ -46,6 +77,9 @@ pub struct Simulation {
     status: Status,
     trace: Trace,
     calibrated_solve_us: f64,
+    /// The solve-time model [`Self::calibrate`] found, used instead of `sim.timing` (which
+    /// stays as configured, so the run reports the user's settings).
+    calibrated: Option<Calibration>,
     // Buffers reused every step.
     xm: Vec<f64>,
     y: Vec<f64>,
@@ -90,6 +124,7 @@ impl Simulation {
             n_steps,
             status: Status::Running,
             calibrated_solve_us: 0.0,
+            calibrated: None,
             plant,
             controller,
             scenario,
@@ -164,7 +199,7 @@ impl Simulation {
             self.y[i] = self.xm[s];
         }
 
-        let (mut solve_us, mut iters, mut miss) = (0.0, 0, false);
+        let (mut solve_us, mut iters, mut miss, mut unsolved) = (0.0, 0, false, false);
         if t + 1e-12 >= self.busy_until {
             let m = Measurement {
                 t,
@@ -176,12 +211,17 @@ impl Simulation {
                 .controller
                 .compute(&m, self.scenario.as_ref(), &mut self.u_new);
             let wall = sw.elapsed_us();
+            let model = |c: &Calibration| c.solve_us(stats.iterations as f64);
             solve_us = self.s.slowdown
-                * match self.s.timing {
-                    Timing::Wall => wall,
-                    Timing::Iterations => stats.iterations as f64 * self.s.iteration_cost_us,
+                * match (&self.calibrated, self.s.timing) {
+                    (Some(c), _) => model(c),
+                    (None, Timing::Wall) => wall,
+                    (None, Timing::Iterations) => {
+                        stats.iterations as f64 * self.s.iteration_cost_us
+                    }
                 };
             iters = stats.iterations;
+            unsolved = stats.unsolved;
             self.controller.signals(&mut self.sig);
             if let Some(i) = self.u_new.iter().position(|v| !v.is_finite()) {
                 self.status = Status::Diverged {
@@ -205,7 +245,7 @@ impl Simulation {
             }
         }
 
-        self.record(t, solve_us, iters, miss);
+        self.record(t, solve_us, iters, miss, unsolved);
         if self.k == self.n_steps {
             self.k += 1;
             self.status = Status::Finished;
@@ -238,7 +278,7 @@ impl Simulation {
         true
     }
 
-    fn record(&mut self, t: f64, solve_us: f64, iters: u32, miss: bool) {
+    fn record(&mut self, t: f64, solve_us: f64, iters: u32, miss: bool, unsolved: bool) {
         let tr = &mut self.trace;
         tr.t.push(t);
         for (c, v) in tr.state.iter_mut().zip(&self.x) {
@@ -262,41 +302,72 @@ impl Simulation {
         tr.solve_time_us.push(solve_us);
         tr.iterations.push(iters);
         tr.deadline_miss.push(miss);
+        tr.unsolved.push(unsolved);
     }
 
-    /// Calibrate a per-iteration solve cost on this machine: call the controller on the
-    /// initial measurement until `budget_us` of wall time has passed, then reset it and switch
-    /// the run to the iteration-count clock with that cost. For clocks too coarse to time one
-    /// solve (browsers coarsen `performance.now()` to 5–100 µs). Returns the cost in µs.
-    pub fn calibrate(&mut self, budget_us: f64) -> f64 {
-        let t = self.time();
-        self.scenario.sample(t, &mut self.r);
+    /// Calibrate the solve-time model `fixed + iterations × per_iteration` on this machine,
+    /// then reset the controller and time the run's solves by that model (the configured
+    /// `sim.timing` is left as it is in the reported settings). For clocks too coarse to
+    /// time one solve (browsers coarsen `performance.now()` to 5–100 µs): whole windows of
+    /// repeated solves are timed instead, each long against the clock's step.
+    ///
+    /// `budget_us` is split into [`CALIBRATION_WINDOWS`] windows that alternate two kinds:
+    /// *steady* (the same measurement and reference every call: a warm-started optimiser
+    /// finds its answer at once, so this is the fixed cost per solve) and *alternating*
+    /// (the reference time flips between now and mid-run every call: a new problem each
+    /// time, so more iterations). Of each kind the fastest window counts — a pause of the
+    /// machine only ever makes a window slower — and the two points (iterations per solve,
+    /// µs per solve) give the line. Where both kinds take the same iterations (closed-form
+    /// laws: always one) all the time is fixed cost.
+    pub fn calibrate(&mut self, budget_us: f64) -> Calibration {
+        let t0 = self.time();
+        let t_far = t0 + 0.5 * (self.s.duration - t0).max(0.0);
+        self.scenario.sample(t0, &mut self.r);
         self.xm.copy_from_slice(&self.x);
         self.plant.output(&self.x, &mut self.y);
-        let (mut calls, mut iters) = (0u64, 0u64);
-        let sw = Stopwatch::start();
         let mut u = self.u.clone();
-        while calls < 1_000_000 && (calls < 10 || sw.elapsed_us() < budget_us) {
-            let m = Measurement {
-                t,
-                x: &self.xm,
-                y: &self.y,
-            };
-            iters += self
-                .controller
-                .compute(&m, self.scenario.as_ref(), &mut u)
-                .iterations
-                .max(1) as u64;
-            calls += 1;
+        let per_window = budget_us / CALIBRATION_WINDOWS as f64;
+        let mut cal = Calibration::default();
+        for w in 0..CALIBRATION_WINDOWS {
+            let alternating = w % 2 == 1;
+            let (mut calls, mut iters) = (0u64, 0u64);
+            let sw = Stopwatch::start();
+            while calls < 100_000 && (calls < 3 || sw.elapsed_us() < per_window) {
+                let m = Measurement {
+                    t: if alternating && calls % 2 == 1 { t_far } else { t0 },
+                    x: &self.xm,
+                    y: &self.y,
+                };
+                iters += self
+                    .controller
+                    .compute(&m, self.scenario.as_ref(), &mut u)
+                    .iterations as u64;
+                calls += 1;
+            }
+            cal.window_us.push(sw.elapsed_us() / calls as f64);
+            cal.window_iterations.push(iters as f64 / calls as f64);
         }
-        let total = sw.elapsed_us();
-        let cost = total / iters as f64;
-        self.calibrated_solve_us = total / calls as f64;
+        let fastest = |kind: usize| {
+            (kind..CALIBRATION_WINDOWS)
+                .step_by(2)
+                .map(|w| (cal.window_iterations[w], cal.window_us[w]))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("windows")
+        };
+        let ((ia, ta), (ib, tb)) = (fastest(0), fastest(1));
+        if ib - ia > 0.1 && tb > ta {
+            cal.per_iteration_us = (tb - ta) / (ib - ia);
+            cal.fixed_us = (ta - cal.per_iteration_us * ia).max(0.0);
+        } else {
+            // No spread in iterations to separate the two: the time per solve is all fixed,
+            // spread over the iterations the solves took (a closed-form law takes one).
+            cal.fixed_us = ta.min(tb);
+        }
+        self.calibrated_solve_us = ta;
         let u0 = self.scenario.initial_input().to_vec();
         self.controller.reset(&self.x, &u0);
-        self.s.timing = Timing::Iterations;
-        self.s.iteration_cost_us = cost;
-        cost
+        self.calibrated = Some(cal.clone());
+        cal
     }
 
     /// Mean duration of one solve seen by the last [`Self::calibrate`].
@@ -307,6 +378,7 @@ impl Simulation {
     /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).
     pub fn set_wall_timing(&mut self) {
         self.s.timing = Timing::Wall;
+        self.calibrated = None;
     }
 
     /// Run at most `n` control steps (for slicing in a worker); returns true while running.
@@ -322,5 +394,60 @@ impl Simulation {
     /// Run to the end.
     pub fn run(&mut self) {
         while self.step() {}
+    }
+}
+
+#[cfg(test)]
+mod calibration_tests {
+    use super::*;
+    use crate::control::SolveStats;
+    use crate::params::Params;
+    use crate::sim::Reference;
+
+    /// A controller of known cost: it spins `FIXED + PER × iterations` µs of wall time, and
+    /// takes `ITERS` iterations whenever the measurement's time changed since its last call
+    /// (a new problem), none otherwise (a warm start already at the optimum) — the shape of
+    /// an active-set MPC, whose time is mostly fixed per solve.
+    struct Known {
+        last_t: f64,
+    }
+    const FIXED: f64 = 40.0;
+    const PER: f64 = 15.0;
+    const ITERS: u32 = 6;
+
+    impl Controller for Known {
+        fn reset(&mut self, _: &[f64], _: &[f64]) {
+            self.last_t = f64::NAN;
+        }
+        fn compute(&mut self, m: &Measurement, _: &dyn Reference, _: &mut [f64]) -> SolveStats {
+            let iterations = if m.t == self.last_t { 0 } else { ITERS };
+            self.last_t = m.t;
+            let sw = Stopwatch::start();
+            while sw.elapsed_us() < FIXED + PER * iterations as f64 {}
+            SolveStats { iterations, unsolved: false }
+        }
+        fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
+            Default::default()
+        }
+    }
+
+    #[test]
+    fn calibration_separates_the_fixed_cost_from_the_per_iteration_cost() {
+        let plant = crate::plant::build("soft-joint", &[]).unwrap();
+        let spare = crate::plant::build("soft-joint", &[]).unwrap();
+        let scen = (crate::sim::scenario::entry("step").unwrap().build)(plant.as_ref(), spare, &[])
+            .unwrap();
+        let s = SimSettings::from_overrides("sim", &[]).unwrap();
+        let mut sim = Simulation::new(plant, Box::new(Known { last_t: f64::NAN }), scen, s);
+        let c = sim.calibrate(40_000.0);
+        // Busy waits end on the wall clock, so a preemption lengthens a window by at most the
+        // time slice it lost; the fastest window of each kind is within a few µs.
+        assert!((c.fixed_us - FIXED).abs() < 0.25 * FIXED, "{c:?}");
+        assert!((c.per_iteration_us - PER).abs() < 0.25 * PER, "{c:?}");
+        assert_eq!(c.window_us.len(), CALIBRATION_WINDOWS);
+        // A one-cost model (the old calibration: time / max(iterations, 1)) would put every
+        // solve of 6 iterations at 6 × 40 µs; this one is within a quarter of the true 130.
+        let six = c.solve_us(ITERS as f64);
+        assert!((six - (FIXED + PER * 6.0)).abs() < 0.25 * (FIXED + PER * 6.0), "{six}");
     }
 }

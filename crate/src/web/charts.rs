@@ -615,18 +615,22 @@ impl Charts {
         root.fill(&WHITE).map_err(draw_err)?;
         let vis = self.visible();
         let dur = self.duration(&vis);
-        let (budget, timing) = vis.first().map_or((1e3, String::new()), |&i| {
+        let (budget, timing, res) = vis.first().map_or((1e3, String::new(), 0.0), |&i| {
             (
                 self.layers[i].meta.budget_us,
                 self.layers[i].meta.timing.clone(),
+                self.layers[i].meta.resolution_us,
             )
         });
+        // A reading below the clock's resolution (0 included) has no value to plot: such
+        // solves are marked on the axis floor as a separate, labelled series.
+        let below = move |v: f64| v < res || v <= 0.0;
         let log = self.log;
         let tf = move |v: f64| if log { v.max(1e-3).log10() } else { v };
         let (lo, hi) = self.range(&vis, SOLVE).padded();
         let hi = hi.max(budget * 1.1);
         let lo = if log {
-            (lo.max(2e-3) * 0.5).min(budget)
+            (lo.max(2e-3).max(res) * 0.5).min(budget)
         } else {
             0.0
         };
@@ -659,11 +663,28 @@ impl Charts {
             chart
                 .draw_series(
                     buf.iter()
+                        .filter(|p| !below(p.1))
                         .map(|&(t, y)| Circle::new((t, tf(y)), 1, color.filled())),
                 )
                 .map_err(draw_err)?
                 .label(label)
                 .legend(move |(x, y)| Circle::new((x + 7, y), 3, color.filled()));
+            if buf.iter().any(|p| below(p.1)) {
+                let floor = tf(lo);
+                chart
+                    .draw_series(
+                        buf.iter()
+                            .filter(|p| below(p.1))
+                            .map(|&(t, _)| TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())),
+                    )
+                    .map_err(draw_err)?
+                    .label(if res > 0.0 {
+                        format!("below the clock's resolution ({res:.1} µs): not a value")
+                    } else {
+                        "below the clock's resolution: not a value".to_string()
+                    })
+                    .legend(move |(x, y)| TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled()));
+            }
         }
         self.buf = buf;
         let budget_line = [(0.0, tf(budget)), (dur, tf(budget))];

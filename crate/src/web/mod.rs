@@ -115,6 +115,8 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
         &js_sys::Uint8Array::from(miss.as_slice()).into(),
     )?;
     set(&o, "signals", &cols_to_js(&b.signals))?;
+    let unsolved: Vec<u8> = b.unsolved.iter().map(|&m| m as u8).collect();
+    set(&o, "unsolved", &js_sys::Uint8Array::from(unsolved.as_slice()).into())?;
     Ok(o.into())
 }
 
@@ -160,6 +162,14 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
         },
         solve_time_us: js_f64(&get("solve_time_us")?),
         iterations: js_f64(&iters).into_iter().map(|x| x as u32).collect(),
+        unsolved: {
+            let v = get("unsolved")?;
+            if v.is_undefined() {
+                vec![false; js_f64(&get("t")?).len()]
+            } else {
+                js_f64(&v).into_iter().map(|x| x != 0.0).collect()
+            }
+        },
         signals: if get("signals")?.is_undefined() {
             Vec::new()
         } else {
@@ -190,6 +200,10 @@ pub struct RunMeta {
     pub budget_us: f64,
     /// How the solve times are measured (shown on the chart).
     pub timing: String,
+    /// The wall clock's resolution in µs when solves are timed by it (readings below it are
+    /// drawn as "below resolution", not as values); 0 otherwise.
+    #[serde(default)]
+    pub resolution_us: f64,
     /// Tip position of a planar arm at the initial state, if any (robot drawing scale).
     pub link_lengths: Vec<f64>,
     /// The controller's per-step signals (see `Controller::signal_names`).
@@ -240,6 +254,7 @@ pub struct WebRun {
     result: Option<RunResult>,
     sent: usize,
     timing: String,
+    resolution_us: f64,
 }
 
 #[wasm_bindgen]
@@ -261,17 +276,29 @@ impl WebRun {
             result: None,
             sent: 0,
             timing,
+            resolution_us: 0.0,
         })
     }
 
-    /// Switch solve timing to iterations × a cost calibrated now on this machine; returns the
-    /// cost in µs. Used when the page's clock is too coarse to time single solves.
+    /// Switch solve timing to `fixed + iterations × cost`, calibrated now on this machine
+    /// ([`crate::sim::Simulation::calibrate`]); returns the fixed cost per solve in µs. Used
+    /// when the page's clock is too coarse to time single solves. The timing note states the
+    /// model and the spread of its windows.
     pub fn calibrate(&mut self, budget_ms: f64) -> f64 {
         match self.sim.as_mut() {
+            // `sim.timing=iterations` asked for the deterministic clock: it is kept.
+            Some(s) if s.settings().timing == crate::sim::settings::Timing::Iterations => 0.0,
             Some(s) => {
                 let c = s.calibrate(budget_ms * 1e3);
-                self.timing = format!("calibrated: iterations × {c:.3} µs");
-                c
+                self.resolution_us = 0.0;
+                self.timing = format!(
+                    "calibrated: {:.3} µs + iterations × {:.3} µs (fastest of {} windows; slowest steady window ×{:.1})",
+                    c.fixed_us,
+                    c.per_iteration_us,
+                    c.window_us.len(),
+                    c.spread()
+                );
+                c.fixed_us
             }
             None => 0.0,
         }
@@ -285,9 +312,14 @@ impl WebRun {
     /// Time each solve with the wall clock after all (the page found its clock fine enough);
     /// `resolution_us` is shown on the chart.
     pub fn use_wall_timing(&mut self, resolution_us: f64) {
-        if let Some(s) = self.sim.as_mut() {
+        if let Some(s) = self
+            .sim
+            .as_mut()
+            .filter(|s| s.settings().timing == crate::sim::settings::Timing::Wall)
+        {
             s.set_wall_timing();
             self.timing = format!("wall clock per solve, resolution {resolution_us:.1} µs");
+            self.resolution_us = resolution_us.max(0.0);
         }
     }
 
@@ -346,6 +378,7 @@ impl WebRun {
             control_period: st.control_period,
             budget_us: st.control_period * 1e6 / st.slowdown,
             timing: self.timing.clone(),
+            resolution_us: self.resolution_us,
             link_lengths,
             signals: s
                 .controller()
