@@ -47,6 +47,10 @@ fn the_papers_claims_on_our_arm() {
     // is the MPC's joint-1 ISE larger than the PI's (our PI rises faster but never settles:
     // a saturated limit cycle, overshoot > 50 %).
     assert!(v(mpc_c, "ise_q2") > v(mpc_u, "ise_q2"));
+    // … nor could any controller within ±36.2 N·m: the ISE-optimal 1 rad move of joint 2 at
+    // that limit (bang-bang, computed on the smallest effective inertia p2 − p3²/p1, friction
+    // ignored) has ISE 0.053 rad²·s; the constrained MPC must not beat that bound.
+    assert!(v(mpc_c, "ise_q2") >= 0.053, "{}", v(mpc_c, "ise_q2"));
     assert!(v(mpc_c, "ise_q1") < v(pi_c, "ise_q1"));
 }
 
