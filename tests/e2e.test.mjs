@@ -346,18 +346,16 @@ test('tuning streams a convergence chart whose best never rises; Apply best fill
   const page = await newPage();
   await page.goto(base + '/?' + tuneQuery(2));
   await page.waitForFunction(() => window.__app);
-  // While it runs, sample the history the chart is drawn from.
-  const seen = [];
-  for (let i = 0; i < 200; i++) {
-    const s = await page.evaluate(() => ({ state: __app.state, n: (__app.tuneHistory || []).length }));
-    seen.push(s.n);
-    if (s.state !== 'tuning' && s.state !== 'idle' && s.state !== 'loading') break;
-    await page.waitForTimeout(25);
-  }
   await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
   const rep = await page.evaluate(() => __app.tune);
   assert.ok(rep, JSON.stringify(await page.evaluate(() => __app.error)));
-  assert.ok(new Set(seen).size >= 3, `history grew while running: ${seen.join(',')}`);
+  // The history the chart is drawn from grew iteration by iteration while the tuner ran
+  // (recorded by the page: sampling it from here raced a fast machine), and the chart was
+  // drawn live at least once before the end.
+  const seen = await page.evaluate(() => __app.tuneSeen);
+  assert.ok(seen.every((n, i) => i === 0 || n >= seen[i - 1]) && seen[seen.length - 1] === 7 && new Set(seen).size >= 3,
+    `history while running: ${seen.join(',')}`);
+  assert.ok(await page.evaluate(() => __app.tuneLiveDraws) >= 1, 'no live draw');
   const best = rep.history.map((h) => h.best_cost);
   assert.equal(best.length, 7);
   for (let i = 1; i < best.length; i++) assert.ok(best[i] <= best[i - 1], `best rose at ${i}: ${best}`);
@@ -399,6 +397,27 @@ test('Stop ends an experiment with its variants still running within 200 ms, and
   assert.equal(await page.evaluate(() => __app.state), 'stopped');
   await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&sim.duration=1&autorun=1');
   assert.equal((await waitEnd(page)).state, 'done');
+  await page.close();
+});
+
+test('a panic inside wasm is reported with its configuration, and the next run works without a reload', async () => {
+  const page = await newPage();
+  // debug_panic_at: the test hook that makes this run panic inside wasm at step 200 (of 1200).
+  await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&sim.duration=4&debug_panic_at=200&autorun=1');
+  const r = await waitEnd(page);
+  assert.ok(r.error, `no error reported: ${JSON.stringify(r)}`);
+  assert.equal(r.error.field, 'panic');
+  assert.match(r.error.message, /forced by the test hook at control step 200 \(crate\/src\/web\/mod\.rs:\d+\)/);
+  assert.ok(!r.error.message.includes('\n'), 'one line');
+  assert.match(r.error.message, /soft-joint \/ pid \/ step with sim\.duration=4;/);
+  assert.match(await page.textContent('#error'), /^panic: the simulation crashed/);
+  // The crashed worker was replaced: Run again, same page, no reload.
+  const before = await page.evaluate(() => __app.runCount);
+  await page.click('#run');
+  await page.waitForFunction((n) => window.__app && window.__app.runCount > n && (['done', 'stopped'].includes(window.__app.state) || window.__app.error), before, { timeout: 60000 });
+  const after = await page.evaluate(() => ({ state: __app.state, error: __app.error }));
+  assert.equal(after.state, 'done', JSON.stringify(after.error));
+  assert.ok(await page.isHidden('#error'));
   await page.close();
 });
 

@@ -48,7 +48,10 @@ if (experimentId !== null && !byId(EXPS, experimentId)) {
   app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
   experimentId = null;
 }
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune']);
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at']);
+// Test hook (end-to-end tests only): the next single run panics inside wasm at this control
+// step, so that the crash report and the recovery can be checked.
+let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
 const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
 let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
 for (const [k] of query.entries()) {
@@ -355,7 +358,9 @@ function run() {
   $('status').textContent = 'Starting…';
   busyUi('running');
   app.summary = null;
-  main.submit({ type: 'run', config: cfg }, onRunMessage).then(onRunEnd);
+  const msg = { type: 'run', config: cfg };
+  if (Number.isInteger(debugPanicAt)) { msg.panicAt = debugPanicAt; debugPanicAt = null; }
+  main.submit(msg, onRunMessage).then(onRunEnd);
 }
 
 function stop() {
@@ -750,6 +755,8 @@ async function startTune() {
   $('status').textContent = `Tuning on ${pool.size} worker${pool.size > 1 ? 's' : ''}…`;
   tuneStop = false;
   app.tune = null;
+  app.tuneSeen = [];
+  app.tuneLiveDraws = 0;
   $('tune-results').hidden = false;
   $('tune-apply').disabled = true;
   $('tune-best').replaceChildren();
@@ -802,6 +809,7 @@ async function startTune() {
     if (rep.history.length && now - lastDrawn > 200) {
       lastDrawn = now;
       conv.draw(rep.history, total);
+      app.tuneLiveDraws += 1;
       const last = rep.history[rep.history.length - 1];
       $('tune-status').textContent = `iteration ${last.iteration} of ${total} · ${rep.evaluations} runs · ${app.tuneStats.rate.toFixed(1)} runs/s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)}`;
       $('progress-fill').style.width = `${Math.min(100, (100 * last.iteration) / total).toFixed(1)}%`;
@@ -810,6 +818,7 @@ async function startTune() {
       if (last.best_cost < best && performance.now() - lastShown > 2000) { best = last.best_cost; lastShown = performance.now(); runBest(); }
     }
     app.tuneHistory = rep.history;
+    app.tuneSeen.push(rep.history.length); // what the chart could draw, iteration by iteration
   }
   if (tuneStop) tuner.stop();
   rep = tuner.report();

@@ -97,8 +97,9 @@ export class Pool {
    *  within `graceMs` is busy in something a message cannot interrupt (building a controller
    *  whose design runs an experiment, such as pi-zn's Ziegler–Nichols search): it is
    *  terminated and replaced, its job resolved as stopped (nothing was simulated yet), so
-   *  Stop answers within the grace in every state. */
-  stopGracefully(graceMs = 100) {
+   *  Stop answers within the grace in every state. 60 ms: a running worker hears the request
+   *  within one 30 ms slice; one still calibrating (40 ms) is replaced, losing no samples. */
+  stopGracefully(graceMs = 60) {
     for (const job of this.queue.splice(0)) job.resolve({ type: 'stopped', job: job.id });
     const asked = this.slots.filter((s) => s.job).map((s) => [s, s.job]);
     for (const [s] of asked) s.w.postMessage({ type: 'stop' });

@@ -3,7 +3,7 @@
 //   about 30 times a second (single runs, experiment variants, the tuner's best run);
 // - 'evaluate': runs a tuning candidate to the end and prices it with the objective.
 // Every message back carries the job id it belongs to.
-import init, { WebRun, evaluate } from './pkg/control_playground.js';
+import init, { WebRun, evaluate, last_panic } from './pkg/control_playground.js';
 
 // The page sends the module it compiled ('init', first message): compiled once, shared by
 // every worker (V8 shares the code, optimised tiers included), instead of each worker
@@ -19,6 +19,21 @@ const SLICE_MS = 30;
 function errorOf(e) {
   if (e && typeof e === 'object' && 'field' in e) return { field: e.field, message: e.message };
   return { field: 'internal', message: String(e && e.message ? e.message : e) };
+}
+
+// A trap in wasm (a Rust panic aborts): the instance is not to be trusted again, so the error
+// is fatal (the pool replaces this worker) and says what panicked and on which configuration.
+function isTrap(e) {
+  return e instanceof WebAssembly.RuntimeError;
+}
+function panicError(e, config) {
+  let what = '';
+  try { what = last_panic(); } catch (_) { /* the instance is gone too */ }
+  const cfg = config ? `${config.plant} / ${config.controller} / ${config.scenario}` + (config.set && config.set.length ? ' with ' + config.set.map(([k, v]) => `${k}=${v}`).join(', ') : '') : 'unknown';
+  return { field: 'panic', message: `the simulation crashed (${what || e.message}) on ${cfg}; its worker was restarted, the next run starts afresh` };
+}
+function failure(e, config) {
+  return isTrap(e) ? { error: panicError(e, config), fatal: true } : { error: errorOf(e) };
 }
 
 // Resolution of performance.now(): the smallest non-zero step seen.
@@ -44,8 +59,9 @@ function startRun(msg) {
   }
   try {
     run = new WebRun(msg.config);
+    if (Number.isInteger(msg.panicAt)) run.debug_panic_at(msg.panicAt);
   } catch (e) {
-    self.postMessage({ type: 'error', job, error: errorOf(e) });
+    self.postMessage({ type: 'error', job, ...failure(e, msg.config) });
     return;
   }
   // Solve times: a single solve here often takes less than the browser's clock step
@@ -80,7 +96,7 @@ function startRun(msg) {
       const summary = run.finish();
       self.postMessage({ type: 'done', job, summary, stopped: stopRequested && running, wall });
     } catch (e) {
-      self.postMessage({ type: 'error', job, error: errorOf(e), fatal: true });
+      self.postMessage({ type: 'error', job, error: isTrap(e) ? panicError(e, msg.config) : errorOf(e), fatal: true });
     }
   };
   loop();
@@ -117,7 +133,7 @@ self.onmessage = async (ev) => {
       const result = evaluate(msg.config, msg.objective);
       self.postMessage({ type: 'evaluated', job: msg.job, result, ms: performance.now() - t0 });
     } catch (e) {
-      self.postMessage({ type: 'error', job: msg.job, error: errorOf(e) });
+      self.postMessage({ type: 'error', job: msg.job, ...failure(e, msg.config) });
     }
     return;
   }

@@ -6,8 +6,10 @@
 //!   plotters measures text through the DOM).
 //! - [`catalog`]: the schema of every plant, controller and scenario for the page's forms.
 //!
-//! Every error crosses the boundary as `{ field, message }`; panics are turned into console
-//! errors by `console_error_panic_hook` (and none are expected: inputs are validated first).
+//! Every error crosses the boundary as `{ field, message }`. A panic (none is expected: inputs
+//! are validated first) aborts the module instance (`panic = "abort"`): its message is kept
+//! for [`last_panic`] and written to the console, and the worker that called in reports it
+//! with the configuration and is replaced (www/worker.js, www/pool.js).
 
 pub mod charts;
 pub mod experiments;
@@ -21,9 +23,31 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
+thread_local! {
+    static LAST_PANIC: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+}
+
 #[wasm_bindgen(start)]
 pub fn start() {
-    console_error_panic_hook::set_once();
+    std::panic::set_hook(Box::new(|info| {
+        // One line, as every error the page shows: "message (file:line)".
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into());
+        let at = info.location().map_or(String::new(), |l| format!(" ({}:{})", l.file(), l.line()));
+        LAST_PANIC.with(|p| p.replace(format!("{}{at}", what.replace('\n', " "))));
+        console_error_panic_hook::hook(info);
+    }));
+}
+
+/// The message of the last panic in this instance ("" if none): read by the worker after a
+/// call trapped, so the page can say what failed.
+#[wasm_bindgen]
+pub fn last_panic() -> String {
+    LAST_PANIC.with(|p| p.borrow().clone())
 }
 
 #[derive(Serialize)]
@@ -255,6 +279,8 @@ pub struct WebRun {
     sent: usize,
     timing: String,
     resolution_us: f64,
+    /// [`Self::debug_panic_at`]'s step.
+    panic_at: Option<usize>,
 }
 
 #[wasm_bindgen]
@@ -277,6 +303,7 @@ impl WebRun {
             sent: 0,
             timing,
             resolution_us: 0.0,
+            panic_at: None,
         })
     }
 
@@ -325,9 +352,21 @@ impl WebRun {
 
     /// Run at most `max_steps` control steps; true while the run goes on.
     pub fn advance(&mut self, max_steps: u32) -> bool {
+        if let Some(k) = self.panic_at {
+            if self.sim.as_ref().is_some_and(|s| s.trace().len() >= k) {
+                panic!("forced by the test hook at control step {k}");
+            }
+        }
         self.sim
             .as_mut()
             .is_some_and(|s| s.advance(max_steps as usize))
+    }
+
+    /// Test hook (the end-to-end tests' `debug_panic_at` link parameter): panic once the run
+    /// has recorded `step` control steps, to check that the page reports a panic and
+    /// recovers from it.
+    pub fn debug_panic_at(&mut self, step: u32) {
+        self.panic_at = Some(step as usize);
     }
 
     pub fn progress(&self) -> f64 {
