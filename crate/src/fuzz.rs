@@ -48,6 +48,15 @@ impl Case {
             && sim.slowdown <= 10.0
     }
 
+    /// [`Self::runnable`] from the configuration's resolved settings, without building it
+    /// (a build can be costly: pi-zn runs its Ziegler–Nichols search).
+    pub fn fits_budget(&self) -> bool {
+        self.config
+            .resolve()
+            .and_then(|r| SimSettings::from_overrides("sim", &r.sim))
+            .is_ok_and(|s| self.runnable(&s))
+    }
+
     /// Fields an error for this case may name: the ids, the keys it sets (as written and in
     /// every namespace), and every parameter of its plant, controller, scenario and sim
     /// settings (a cross-field check names a related parameter).
@@ -323,6 +332,19 @@ fn mutate(rng: &mut StdRng, cfg: &mut RunConfig, pools: &[(&str, Vec<ParamSpec>)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shortcut the wasm test takes must agree with the settings a build resolves.
+    #[test]
+    fn fits_budget_agrees_with_the_built_settings() {
+        let mut both = 0;
+        for c in cases(11, 600).iter().filter(|c| c.config.controller != "pi-zn") {
+            if let Ok(sim) = c.config.build() {
+                assert_eq!(c.fits_budget(), c.runnable(sim.settings()), "{:?}", c.config);
+                both += 1;
+            }
+        }
+        assert!(both > 100, "{both} buildable cases");
+    }
 
     #[test]
     fn the_stream_is_deterministic_and_covers_every_plant_and_controller() {

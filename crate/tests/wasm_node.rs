@@ -259,9 +259,7 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
             continue;
         }
         accepted += 1;
-        if accepted % RUN_EVERY != 0
-            || !case.config.build().is_ok_and(|s| case.runnable(s.settings()))
-        {
+        if accepted % RUN_EVERY != 0 || !case.fits_budget() {
             continue;
         }
         let json = match run_to_end(js) {

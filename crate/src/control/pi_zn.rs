@@ -139,6 +139,36 @@ pub fn supports(info: &PlantInfo) -> Result<(), String> {
     Ok(())
 }
 
+/// Why a search for K_u gave no result.
+#[derive(Debug)]
+pub enum SearchError {
+    /// Over [`SEARCH_BUDGET`]: valid but too long to run (the field to name is
+    /// `controller.test_time`).
+    OverBudget(String),
+    /// No trim at the start, or no oscillation found.
+    Failed(String),
+}
+
+impl std::fmt::Display for SearchError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::OverBudget(m) | Self::Failed(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<String> for SearchError {
+    fn from(m: String) -> Self {
+        Self::Failed(m)
+    }
+}
+
+impl From<&str> for SearchError {
+    fn from(m: &str) -> Self {
+        Self::Failed(m.into())
+    }
+}
+
 /// Growth rate σ of the error extrema and mean half-period of one P-only experiment.
 fn experiment(
     model: &dyn Plant,
@@ -149,7 +179,7 @@ fn experiment(
     dt: f64,
     budget: &mut usize,
     mut record: Option<&mut Vec<f64>>,
-) -> Result<(f64, Option<f64>), String> {
+) -> Result<(f64, Option<f64>), SearchError> {
     let info = model.info();
     // Start at rest at the operating point's outputs, held by the trim input u0.
     let mut y = vec![0.0; info.ny()];
@@ -169,11 +199,11 @@ fn experiment(
     let steps = (p.test_time / period).ceil() as usize;
     let need = steps.saturating_mul(n_sub);
     if need > *budget {
-        return Err(format!(
-            "{OVER_BUDGET}: {steps} control steps × {n_sub} integration steps per trial gain, \
-             {SEARCH_BUDGET} model steps in all per joint; shorten controller.test_time or \
-             lengthen sim.dt"
-        ));
+        return Err(SearchError::OverBudget(format!(
+            "the experiment is over its work budget: {steps} control steps × {n_sub} \
+             integration steps per trial gain, {SEARCH_BUDGET} model steps in all per joint; \
+             shorten controller.test_time or lengthen sim.dt"
+        )));
     }
     *budget -= need;
     let mut rk = Rk4::new(x.len());
@@ -242,7 +272,6 @@ fn experiment(
 /// valid but hopeless request (100 s trials at sim.dt = 1 µs: ~10¹⁰ steps, hours) into an
 /// error that says why, deterministically (it counts steps, not seconds).
 pub const SEARCH_BUDGET: usize = 2_000_000;
-const OVER_BUDGET: &str = "the experiment is over its work budget";
 
 /// Ultimate gain and period of joint `joint` on the discrete loop.
 pub fn ultimate(
@@ -251,7 +280,7 @@ pub fn ultimate(
     p: &PiZnParams,
     period: f64,
     dt: f64,
-) -> Result<Ultimate, String> {
+) -> Result<Ultimate, SearchError> {
     let mut lo = 0.0;
     let mut hi = 1.0;
     let mut left = SEARCH_BUDGET;
@@ -268,9 +297,7 @@ pub fn ultimate(
         hi *= 2.0;
     }
     if !found {
-        return Err(format!(
-            "no ultimate gain up to {hi:.3e}: the loop never became unstable"
-        ));
+        return Err(format!("no ultimate gain up to {hi:.3e}: the loop never became unstable").into());
     }
     for _ in 0..40 {
         let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
@@ -303,7 +330,8 @@ pub fn experiment_trace(
 ) -> Result<Vec<f64>, String> {
     let mut e = Vec::new();
     let mut left = SEARCH_BUDGET;
-    experiment(model, joint, gain, p, period, dt, &mut left, Some(&mut e))?;
+    experiment(model, joint, gain, p, period, dt, &mut left, Some(&mut e))
+        .map_err(|e| e.to_string())?;
     Ok(e)
 }
 
@@ -355,14 +383,11 @@ pub fn build(
     let mut found = Vec::new();
     for j in 0..model.info().ny() {
         let u = ultimate(model, j, &p, ctx.period, ctx.dt).map_err(|e| {
-            ConfigError::new(
-                if e.starts_with(OVER_BUDGET) {
-                    "controller.test_time"
-                } else {
-                    "controller"
-                },
-                format!("Ziegler–Nichols experiment on joint {}: {e}", j + 1),
-            )
+            let field = match e {
+                SearchError::OverBudget(_) => "controller.test_time",
+                SearchError::Failed(_) => "controller",
+            };
+            ConfigError::new(field, format!("Ziegler–Nichols experiment on joint {}: {e}", j + 1))
         })?;
         found.push(u);
     }

@@ -36,10 +36,14 @@ impl Calibration {
     /// Slowest over fastest steady window: how much the machine disturbed the measurement
     /// (1 on a quiet machine; the fit uses the fastest, so a large spread is harmless).
     pub fn spread(&self) -> f64 {
-        let steady = self.window_us.iter().step_by(2);
-        let lo = steady.clone().copied().fold(f64::INFINITY, f64::min);
-        let hi = steady.copied().fold(0.0, f64::max);
+        let hi = self.window_us.iter().step_by(2).copied().fold(0.0, f64::max);
+        let lo = self.steady_us();
         if lo > 0.0 { hi / lo } else { 1.0 }
+    }
+
+    /// µs per solve of the fastest steady window: the time of one warm-started solve.
+    pub fn steady_us(&self) -> f64 {
+        self.window_us.iter().step_by(2).copied().fold(f64::INFINITY, f64::min)
     }
 
     /// The model's time for a solve of `iterations`.
@@ -76,7 +80,6 @@ pub struct Simulation {
     n_steps: usize,
     status: Status,
     trace: Trace,
-    calibrated_solve_us: f64,
     /// The solve-time model [`Self::calibrate`] found, used instead of `sim.timing` (which
     /// stays as configured, so the run reports the user's settings).
     calibrated: Option<Calibration>,
@@ -123,7 +126,6 @@ impl Simulation {
             k: 0,
             n_steps,
             status: Status::Running,
-            calibrated_solve_us: 0.0,
             calibrated: None,
             plant,
             controller,
@@ -211,10 +213,9 @@ impl Simulation {
                 .controller
                 .compute(&m, self.scenario.as_ref(), &mut self.u_new);
             let wall = sw.elapsed_us();
-            let model = |c: &Calibration| c.solve_us(stats.iterations as f64);
             solve_us = self.s.slowdown
                 * match (&self.calibrated, self.s.timing) {
-                    (Some(c), _) => model(c),
+                    (Some(c), _) => c.solve_us(stats.iterations as f64),
                     (None, Timing::Wall) => wall,
                     (None, Timing::Iterations) => {
                         stats.iterations as f64 * self.s.iteration_cost_us
@@ -363,16 +364,16 @@ impl Simulation {
             // spread over the iterations the solves took (a closed-form law takes one).
             cal.fixed_us = ta.min(tb);
         }
-        self.calibrated_solve_us = ta;
         let u0 = self.scenario.initial_input().to_vec();
         self.controller.reset(&self.x, &u0);
         self.calibrated = Some(cal.clone());
         cal
     }
 
-    /// Mean duration of one solve seen by the last [`Self::calibrate`].
+    /// One warm-started solve as the last [`Self::calibrate`] timed it (its fastest steady
+    /// window), in µs; 0 when no calibration is in force.
     pub fn calibrated_solve_us(&self) -> f64 {
-        self.calibrated_solve_us
+        self.calibrated.as_ref().map_or(0.0, Calibration::steady_us)
     }
 
     /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).

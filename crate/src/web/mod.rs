@@ -331,7 +331,7 @@ impl WebRun {
         }
     }
 
-    /// Mean duration of one solve measured by `calibrate`, in µs.
+    /// One warm-started solve as `calibrate` timed it, in µs (0 without a calibration).
     pub fn calibrated_solve_us(&self) -> f64 {
         self.sim.as_ref().map_or(0.0, |s| s.calibrated_solve_us())
     }
