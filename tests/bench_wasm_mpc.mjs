@@ -44,3 +44,30 @@ for (const solver of ['active-set', 'admm']) {
   const q = (p) => s[Math.round((p / 100) * (s.length - 1))];
   console.log(`nmpc-sl, direct-drive, N_p = 20, N_u = 5 (wasm in Node): ${s.length} steps, p50 ${q(50).toFixed(1)} µs, p99 ${q(99).toFixed(1)} µs, max ${s[s.length - 1].toFixed(0)} µs (goal p99 < 250 µs: ${q(99) < 250 ? 'met' : 'NOT met'})`);
 }
+
+// Paper 1's iLQG strategies on the PAM forearm's 1 Hz ±30° sinusoid, 10 s (wasm in Node's V8,
+// the engine of Chromium). Goals: every strategy's max within the 4 ms period, Two-stage's max
+// under 0.4 ms.
+{
+  const strategies = [
+    ['Fine 4ms', 'ilqg-mpc', [['controller.strategy', 'fine-4ms']]],
+    ['Fine 8ms', 'ilqg-mpc', [['controller.strategy', 'fine-8ms']]],
+    ['Coarse 20ms', 'ilqg-mpc', [['controller.strategy', 'coarse-20ms']]],
+    ['Coarse 40ms', 'ilqg-mpc', [['controller.strategy', 'coarse-40ms']]],
+    ['Two-stage', 'two-stage-mpc', []],
+    ['PAM-only', 'ilqg-mpc', [['controller.strategy', 'coarse-20ms'], ['controller.input_off', '1,0']]],
+  ];
+  for (const [name, controller, set] of strategies) {
+    const run = new WebRun({ plant: 'hybrid-pam', controller, scenario: 'sine', set: [...set, ['scenario.frequency', '1'], ['sim.duration', '10']] });
+    run.use_wall_timing(0.001);
+    while (run.advance(1000)) { /* run to the end */ }
+    run.finish();
+    const r = JSON.parse(run.result_json());
+    const s = [...r.solve_time_us].sort((a, b) => a - b);
+    const q = (p) => s[Math.round((p / 100) * (s.length - 1))];
+    const it = r.iterations.reduce((a, b) => a + b, 0) / r.iterations.length;
+    const max = s[s.length - 1];
+    const goal = name === 'Two-stage' ? 400 : 4000;
+    console.log(`ilqg ${name.padEnd(12)} 1 Hz (wasm in Node): p50 ${q(50).toFixed(1)} µs, p99 ${q(99).toFixed(1)} µs, max ${max.toFixed(0)} µs, ${it.toFixed(2)} iterations/solve (goal max < ${goal} µs: ${max < goal ? 'met' : 'NOT met'})`);
+  }
+}

@@ -253,7 +253,10 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   const wasm = readFileSync(join(WWW, 'pkg', readdirSync(join(WWW, 'pkg')).find((f) => f.endsWith('.wasm'))));
   figures.wasm_kb = Math.round(wasm.length / 1024);
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);
-  assert.ok(wasm.length <= 1.5 * 1024 * 1024 && figures.wasm_gzip_kb <= 500, 'wasm size budget');
+  // The budget catches accidental bloat (a debug build, a heavy dependency); it grows with the
+  // papers' controllers: 1267 / 458 KB before paper 1, 1438 / 514 KB with its iLQG MPCs (+90 KB
+  // of solver code, +19 KB of text). What a student waits for is asserted in the first test (ready < 6 s).
+  assert.ok(wasm.length <= 2 * 1024 * 1024 && figures.wasm_gzip_kb <= 640, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
   // The screenshot in README.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'pid', scenario: 'step-sequence' }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
@@ -313,6 +316,38 @@ test('an experiment link runs every variant, overlays them and shows the paper b
   // The bar charts (overshoot; max solve time against the 300 Hz period) are drawn.
   assert.equal(await page.$$eval('#exp-bars canvas', (c) => c.length), 2);
   assert.ok(await colorPixels(page, 'bars-solve_max', '#d62728') > 100, 'control-period line');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('paper 1 from a link: the strategy experiment runs, shows the torque split and matches the CLI', async () => {
+  const page = await newPage();
+  // The reproducible clock, so that deadline emulation gives the CLI's numbers exactly.
+  await page.goto(base + '/?experiment=paper1-fig8&sim.duration=4&sim.timing=iterations&autorun=1');
+  const r = await waitEnd(page, 180000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const legend = await page.$$eval('#legend li', (li) => li.map((l) => l.textContent.trim()));
+  assert.deepEqual(legend, ['Two-stage @ 0.25 Hz', 'PAM-only @ 0.25 Hz', 'Two-stage @ 0.5 Hz', 'PAM-only @ 0.5 Hz', 'Two-stage @ 1 Hz', 'PAM-only @ 1 Hz']);
+  const cli = cliJson(['experiment', 'run', 'paper1-fig8', '--set', 'sim.duration=4', '--set', 'sim.timing=iterations']);
+  const cols = cli.summary.columns.map((c) => c.key);
+  const shown = await page.$$eval('#exp-summary td[data-value]', (tds) => tds.map((td) => [td.dataset.variant, td.dataset.column, Number(td.dataset.value)]));
+  let compared = 0;
+  for (const [variant, column, value] of shown) {
+    const row = cli.summary.rows.find((rr) => rr[0] === variant);
+    assert.equal(value, row[cols.indexOf(column)], `${variant} ${column}`);
+    compared++;
+  }
+  assert.equal(compared, 36);
+  // The torque split: the motor's share is small but not zero with the hybrid, zero without.
+  const share = Object.fromEntries(shown.filter(([, c]) => c === 'share_m').map(([v, , x]) => [v, x]));
+  for (const f of ['0.25', '0.5', '1']) {
+    assert.ok(share[`Two-stage @ ${f} Hz`] > 0.05 && share[`Two-stage @ ${f} Hz`] < 0.3, JSON.stringify(share));
+    assert.equal(share[`PAM-only @ ${f} Hz`], 0);
+  }
+  // Each variant's actuator torques (τ_p and τ_m) on the torque chart, and the commands offered.
+  for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-inputs', hex) > 100, `torques of ${hex}`);
+  const kinds = await page.$$eval('#extra-kind option', (o) => o.map((x) => x.value));
+  assert.ok(kinds.includes('commands'), kinds.join());
   assert.deepEqual(page.errors, []);
   await page.close();
 });

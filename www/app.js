@@ -244,6 +244,8 @@ function extraKinds() {
   if (plantIds.some((p) => byId(CAT.plants, p).has_tip)) kinds.push(['xy', 'tip path x–y']);
   // Controllers name their signals when they run: offered once a run has reported some.
   if (signalsSeen || query.get('chart') === 'signals') kinds.push(['signals', 'controller signals']);
+  // Where the inputs are not the torques (volts, pressures), the commands get a chart too.
+  if (plantIds.some((p) => byId(CAT.plants, p).inputs.some((i) => i.unit !== 'N·m'))) kinds.push(['commands', 'actuator commands']);
   kinds.push(['none', 'none']);
   return kinds;
 }
@@ -263,7 +265,7 @@ function setExtra() {
   const kind = $('extra-kind').value;
   charts.set_extra(kind);
   $('chart-extra').hidden = kind === 'none';
-  $('extra-note').textContent = { phase: 'each joint’s angle against its rate', xy: 'dashed: the reference path', signals: 'values the controller reports at every step', none: '' }[kind] || '';
+  $('extra-note').textContent = { phase: 'each joint’s angle against its rate', xy: 'dashed: the reference path', signals: 'values the controller reports at every step', commands: 'what the controller sent each actuator, after its limits (the torque chart shows what they produced)', none: '' }[kind] || '';
   scheduleDraw();
 }
 

@@ -237,6 +237,7 @@ impl RunConfig {
             model,
             period: sim.control_period,
             dt: sim.dt,
+            model_overrides: model_o,
         };
         let ctrl = control::build(&self.controller, ctx, &r.controller)?;
         Ok(Simulation::new(truth, ctrl, scen, sim))

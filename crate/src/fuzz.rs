@@ -36,6 +36,9 @@ pub struct Case {
 
 /// Longest run the robustness tests simulate, in control steps.
 pub const MAX_RUN_STEPS: f64 = 400.0;
+/// Most control steps × iLQG horizon RK4 steps they simulate (~10 s of iLQG work at ~3
+/// iterations per solve).
+pub const MAX_ILQG_WORK: f64 = 40_000.0;
 /// Most integration sub-steps they simulate.
 pub const MAX_RUN_SUBSTEPS: f64 = 20_000.0;
 
@@ -43,9 +46,48 @@ impl Case {
     /// Whether an accepted configuration fits the tests' work budget. A configuration over it
     /// is valid but only built, not run: a 3 600 s run at 1 MHz is not a hang, just long.
     pub fn runnable(&self, sim: &SimSettings) -> bool {
-        sim.duration / sim.control_period <= MAX_RUN_STEPS
+        let steps = sim.duration / sim.control_period;
+        steps <= MAX_RUN_STEPS
             && sim.duration / sim.dt <= MAX_RUN_SUBSTEPS
             && sim.slowdown <= 10.0
+            && steps * self.ilqg_stage_steps() <= MAX_ILQG_WORK
+    }
+
+    /// RK4 steps over the horizon(s) of one solve, for the iLQG controllers (0 for others):
+    /// their cost per step grows with N × substeps, unlike the other controllers'.
+    fn ilqg_stage_steps(&self) -> f64 {
+        let Ok(r) = self.config.resolve() else {
+            return 0.0;
+        };
+        let get = |k: &str, d: f64| {
+            r.controller
+                .iter()
+                .rev()
+                .find(|(key, _)| key == k)
+                .and_then(|(_, v)| v.parse::<f64>().ok())
+                .unwrap_or(d)
+        };
+        let sub = get("substeps", 1.0);
+        match self.config.controller.as_str() {
+            "ilqg-mpc" => {
+                let n = match r
+                    .controller
+                    .iter()
+                    .rev()
+                    .find(|(k, _)| k == "strategy")
+                    .map(|(_, v)| v.as_str())
+                {
+                    Some("fine-4ms") => 50.0,
+                    Some("fine-8ms") => 25.0,
+                    Some("coarse-20ms") => 10.0,
+                    Some("coarse-40ms") => 5.0,
+                    _ => get("horizon", 10.0),
+                };
+                n * sub
+            }
+            "two-stage-mpc" => (get("coarse_horizon", 10.0) + get("fine_horizon", 20.0)) * sub,
+            _ => 0.0,
+        }
     }
 
     /// [`Self::runnable`] from the configuration's resolved settings, without building it
@@ -186,7 +228,9 @@ fn in_range(rng: &mut StdRng, spec: &ParamSpec) -> String {
         ParamKind::Integer { min, max } => {
             // Favour small integers: horizons and iteration limits set the work per step.
             let hi = max.min(min + 60.0);
-            let v = real(rng, min.max(1.0), hi.max(1.0)).round().clamp(*min, *max);
+            let v = real(rng, min.max(1.0), hi.max(1.0))
+                .round()
+                .clamp(*min, *max);
             format!("{v}")
         }
         ParamKind::Bool => rng.random_bool(0.5).to_string(),
@@ -202,9 +246,30 @@ fn in_range(rng: &mut StdRng, spec: &ParamSpec) -> String {
 }
 
 const BAD_VALUES: &[&str] = &[
-    "NaN", "nan", "inf", "-inf", "1e308", "-1e308", "1e400", "", " ", "garbage", "0x10", "1,2,,3",
-    "[1,2", "true", "-1", "0", "-0", "1e-320", "ünïcødé ✓", "١٢٣", "1;rm -rf /", "null",
-    "{\"a\":1}", "\u{0}",
+    "NaN",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "1e400",
+    "",
+    " ",
+    "garbage",
+    "0x10",
+    "1,2,,3",
+    "[1,2",
+    "true",
+    "-1",
+    "0",
+    "-0",
+    "1e-320",
+    "ünïcødé ✓",
+    "١٢٣",
+    "1;rm -rf /",
+    "null",
+    "{\"a\":1}",
+    "\u{0}",
 ];
 
 /// Apply one mutation; returns what it did.
@@ -250,15 +315,30 @@ fn mutate(rng: &mut StdRng, cfg: &mut RunConfig, pools: &[(&str, Vec<ParamSpec>)
             // Wrong vector length.
             let (k, _) = pick_key(rng);
             let n = *[0usize, 1, 2, 3, 7, 64].choose(rng).expect("lengths");
-            let v = (0..n).map(|i| format!("{}", 0.1 * i as f64)).collect::<Vec<_>>().join(",");
+            let v = (0..n)
+                .map(|i| format!("{}", 0.1 * i as f64))
+                .collect::<Vec<_>>()
+                .join(",");
             cfg.set.push((k.clone(), v.clone()));
             format!("{k}=[{n} elements]")
         }
         7 => {
             // Unknown, ambiguous, unnamespaced or malformed keys.
             let k = [
-                "plant.nope", "controller.", ".kp", "kp", "duration", "seed", "i1", "x.y.z", "",
-                "sim", "ünï.cødé", "plant..m", "SIM.DURATION", "sim.duration ",
+                "plant.nope",
+                "controller.",
+                ".kp",
+                "kp",
+                "duration",
+                "seed",
+                "i1",
+                "x.y.z",
+                "",
+                "sim",
+                "ünï.cødé",
+                "plant..m",
+                "SIM.DURATION",
+                "sim.duration ",
             ]
             .choose(rng)
             .expect("keys")
@@ -337,9 +417,17 @@ mod tests {
     #[test]
     fn fits_budget_agrees_with_the_built_settings() {
         let mut both = 0;
-        for c in cases(11, 600).iter().filter(|c| c.config.controller != "pi-zn") {
+        for c in cases(11, 600)
+            .iter()
+            .filter(|c| c.config.controller != "pi-zn")
+        {
             if let Ok(sim) = c.config.build() {
-                assert_eq!(c.fits_budget(), c.runnable(sim.settings()), "{:?}", c.config);
+                assert_eq!(
+                    c.fits_budget(),
+                    c.runnable(sim.settings()),
+                    "{:?}",
+                    c.config
+                );
                 both += 1;
             }
         }

@@ -89,9 +89,29 @@ pub struct Metrics {
     /// cost_error_weight · Σ ISE + cost_input_weight · Σ ∫u².
     pub cost: f64,
     pub solve_time: SolveTimeStats,
+    /// Per actuator torque ([`crate::plant::PlantInfo::torques`]).
+    #[serde(default)]
+    pub torques: Vec<TorqueMetrics>,
+    /// Σ over the control steps of the controller's stage cost at the true state and the
+    /// applied command (paper 1's accumulated cost, Fig. 3b); absent for controllers
+    /// without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub running_cost: Option<f64>,
     /// Tip tracking, for plants with forward kinematics (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<TipMetrics>,
+}
+
+/// How much one actuator torque contributed (paper 1, Fig. 8a).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct TorqueMetrics {
+    pub name: String,
+    /// Mean |τ| over the run (N·m).
+    pub mean_abs: f64,
+    /// RMS τ (N·m).
+    pub rms: f64,
+    /// ∫|τ| dt over Σ of all the plant's actuator torques' ∫|τ| dt.
+    pub share: f64,
 }
 
 /// Tip distance to the reference tip over a trace, if the plant has forward kinematics.
@@ -294,7 +314,30 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
         .collect();
     cost += s.cost_input_weight * input_energy.iter().sum::<f64>();
     let absmax = |c: &Vec<f64>| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mean = |c: &Vec<f64>, f: &dyn Fn(f64) -> f64| {
+        if c.is_empty() {
+            0.0
+        } else {
+            c.iter().map(|v| f(*v)).sum::<f64>() / c.len() as f64
+        }
+    };
+    let abs_means: Vec<f64> = trace.torque.iter().map(|c| mean(c, &|v| v.abs())).collect();
+    let total: f64 = abs_means.iter().sum();
+    let torques = trace
+        .torque
+        .iter()
+        .zip(&info.torques)
+        .zip(&abs_means)
+        .map(|((c, sig), &m)| TorqueMetrics {
+            name: sig.name.to_string(),
+            mean_abs: m,
+            rms: mean(c, &|v| v * v).sqrt(),
+            share: if total > 0.0 { m / total } else { 0.0 },
+        })
+        .collect();
     Metrics {
+        torques,
+        running_cost: (!trace.running_cost.is_empty()).then(|| trace.running_cost.iter().sum()),
         outputs,
         input_max: trace.input.iter().map(absmax).collect(),
         command_max: if trace.command.is_empty() {

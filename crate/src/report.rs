@@ -12,6 +12,8 @@ pub struct Names {
     pub state: Vec<&'static str>,
     pub input: Vec<&'static str>,
     pub output: Vec<&'static str>,
+    /// Actuator torques (N·m; `PlantInfo::torques`).
+    pub torque: Vec<&'static str>,
     /// The controller's per-step signals (absent from the JSON when it reports none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub signals: Vec<&'static str>,
@@ -57,6 +59,7 @@ impl RunResult {
                 state: info.states.iter().map(|s| s.name).collect(),
                 input: info.inputs.iter().map(|s| s.name).collect(),
                 output: info.outputs.iter().map(|s| s.name).collect(),
+                torque: info.torques.iter().map(|s| s.name).collect(),
                 signals,
             },
             trace,
@@ -92,6 +95,7 @@ impl RunResult {
             "reference": Self::rows(&self.trace.reference, n),
             "input": Self::rows(&self.trace.input, n),
             "command": Self::rows(&self.trace.command, n),
+            "torque": Self::rows(&self.trace.torque, n),
             "solve_time_us": self.trace.solve_time_us,
             "iterations": self.trace.iterations,
             "unsolved": self.trace.unsolved,
@@ -101,12 +105,15 @@ impl RunResult {
         if !self.trace.signals.is_empty() {
             v["signals"] = json!(Self::rows(&self.trace.signals, n));
         }
+        if !self.trace.running_cost.is_empty() {
+            v["running_cost"] = json!(self.trace.running_cost);
+        }
         v
     }
 
     /// CSV with the JSON's columns: t, states, outputs (y_), references (r_), inputs, the
-    /// controller's commands before saturation (cmd_), solve time, iterations, unsolved (1
-    /// where the controller's optimisation did not solve), then the controller's signals.
+    /// controller's commands before saturation (cmd_), the actuator torques (torque_), solve time, iterations, unsolved (1 where the controller's
+    /// optimisation did not solve), the controller's signals, then its running cost if any.
     pub fn to_csv(&self) -> String {
         let mut head = vec!["t".to_string()];
         head.extend(self.names.state.iter().map(|s| s.to_string()));
@@ -114,16 +121,28 @@ impl RunResult {
         head.extend(self.names.output.iter().map(|s| format!("r_{s}")));
         head.extend(self.names.input.iter().map(|s| s.to_string()));
         head.extend(self.names.input.iter().map(|s| format!("cmd_{s}")));
+        head.extend(self.names.torque.iter().map(|s| format!("torque_{s}")));
         head.push("solve_time_us".into());
         head.push("iterations".into());
         head.push("unsolved".into());
         head.extend(self.names.signals.iter().map(|s| s.to_string()));
+        let has_cost = !self.trace.running_cost.is_empty();
+        if has_cost {
+            head.push("running_cost".into());
+        }
         let mut out = head.join(",");
         out.push('\n');
         let tr = &self.trace;
         for k in 0..tr.len() {
             let mut row = vec![tr.t[k]];
-            for cols in [&tr.state, &tr.output, &tr.reference, &tr.input, &tr.command] {
+            for cols in [
+                &tr.state,
+                &tr.output,
+                &tr.reference,
+                &tr.input,
+                &tr.command,
+                &tr.torque,
+            ] {
                 row.extend(cols.iter().map(|c| c[k]));
             }
             row.push(tr.solve_time_us[k]);
@@ -131,6 +150,12 @@ impl RunResult {
             line.push(tr.iterations[k].to_string());
             line.push((tr.unsolved[k] as u8).to_string());
             line.extend(tr.signals.iter().map(|c| format!("{}", c[k])));
+            if has_cost {
+                line.push(format!(
+                    "{}",
+                    tr.running_cost.get(k).copied().unwrap_or(f64::NAN)
+                ));
+            }
             out.push_str(&line.join(","));
             out.push('\n');
         }

@@ -14,6 +14,8 @@
 //! | `input_energy` | ∫u² dt per input |
 //! | `max_input`, `max_command` | largest \|u\| applied / asked for before the limits, per input (the largest over the inputs without `@`) |
 //! | `cost` | the run's accumulated cost (`sim.cost_*_weight`) |
+//! | `running_cost` | Σ of the controller's own stage cost over the run (paper 1's eq. (12a) accumulated, Fig. 3b) |
+//! | `torque_mean_abs`, `torque_share` | per actuator torque (`tau_p`, `tau_m`): mean \|τ\|, and its share of all actuators' ∫\|τ\| (paper 1, Fig. 8a); summed without `@` |
 //! | `tip_max_error`, `tip_rms_error` | a planar arm's tip distance to the reference tip (m) |
 //! | `solve_time.mean_us`, `.p50_us`, `.p99_us`, `.max_us`, `.deadline_misses` | solve-time statistics |
 //!
@@ -45,6 +47,9 @@ enum Quantity {
     SolveP99,
     SolveMax,
     DeadlineMisses,
+    TorqueMeanAbs,
+    TorqueShare,
+    RunningCost,
 }
 
 const NAMES: &[(&str, Quantity)] = &[
@@ -69,6 +74,9 @@ const NAMES: &[(&str, Quantity)] = &[
     ("solve_time.p99_us", Quantity::SolveP99),
     ("solve_time.max_us", Quantity::SolveMax),
     ("solve_time.deadline_misses", Quantity::DeadlineMisses),
+    ("torque_mean_abs", Quantity::TorqueMeanAbs),
+    ("torque_share", Quantity::TorqueShare),
+    ("running_cost", Quantity::RunningCost),
 ];
 
 /// Every metric name a selector accepts (for error messages and the page's objective help).
@@ -166,6 +174,24 @@ impl Selector {
         let st = &m.solve_time;
         Ok(match self.q {
             Quantity::Cost => m.cost,
+            Quantity::RunningCost => m.running_cost.ok_or_else(|| {
+                format!(
+                    "{}: this controller has no stage cost to accumulate",
+                    self.text
+                )
+            })?,
+            Quantity::TorqueMeanAbs | Quantity::TorqueShare => {
+                let idx = pick(m.torques.len(), &|i| m.torques[i].name.clone())?;
+                idx.iter()
+                    .map(|&i| {
+                        if self.q == Quantity::TorqueShare {
+                            m.torques[i].share
+                        } else {
+                            m.torques[i].mean_abs
+                        }
+                    })
+                    .sum()
+            }
             Quantity::TipMax | Quantity::TipRms => {
                 let t = m.tip.as_ref().ok_or_else(|| {
                     format!("{}: the plant has no tip (forward kinematics)", self.text)
@@ -233,7 +259,11 @@ impl Quantity {
     fn per_input(self) -> bool {
         matches!(
             self,
-            Quantity::InputEnergy | Quantity::MaxInput | Quantity::MaxCommand
+            Quantity::InputEnergy
+                | Quantity::MaxInput
+                | Quantity::MaxCommand
+                | Quantity::TorqueMeanAbs
+                | Quantity::TorqueShare
         )
     }
     fn per_step(self) -> bool {
@@ -304,8 +334,38 @@ mod tests {
                 deadline_misses: 3,
                 ..Default::default()
             },
+            torques: vec![
+                crate::metrics::TorqueMetrics {
+                    name: "tau_p".into(),
+                    mean_abs: 1.5,
+                    rms: 2.0,
+                    share: 0.75,
+                },
+                crate::metrics::TorqueMetrics {
+                    name: "tau_m".into(),
+                    mean_abs: 0.5,
+                    rms: 0.6,
+                    share: 0.25,
+                },
+            ],
+            running_cost: None,
             tip: None,
         }
+    }
+
+    #[test]
+    fn torque_and_running_cost_selectors() {
+        let mut m = metrics();
+        let v = |m: &Metrics, s: &str| Selector::parse(s).unwrap().value(m, &["tm1", "tm2"]);
+        assert_eq!(v(&m, "torque_share@tau_m").unwrap(), 0.25);
+        assert_eq!(v(&m, "torque_mean_abs@1").unwrap(), 0.5);
+        assert_eq!(v(&m, "torque_mean_abs").unwrap(), 2.0);
+        assert!(v(&m, "torque_share@tau_x")
+            .unwrap_err()
+            .contains("tau_p, tau_m"));
+        assert!(v(&m, "running_cost").unwrap_err().contains("no stage cost"));
+        m.running_cost = Some(12.5);
+        assert_eq!(v(&m, "running_cost").unwrap(), 12.5);
     }
 
     #[test]

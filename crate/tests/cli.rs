@@ -47,6 +47,8 @@ fn list_describes_everything() {
             "ctc-predictive",
             "lqr",
             "mpc-linear",
+            "ilqg-mpc",
+            "two-stage-mpc",
             "nmpc-sl"
         ]
     );
@@ -138,7 +140,7 @@ fn csv_has_the_same_columns() {
     let mut lines = out.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,cmd_P_D0,cmd_P_D1,solve_time_us,iterations,unsolved"
+        "t,theta,theta_dot,P0,P1,z,y_theta,r_theta,P_D0,P_D1,cmd_P_D0,cmd_P_D1,torque_tau,solve_time_us,iterations,unsolved"
     );
     assert_eq!(lines.filter(|l| !l.is_empty()).count(), 31); // 0.1 s at 300 Hz, both ends
 }
@@ -169,7 +171,11 @@ fn linearize_pendulum_upright() {
     for (plant, v) in [("triple-pendulum", &up), ("direct-drive", &v)] {
         let p = (control_playground::plant::entry(plant).unwrap().build)(&[]).unwrap();
         let num = |k: &str| -> Vec<f64> {
-            v[k].as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect()
+            v[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|e| e.as_f64().unwrap())
+                .collect()
         };
         let (x, u) = (num("x"), num("u"));
         let d = vec![0.0; p.info().nd()];
@@ -779,8 +785,17 @@ fn tune_errors_name_the_option() {
 #[test]
 fn export_qp_of_paper5s_nmpc_sl() {
     let (code, out, err) = cli(&[
-        "export-qp", "--plant", "direct-drive", "--controller", "nmpc-sl", "--scenario", "multi-step",
-        "--step", "40", "--set", "controller.du_max=60,10",
+        "export-qp",
+        "--plant",
+        "direct-drive",
+        "--controller",
+        "nmpc-sl",
+        "--scenario",
+        "multi-step",
+        "--step",
+        "40",
+        "--set",
+        "controller.du_max=60,10",
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -790,10 +805,24 @@ fn export_qp_of_paper5s_nmpc_sl() {
     assert_eq!(v["status"], "solved");
     assert_eq!(v["step"], 40);
     // The solution meets its rows.
-    let x: Vec<f64> = v["x"].as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect();
+    let x: Vec<f64> = v["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_f64().unwrap())
+        .collect();
     for (i, row) in v["A"].as_array().unwrap().iter().enumerate() {
-        let ax: f64 = row.as_array().unwrap().iter().zip(&x).map(|(a, x)| a.as_f64().unwrap() * x).sum();
-        assert!(ax >= v["l"][i].as_f64().unwrap() - 1e-7 && ax <= v["u"][i].as_f64().unwrap() + 1e-7, "row {i}");
+        let ax: f64 = row
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(&x)
+            .map(|(a, x)| a.as_f64().unwrap() * x)
+            .sum();
+        assert!(
+            ax >= v["l"][i].as_f64().unwrap() - 1e-7 && ax <= v["u"][i].as_f64().unwrap() + 1e-7,
+            "row {i}"
+        );
     }
 }
 
@@ -814,10 +843,13 @@ fn every_readme_command_and_link_works_as_written() {
         assert_eq!(code, 0, "README: `{line}` failed: {err}");
         if args.contains(&"csv") {
             let header = out.lines().next().unwrap_or_default();
-            assert!(header.split(',').count() > 2 && out.lines().count() > 1, "`{line}`: not CSV");
+            assert!(
+                header.split(',').count() > 2 && out.lines().count() > 1,
+                "`{line}`: not CSV"
+            );
         } else {
-            let v: serde_json::Value = serde_json::from_str(&out)
-                .unwrap_or_else(|e| panic!("`{line}`: not JSON ({e})"));
+            let v: serde_json::Value =
+                serde_json::from_str(&out).unwrap_or_else(|e| panic!("`{line}`: not JSON ({e})"));
             if args[0] == "run" {
                 assert_eq!(v["status"]["finished"], true, "`{line}`: {}", v["status"]);
             }

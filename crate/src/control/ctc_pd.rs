@@ -82,7 +82,11 @@ impl CtcLaw {
         } else {
             u.fill(f64::NAN); // the runner reports a non-finite command
         }
-        SolveStats { iterations: 1, unsolved: false }
+        SolveStats {
+            iterations: 1,
+            unsolved: false,
+            work: 0.0,
+        }
     }
 }
 

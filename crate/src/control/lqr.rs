@@ -66,7 +66,11 @@ impl Controller for Lqr {
         self.cmd += self.s.rows(nx, self.u_op.len());
         self.cmd.gemv(-1.0, &self.k, &self.ex, 1.0);
         u.copy_from_slice(self.cmd.as_slice());
-        SolveStats { iterations: 1, unsolved: false }
+        SolveStats {
+            iterations: 1,
+            unsolved: false,
+            work: 0.0,
+        }
     }
 
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {

@@ -4,11 +4,14 @@
 
 pub mod ctc_pd;
 pub mod ctc_predictive;
+pub mod ilqg_mpc;
 pub mod lqr;
 pub mod mpc_linear;
 pub mod nmpc_sl;
 pub mod pi_zn;
 pub mod pid;
+pub mod plant_ocp;
+pub mod two_stage_mpc;
 
 use crate::params::{ConfigError, ParamSpec, Params};
 use crate::plant::{Plant, PlantInfo};
@@ -31,6 +34,22 @@ pub struct SolveStats {
     /// numerically failed QP): the command is its fallback (it says which), and the trace
     /// and the metrics count the step.
     pub unsolved: bool,
+    /// What the deterministic clock (`sim.timing = iterations`) and the calibrated solve-time
+    /// model charge, in iteration-equivalents; 0 means `iterations`. Controllers whose
+    /// iterations differ in size report it (iLQG: stage passes × variables, so a 50-stage
+    /// iteration costs ten times a 5-stage one).
+    pub work: f64,
+}
+
+impl SolveStats {
+    /// The work the clock charges.
+    pub fn charged(&self) -> f64 {
+        if self.work > 0.0 {
+            self.work
+        } else {
+            self.iterations as f64
+        }
+    }
 }
 
 pub trait Controller: Send {
@@ -39,6 +58,11 @@ pub trait Controller: Send {
     fn reset(&mut self, x0: &[f64], u0: &[f64]);
     /// Command u for the measurement and reference (u is pre-filled with the last command).
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats;
+    /// Untimed work before the first control step, as a real controller does before it is
+    /// switched on (an MPC's first, cold solve, run to convergence so that the first timed
+    /// solve is warm-started like every later one). The runner calls it once per run with the
+    /// first measurement.
+    fn prepare(&mut self, _m: &Measurement, _r: &dyn Reference) {}
     /// Resolved settings and derived values (gains found by tuning, Riccati gains).
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value>;
     /// Names of the per-step signals this controller reports (a sliding variable, a QP's
@@ -49,6 +73,11 @@ pub trait Controller: Send {
     }
     /// The signals after the last `compute`, one value per name.
     fn signals(&self, _out: &mut [f64]) {}
+    /// The controller's own stage cost of a state and an applied command at reference r (the
+    /// runner records it with the true state every step; paper 1 accumulates eq. (12a) so).
+    fn running_cost(&mut self, _x: &[f64], _u: &[f64], _r: &crate::sim::RefSample) -> Option<f64> {
+        None
+    }
     /// Downcasting hook for tools that inspect a controller.
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         None
@@ -56,6 +85,11 @@ pub trait Controller: Send {
     /// The QP solved at the last step, exactly as solved (`export-qp`), for controllers
     /// that solve one.
     fn qp_export(&self) -> Option<mpc_linear::QpExport> {
+        None
+    }
+    /// The optimal control problem solved at the last step and its solution (`export-ocp`),
+    /// for controllers that solve one by iLQG.
+    fn ocp_export(&self) -> Option<serde_json::Value> {
         None
     }
 }
@@ -68,6 +102,16 @@ pub struct ControlContext {
     pub period: f64,
     /// RK4 step for any internal simulation of the model (as the runner's `sim.dt`).
     pub dt: f64,
+    /// The overrides `model` was built from, for controllers that need another copy of it
+    /// (the two stages of `two-stage-mpc` each own one).
+    pub model_overrides: Vec<(String, String)>,
+}
+
+impl ControlContext {
+    /// Another copy of the controller's model.
+    pub fn another_model(&self) -> Result<Box<dyn Plant>, ConfigError> {
+        crate::plant::build(self.model.info().id, &self.model_overrides)
+    }
 }
 
 /// A registry entry: one per controller id.
@@ -140,6 +184,20 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
         specs: mpc_linear::MpcLinearParams::specs,
         supports: any_plant,
         build: mpc_linear::build,
+    },
+    ControllerEntry {
+        id: "ilqg-mpc",
+        name: "Nonlinear MPC by iLQG / box-DDP (paper 1; Table 1 strategies)",
+        specs: ilqg_mpc::IlqgMpcParams::specs,
+        supports: any_plant,
+        build: ilqg_mpc::build,
+    },
+    ControllerEntry {
+        id: "two-stage-mpc",
+        name: "Two-stage iLQG MPC by singular perturbation (paper 1)",
+        specs: two_stage_mpc::TwoStageParams::specs,
+        supports: two_stage_mpc::supports,
+        build: two_stage_mpc::build,
     },
     ControllerEntry {
         id: "nmpc-sl",

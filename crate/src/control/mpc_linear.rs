@@ -751,7 +751,11 @@ impl Controller for MpcLinear {
         let (q, l, uu) = self.vectors(m, r, period);
         if self.solver.update(&q, &l, &uu).is_err() {
             u.fill(f64::NAN);
-            return SolveStats { iterations: 0, unsolved: true };
+            return SolveStats {
+                iterations: 0,
+                unsolved: true,
+                work: 0.0,
+            };
         }
         let nc = self.d.layout.nc;
         if let Some((xa, y)) = &self.warm {
@@ -810,6 +814,7 @@ impl Controller for MpcLinear {
         SolveStats {
             iterations: it.max(1),
             unsolved: self.held,
+            work: 0.0,
         }
     }
 
@@ -824,6 +829,8 @@ impl Controller for MpcLinear {
         Some(self)
     }
 
+    // The exports serve the CLI only (keeps them out of the page's wasm).
+    #[cfg(not(target_arch = "wasm32"))]
     fn qp_export(&self) -> Option<QpExport> {
         self.export()
     }

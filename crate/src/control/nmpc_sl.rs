@@ -379,6 +379,7 @@ impl Controller for NmpcSl {
         SolveStats {
             iterations: (iterations as u32).max(1),
             unsolved: self.held,
+            work: 0.0,
         }
     }
 
@@ -418,6 +419,8 @@ impl Controller for NmpcSl {
         out[4] = self.excess;
     }
 
+    // The exports serve the CLI only (keeps them out of the page's wasm).
+    #[cfg(not(target_arch = "wasm32"))]
     fn qp_export(&self) -> Option<QpExport> {
         self.export()
     }

@@ -97,10 +97,10 @@ impl Lock {
             return;
         }
         // Sensitivity of ẋ to a torque on each locked joint (exact: one dual evaluation each).
-        use num_dual::Dual64;
-        let dual = |v: &[f64]| v.iter().map(|&a| Dual64::from(a)).collect::<Vec<_>>();
+        use crate::jet::Jet;
+        let dual = |v: &[f64]| v.iter().map(|&a| Jet::constant(a)).collect::<Vec<_>>();
         let (xd, mut ud, mut dd) = (dual(x), dual(u), dual(d));
-        let mut out = vec![Dual64::from(0.0); x.len()];
+        let mut out = vec![Jet::constant(0.0); x.len()];
         let mut cols = Vec::with_capacity(n);
         for &(_, c) in &self.joints {
             let w = if ch == Channel::Inputs {
@@ -108,15 +108,15 @@ impl Lock {
             } else {
                 &mut dd
             };
-            w[c].eps = 1.0;
-            model.f_dual(&xd, &ud, &dd, &mut out);
-            cols.push(out.iter().map(|o| o.eps).collect::<Vec<f64>>());
+            w[c].eps[0] = 1.0;
+            model.f_jet(&xd, &ud, &dd, &mut out);
+            cols.push(out.iter().map(|o| o.eps[0]).collect::<Vec<f64>>());
             let w = if ch == Channel::Inputs {
                 &mut ud
             } else {
                 &mut dd
             };
-            w[c].eps = 0.0;
+            w[c].eps[0] = 0.0;
         }
         let mut s_ll: Vec<f64> = (0..n * n)
             .map(|i| cols[i % n][self.joints[i / n].0])
@@ -297,7 +297,9 @@ pub fn ultimate(
         hi *= 2.0;
     }
     if !found {
-        return Err(format!("no ultimate gain up to {hi:.3e}: the loop never became unstable").into());
+        return Err(
+            format!("no ultimate gain up to {hi:.3e}: the loop never became unstable").into(),
+        );
     }
     for _ in 0..40 {
         let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
@@ -349,7 +351,11 @@ impl Controller for PiZn {
     }
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         self.loops.compute(m, r, u);
-        SolveStats { iterations: 1, unsolved: false }
+        SolveStats {
+            iterations: 1,
+            unsolved: false,
+            work: 0.0,
+        }
     }
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut j = self.p.to_json();
@@ -387,7 +393,10 @@ pub fn build(
                 SearchError::OverBudget(_) => "controller.test_time",
                 SearchError::Failed(_) => "controller",
             };
-            ConfigError::new(field, format!("Ziegler–Nichols experiment on joint {}: {e}", j + 1))
+            ConfigError::new(
+                field,
+                format!("Ziegler–Nichols experiment on joint {}: {e}", j + 1),
+            )
         })?;
         found.push(u);
     }
@@ -499,6 +508,8 @@ mod oscillation_tests {
             .expect("over the budget");
         assert_eq!(e.field, "controller.test_time", "{e}");
         // The default experiment is far inside it.
-        assert!(crate::config::RunConfig::new("scara", "pi-zn", "step").build().is_ok());
+        assert!(crate::config::RunConfig::new("scara", "pi-zn", "step")
+            .build()
+            .is_ok());
     }
 }

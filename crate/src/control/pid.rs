@@ -138,7 +138,11 @@ impl Controller for Pid {
     }
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         self.loops.compute(m, r, u);
-        SolveStats { iterations: 1, unsolved: false }
+        SolveStats {
+            iterations: 1,
+            unsolved: false,
+            work: 0.0,
+        }
     }
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         self.p.to_json()

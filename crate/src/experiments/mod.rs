@@ -12,6 +12,7 @@
 //!
 //! One file per paper holds its experiments; [`EXPERIMENTS`] lists them all.
 
+pub mod paper1;
 pub mod paper3;
 pub mod paper4;
 pub mod paper5;
@@ -107,6 +108,9 @@ pub struct Experiment {
 
 /// Every registered experiment.
 pub const EXPERIMENTS: &[Experiment] = &[
+    paper1::FIG3,
+    paper1::FIG4,
+    paper1::FIG8,
     paper3::LINE,
     paper4::PID_VS_MPC,
     paper5::PI_VS_CTC,
@@ -496,7 +500,13 @@ mod tests {
     #[test]
     fn every_registered_experiment_runs_and_fills_its_columns() {
         for e in EXPERIMENTS {
-            let js = jobs(e, &[]).unwrap();
+            // Paper 1's 36 ten-second iLQG runs, shortened: the columns fill within 2 s.
+            let extra: Vec<(String, String)> = if e.id.starts_with("paper1") {
+                vec![("sim.duration".into(), "2".into())]
+            } else {
+                vec![]
+            };
+            let js = jobs(e, &extra).unwrap();
             let outs: Vec<Outcome> = js
                 .iter()
                 .map(|j| Outcome::of(&run_job(e, j).unwrap(), false))

@@ -8,7 +8,8 @@
 
 use super::arm2::{friction, Arm2};
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
+    PlantInfo, Scalar,
 };
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
@@ -82,6 +83,8 @@ impl DirectDrive {
                 joints: vec![Joint { pos: 0, vel: 2 }, Joint { pos: 1, vel: 3 }],
                 joint_states: vec![vec![0, 2], vec![1, 3]],
                 trim_hold: vec![],
+                torques: vec![sig("tau1", "N·m"), sig("tau2", "N·m")],
+                time_scales: None,
             },
             lo: if p.torque_limits {
                 [-p.tau1_max, -p.tau2_max]
@@ -95,6 +98,11 @@ impl DirectDrive {
             },
             p,
         })
+    }
+
+    /// Actuator torques: the inputs are the torques.
+    fn actuator_torques<T: Scalar>(&self, _x: &[T], u: &[T], out: &mut [T]) {
+        out.copy_from_slice(&u[..out.len()]);
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -117,6 +125,7 @@ impl DirectDrive {
 
 impl Plant for DirectDrive {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }
@@ -149,6 +158,10 @@ pub const ENTRY: PlantEntry = PlantEntry {
         )?))
     },
     defaults: &[
+        // iLQG MPC, tracking cost: torques (N·m) cheap against angle errors.
+        ("ilqg-mpc.w_theta", "10000"),
+        ("ilqg-mpc.w_rate", "1"),
+        ("ilqg-mpc.w_v", "1e-6"),
         // Paper 5 does not state its sampling period; 1 ms puts the Ziegler–Nichols ultimate
         // gain of joint 1 near the paper's K_u = 2080 (see control::pi_zn).
         ("sim.control_period", "0.001"),

@@ -11,7 +11,8 @@
 //! State x = [θ, θ̇, P] (P in MPa), input u = [v_m, v_p] (V), disturbance d = [τ_d] (N·m).
 
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
+    PlantInfo, Scalar, TimeScales,
 };
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
@@ -92,6 +93,14 @@ impl HybridPam {
                 joints: vec![Joint { pos: 0, vel: 1 }],
                 joint_states: vec![vec![0, 1, 2]],
                 trim_hold: vec![],
+                torques: vec![sig("tau_p", "N·m"), sig("tau_m", "N·m")],
+                // Paper 1, section 3.2: P is slow (ε = 1/T_p), θ and θ̇ fast; only the motor
+                // acts on the fast states directly.
+                time_scales: Some(TimeScales {
+                    slow_states: vec![2],
+                    fast_inputs: vec![0],
+                    epsilon: 1.0 / p.tp,
+                }),
             },
             lo: [-p.vm_max, 0.0],
             hi: [p.vm_max, p.vp_max],
@@ -111,9 +120,20 @@ impl HybridPam {
     /// Friction f(θ̇), Makkar et al. form.
     pub fn friction<T: Scalar>(&self, w: T) -> T {
         let p = &self.p;
-        ((w * p.gamma2).tanh() - (w * p.gamma3).tanh()) * p.gamma1
-            + (w * p.gamma5).tanh() * p.gamma4
-            + w * p.gamma6
+        let t2 = (w * p.gamma2).tanh();
+        // γ5 = γ2 by default: one tanh fewer in the iLQG's hottest loop, the same value.
+        let t5 = if p.gamma5 == p.gamma2 {
+            t2
+        } else {
+            (w * p.gamma5).tanh()
+        };
+        (t2 - (w * p.gamma3).tanh()) * p.gamma1 + t5 * p.gamma4 + w * p.gamma6
+    }
+
+    /// Actuator torques [τ_p(P, θ), τ_m(v_m)] of eq. (10).
+    fn actuator_torques<T: Scalar>(&self, x: &[T], u: &[T], out: &mut [T]) {
+        out[0] = self.pam_torque(x[2], x[0]);
+        out[1] = u[0] * self.p.km;
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -143,6 +163,7 @@ impl HybridPam {
 
 impl Plant for HybridPam {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }
@@ -191,6 +212,10 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("pid.kp", "5"),
         ("pid.ki", "8"),
         ("pid.kd", "1.2"),
+        // Paper 1's own cost, eq. (12), and its best standard strategy (Coarse 20 ms).
+        ("ilqg-mpc.cost", "paper1"),
+        ("ilqg-mpc.strategy", "coarse-20ms"),
+        ("two-stage-mpc.cost", "paper1"),
     ],
 };
 

@@ -16,9 +16,9 @@ pub mod soft_arm;
 pub mod soft_joint;
 pub mod triple_pendulum;
 
+use crate::jet::{Jet, JET_DIRS};
 use crate::params::{ConfigError, ParamSpec};
 use nalgebra::{DMatrix, DVector};
-use num_dual::Dual64;
 use serde::Serialize;
 
 /// The number types the models are generic over (f64 and dual numbers); see crate::math.
@@ -94,6 +94,23 @@ pub struct PlantInfo {
     /// States that any value leaves at rest (hysteresis memory); [`trim`] holds them at their
     /// operating-point value so a steady state is not "held" by a frozen friction state.
     pub trim_hold: Vec<usize>,
+    /// The torques the actuators apply (N·m), whatever the inputs are (volts, pressures):
+    /// what the torque chart plots and paper 1's torque cost weighs. For torque-input plants
+    /// they are the inputs; for the PAM forearm τ_p and τ_m separately (paper 1, Figs. 8–9).
+    pub torques: Vec<Signal>,
+    /// A slow/fast split for singular-perturbation control (paper 1, eq. (5)), where the
+    /// model has one.
+    pub time_scales: Option<TimeScales>,
+}
+
+/// Which states are slow (frozen in the fast subsystem, paper 1 eq. (11a)) and which inputs
+/// act on the fast states directly (the only ones the fast stage re-optimises).
+#[derive(Clone, Debug, Serialize)]
+pub struct TimeScales {
+    pub slow_states: Vec<usize>,
+    pub fast_inputs: Vec<usize>,
+    /// ε of eq. (5) for the record: the slow time constant over the fast one.
+    pub epsilon: f64,
 }
 
 impl PlantInfo {
@@ -109,15 +126,34 @@ impl PlantInfo {
     pub fn nd(&self) -> usize {
         self.disturbances.len()
     }
+    pub fn ntau(&self) -> usize {
+        self.torques.len()
+    }
 }
 
-/// A plant model. Object-safe: the generic model is reached through `f` and `f_dual`.
+/// A plant model. Object-safe: the generic model is reached through `f` and `f_jet`.
 pub trait Plant: Send {
     fn info(&self) -> &PlantInfo;
     /// ẋ = f(x, u, d).
     fn f(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64]);
-    /// The same model in dual numbers (for exact derivatives).
-    fn f_dual(&self, x: &[Dual64], u: &[Dual64], d: &[Dual64], dx: &mut [Dual64]);
+    /// The same model in multi-direction dual numbers (exact derivatives, a whole Jacobian
+    /// chunk per evaluation).
+    fn f_jet(
+        &self,
+        x: &[crate::jet::Jet],
+        u: &[crate::jet::Jet],
+        d: &[crate::jet::Jet],
+        dx: &mut [crate::jet::Jet],
+    );
+    /// The actuator torques of [`PlantInfo::torques`] at (x, u).
+    fn torques(&self, x: &[f64], u: &[f64], out: &mut [f64]);
+    /// The same in second-order dual numbers (exact cost Hessians, paper 1's eq. (12)).
+    fn torques_dual2(
+        &self,
+        x: &[num_dual::Dual2_64],
+        u: &[num_dual::Dual2_64],
+        out: &mut [num_dual::Dual2_64],
+    );
     /// Lower and upper actuator limits.
     fn input_limits(&self) -> (&[f64], &[f64]);
     /// Default operating point (x, u): an equilibrium of f with d = 0.
@@ -157,18 +193,18 @@ pub trait Plant: Send {
     }
 }
 
-/// Implements `f` and `f_dual` of [`Plant`] by calling the type's generic `deriv`.
+/// Implements `f` and `f_jet` of [`Plant`] by calling the type's generic `deriv`.
 macro_rules! impl_dynamics {
     () => {
         fn f(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64]) {
             self.deriv(x, u, d, dx)
         }
-        fn f_dual(
+        fn f_jet(
             &self,
-            x: &[num_dual::Dual64],
-            u: &[num_dual::Dual64],
-            d: &[num_dual::Dual64],
-            dx: &mut [num_dual::Dual64],
+            x: &[crate::jet::Jet],
+            u: &[crate::jet::Jet],
+            d: &[crate::jet::Jet],
+            dx: &mut [crate::jet::Jet],
         ) {
             self.deriv(x, u, d, dx)
         }
@@ -176,35 +212,57 @@ macro_rules! impl_dynamics {
 }
 pub(crate) use impl_dynamics;
 
+/// Implements `torques` and `torques_dual2` of [`Plant`] by the type's generic
+/// `actuator_torques`.
+macro_rules! impl_torques {
+    () => {
+        fn torques(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+            self.actuator_torques(x, u, out)
+        }
+        fn torques_dual2(
+            &self,
+            x: &[num_dual::Dual2_64],
+            u: &[num_dual::Dual2_64],
+            out: &mut [num_dual::Dual2_64],
+        ) {
+            self.actuator_torques(x, u, out)
+        }
+    };
+}
+pub(crate) use impl_torques;
+
 /// Continuous-time Jacobians A = ∂f/∂x, B = ∂f/∂u at (x, u, d), exact (forward-mode duals,
-/// one directional derivative per column).
+/// [`crate::jet::JET_DIRS`] columns per evaluation).
 pub fn jacobian(p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
     let (nx, nu) = (x.len(), u.len());
     let mut a = DMatrix::zeros(nx, nx);
     let mut b = DMatrix::zeros(nx, nu);
-    let mut xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from(v)).collect();
-    let mut ud: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
-    let dd: Vec<Dual64> = d.iter().map(|&v| Dual64::from(v)).collect();
-    let mut out = vec![Dual64::from(0.0); nx];
-    for j in 0..nx + nu {
-        if j < nx {
-            xd[j].eps = 1.0;
-        } else {
-            ud[j - nx].eps = 1.0;
-        }
-        p.f_dual(&xd, &ud, &dd, &mut out);
-        for i in 0..nx {
+    let dd: Vec<Jet> = d.iter().map(|&v| Jet::constant(v)).collect();
+    let mut out = vec![Jet::constant(0.0); nx];
+    let mut first = 0;
+    while first < nx + nu {
+        let last = (first + JET_DIRS).min(nx + nu);
+        let mut xd: Vec<Jet> = x.iter().map(|&v| Jet::constant(v)).collect();
+        let mut ud: Vec<Jet> = u.iter().map(|&v| Jet::constant(v)).collect();
+        for j in first..last {
             if j < nx {
-                a[(i, j)] = out[i].eps;
+                xd[j].eps[j - first] = 1.0;
             } else {
-                b[(i, j - nx)] = out[i].eps;
+                ud[j - nx].eps[j - first] = 1.0;
             }
         }
-        if j < nx {
-            xd[j].eps = 0.0;
-        } else {
-            ud[j - nx].eps = 0.0;
+        p.f_jet(&xd, &ud, &dd, &mut out);
+        for i in 0..nx {
+            for j in first..last {
+                let e = out[i].eps[j - first];
+                if j < nx {
+                    a[(i, j)] = e;
+                } else {
+                    b[(i, j - nx)] = e;
+                }
+            }
         }
+        first = last;
     }
     (a, b)
 }
@@ -212,17 +270,17 @@ pub fn jacobian(p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64]) -> (DMatrix<f64>
 /// Buffers for [`InputJacobian::eval`], so a controller can take B = ∂f/∂u every step
 /// without allocating.
 pub struct InputJacobian {
-    x: Vec<Dual64>,
-    u: Vec<Dual64>,
-    d: Vec<Dual64>,
-    out: Vec<Dual64>,
+    x: Vec<Jet>,
+    u: Vec<Jet>,
+    d: Vec<Jet>,
+    out: Vec<Jet>,
     /// B, column-major (nx × nu).
     pub b: Vec<f64>,
 }
 
 impl InputJacobian {
     pub fn new(info: &PlantInfo) -> Self {
-        let z = Dual64::from(0.0);
+        let z = Jet::constant(0.0);
         Self {
             x: vec![z; info.nx()],
             u: vec![z; info.nu()],
@@ -232,25 +290,31 @@ impl InputJacobian {
         }
     }
 
-    /// B = ∂f/∂u at (x, u, d), one dual evaluation per input.
+    /// B = ∂f/∂u at (x, u, d), up to [`JET_DIRS`] inputs per evaluation.
     pub fn eval(&mut self, p: &dyn Plant, x: &[f64], u: &[f64], d: &[f64]) -> &[f64] {
         let nx = x.len();
         for (a, &v) in self.x.iter_mut().zip(x) {
-            *a = Dual64::from(v);
-        }
-        for (a, &v) in self.u.iter_mut().zip(u) {
-            *a = Dual64::from(v);
+            *a = Jet::constant(v);
         }
         for (a, &v) in self.d.iter_mut().zip(d) {
-            *a = Dual64::from(v);
+            *a = Jet::constant(v);
         }
-        for j in 0..u.len() {
-            self.u[j].eps = 1.0;
-            p.f_dual(&self.x, &self.u, &self.d, &mut self.out);
-            for i in 0..nx {
-                self.b[j * nx + i] = self.out[i].eps;
+        let mut first = 0;
+        while first < u.len() {
+            let last = (first + JET_DIRS).min(u.len());
+            for (j, (a, &v)) in self.u.iter_mut().zip(u).enumerate() {
+                *a = Jet::constant(v);
+                if (first..last).contains(&j) {
+                    a.eps[j - first] = 1.0;
+                }
             }
-            self.u[j].eps = 0.0;
+            p.f_jet(&self.x, &self.u, &self.d, &mut self.out);
+            for j in first..last {
+                for i in 0..nx {
+                    self.b[j * nx + i] = self.out[i].eps[j - first];
+                }
+            }
+            first = last;
         }
         &self.b
     }

@@ -10,7 +10,8 @@
 
 use super::arm2::Arm2;
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
+    PlantInfo, Scalar,
 };
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
@@ -83,6 +84,8 @@ impl Scara {
                 joints: vec![Joint { pos: 0, vel: 2 }, Joint { pos: 1, vel: 3 }],
                 joint_states: vec![vec![0, 2], vec![1, 3]],
                 trim_hold: vec![],
+                torques: vec![sig("tau1", "N·m"), sig("tau2", "N·m")],
+                time_scales: None,
             },
             lo: [-p.tau_max; 2],
             hi: [p.tau_max; 2],
@@ -108,6 +111,11 @@ impl Scara {
         let fn_ = self.p.tip_force;
         let (fxt, fyt) = (fx - s12 * fn_, fy + c12 * fn_);
         [j11 * fxt + j21 * fyt, j12 * fxt + j22 * fyt]
+    }
+
+    /// Actuator torques: the inputs are the torques.
+    fn actuator_torques<T: Scalar>(&self, _x: &[T], u: &[T], out: &mut [T]) {
+        out.copy_from_slice(&u[..out.len()]);
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -145,6 +153,7 @@ impl Scara {
 
 impl Plant for Scara {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }
@@ -190,6 +199,10 @@ pub const ENTRY: PlantEntry = PlantEntry {
     },
     // Paper 3 gives no sampling period; 1 ms is typical for a computed-torque loop.
     defaults: &[
+        // iLQG MPC, tracking cost: torques (N·m) cheap against angle errors.
+        ("ilqg-mpc.w_theta", "10000"),
+        ("ilqg-mpc.w_rate", "1"),
+        ("ilqg-mpc.w_v", "1e-6"),
         ("sim.control_period", "0.001"),
         ("step.size", "0.3"),
         ("sine.amplitude", "0.3"),

@@ -16,7 +16,8 @@
 use super::arm2::Arm2;
 use super::soft_joint::SoftActuator;
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
+    PlantInfo, Scalar,
 };
 use crate::params::{check_len, ConfigError, Params};
 use nalgebra::DMatrix;
@@ -129,6 +130,8 @@ impl SoftArm {
                 joints: vec![Joint { pos: 0, vel: 2 }, Joint { pos: 1, vel: 3 }],
                 joint_states: vec![vec![0, 2, 4, 5, 8], vec![1, 3, 6, 7, 9]],
                 trim_hold: vec![8, 9],
+                torques: vec![sig("tau0", "N·m"), sig("tau1", "N·m")],
+                time_scales: None,
             },
             lo: [0.0; 4],
             hi: [p.p_max; 4],
@@ -140,6 +143,13 @@ impl SoftArm {
         let p = &self.p;
         let g2 = (q0 + q1).sin() * (p.m2 * p.c2 * p.g);
         [q0.sin() * ((p.m1 * p.c1 + p.m2 * p.l1) * p.g) + g2, g2]
+    }
+
+    /// Actuator torques: each joint's bladder pair (before damping and hysteresis).
+    fn actuator_torques<T: Scalar>(&self, x: &[T], _u: &[T], out: &mut [T]) {
+        for j in 0..2 {
+            out[j] = self.act[j].torque(x[j], x[4 + 2 * j], x[5 + 2 * j]);
+        }
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -164,6 +174,7 @@ impl SoftArm {
 
 impl Plant for SoftArm {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }
@@ -201,6 +212,11 @@ pub const ENTRY: PlantEntry = PlantEntry {
         )?)?))
     },
     defaults: &[
+        // iLQG MPC, tracking cost: angle errors dominate, pressures (psi, large numbers) barely
+        // weighed; chosen on the thesis's steps.
+        ("ilqg-mpc.w_theta", "1000"),
+        ("ilqg-mpc.w_rate", "1"),
+        ("ilqg-mpc.w_v", "1e-6"),
         // Thesis section 5.3: 300 Hz; joints step from (−5°, 0°) to (−25°, 60°) at 15 s, 30 s.
         ("sim.control_period", "0.0033333333333333335"),
         ("sim.duration", "30"),

@@ -15,7 +15,8 @@
 //! State x = [θ, θ̇, P0, P1, z], input u = [P_D0, P_D1] (psig), disturbance d = [τ_d].
 
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
+    PlantInfo, Scalar,
 };
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
@@ -150,11 +151,18 @@ impl SoftJoint {
                 joints: vec![Joint { pos: 0, vel: 1 }],
                 joint_states: vec![vec![0, 1, 2, 3, 4]],
                 trim_hold: vec![4],
+                torques: vec![sig("tau", "N·m")],
+                time_scales: None,
             },
             lo: [p.p_min; 2],
             hi: [p.p_max; 2],
             p,
         })
+    }
+
+    /// Actuator torque: the two bladders' torque at the joint (before damping and hysteresis).
+    fn actuator_torques<T: Scalar>(&self, x: &[T], _u: &[T], out: &mut [T]) {
+        out[0] = self.act.torque(x[0], x[2], x[3]);
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -174,6 +182,7 @@ impl SoftJoint {
 
 impl Plant for SoftJoint {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }

@@ -18,8 +18,8 @@
 //! State x = [θ1, θ2, θ3, θ̇1, θ̇2, θ̇3], input u = [tm1, tm2], disturbance d = [d1, d2, d3].
 
 use super::{
-    angle, check_joints, impl_dynamics, rate, sig, solve_spd, Joint, Plant, PlantEntry, PlantInfo,
-    Scalar,
+    angle, check_joints, impl_dynamics, impl_torques, rate, sig, solve_spd, Joint, Plant,
+    PlantEntry, PlantInfo, Scalar,
 };
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
@@ -134,6 +134,8 @@ impl TriplePendulum {
                 ],
                 joint_states: vec![vec![0, 3], vec![1, 4], vec![2, 5]],
                 trim_hold: vec![],
+                torques: vec![sig("tm1", "N·m"), sig("tm2", "N·m")],
+                time_scales: None,
             },
             lo: [-p.tm_max; 2],
             hi: [p.tm_max; 2],
@@ -168,6 +170,11 @@ impl TriplePendulum {
             [m12, T::from(self.j[1] + self.ipr[0] + self.ipr[1]), m23],
             [m13, m23, T::from(self.j[2] + self.ipr[1])],
         ]
+    }
+
+    /// Actuator torques: the inputs are the torques.
+    fn actuator_torques<T: Scalar>(&self, _x: &[T], u: &[T], out: &mut [T]) {
+        out.copy_from_slice(&u[..out.len()]);
     }
 
     fn deriv<T: Scalar>(&self, x: &[T], u: &[T], d: &[T], dx: &mut [T]) {
@@ -223,6 +230,7 @@ impl TriplePendulum {
 
 impl Plant for TriplePendulum {
     impl_dynamics!();
+    impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
     }
@@ -264,6 +272,16 @@ pub const ENTRY: PlantEntry = PlantEntry {
     },
     // Paper 2 gives no sampling period; 1 ms is well inside the fastest closed-loop mode.
     defaults: &[
+        // iLQG MPC with the tracking cost on this unstable plant needs a long look-ahead and
+        // a heavy terminal cost (no Riccati value): 1 s at 10 ms steps with the end state
+        // weighed 100× keeps it up from paper 2's initial tilt (RMS 0.02–0.05 rad over 5 s;
+        // 30 steps or a terminal factor of 1 let it fall); heavier weights than the forearm's.
+        ("ilqg-mpc.w_terminal", "100"),
+        ("ilqg-mpc.step", "0.01"),
+        ("ilqg-mpc.horizon", "100"),
+        ("ilqg-mpc.w_theta", "1000"),
+        ("ilqg-mpc.w_rate", "10"),
+        ("ilqg-mpc.w_v", "0.1"),
         ("sim.control_period", "0.001"),
         // Paper 2 section 5.1: initial angles 0.5°, 1°, 2°.
         (

@@ -5,8 +5,9 @@
 //!
 //! Deadline emulation (`sim.deadline`): a solve whose (scaled) time τ exceeds T takes effect
 //! only at t_k + τ, the previous command held until then, and the controller, still busy,
-//! skips the ticks before that. With `sim.timing = iterations` τ = iterations × cost, so such
-//! runs are reproducible (after [`Simulation::calibrate`], τ = fixed + iterations × cost).
+//! skips the ticks before that. With `sim.timing = iterations` τ = work × cost, so such
+//! runs are reproducible (after [`Simulation::calibrate`], τ = fixed + work × cost); work is
+//! the iterations unless the controller sizes them ([`crate::control::SolveStats::work`]).
 
 use super::clock::Stopwatch;
 use super::integrate::Rk4;
@@ -36,14 +37,27 @@ impl Calibration {
     /// Slowest over fastest steady window: how much the machine disturbed the measurement
     /// (1 on a quiet machine; the fit uses the fastest, so a large spread is harmless).
     pub fn spread(&self) -> f64 {
-        let hi = self.window_us.iter().step_by(2).copied().fold(0.0, f64::max);
+        let hi = self
+            .window_us
+            .iter()
+            .step_by(2)
+            .copied()
+            .fold(0.0, f64::max);
         let lo = self.steady_us();
-        if lo > 0.0 { hi / lo } else { 1.0 }
+        if lo > 0.0 {
+            hi / lo
+        } else {
+            1.0
+        }
     }
 
     /// µs per solve of the fastest steady window: the time of one warm-started solve.
     pub fn steady_us(&self) -> f64 {
-        self.window_us.iter().step_by(2).copied().fold(f64::INFINITY, f64::min)
+        self.window_us
+            .iter()
+            .step_by(2)
+            .copied()
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// The model's time for a solve of `iterations`.
@@ -92,6 +106,7 @@ pub struct Simulation {
     sig: Vec<f64>,
     /// The controller's last command before saturation.
     cmd: Vec<f64>,
+    tau: Vec<f64>,
 }
 
 impl Simulation {
@@ -111,7 +126,14 @@ impl Simulation {
         Self {
             rng: StdRng::seed_from_u64(s.seed),
             rk: Rk4::new(info.nx()),
-            trace: Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, n_steps + 1),
+            trace: {
+                let mut tr = Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, n_steps + 1);
+                tr.torque = (0..info.ntau())
+                    .map(|_| Vec::with_capacity(n_steps + 1))
+                    .collect();
+                tr
+            },
+            tau: vec![0.0; info.ntau()],
             sig: vec![0.0; ns],
             cmd: u0.clone(),
             xm: vec![0.0; info.nx()],
@@ -154,6 +176,15 @@ impl Simulation {
     }
     pub fn controller(&self) -> &dyn Controller {
         self.controller.as_ref()
+    }
+    /// The true state now.
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+    /// The controller and the reference, for tools that drive the controller directly
+    /// (benchmarks, `export-ocp`).
+    pub fn controller_and_reference(&mut self) -> (&mut dyn Controller, &dyn Scenario) {
+        (self.controller.as_mut(), self.scenario.as_ref())
     }
     /// Fraction of simulated time done.
     pub fn progress(&self) -> f64 {
@@ -208,6 +239,9 @@ impl Simulation {
                 x: &self.xm,
                 y: &self.y,
             };
+            if self.k == 0 {
+                self.controller.prepare(&m, self.scenario.as_ref());
+            }
             let sw = Stopwatch::start();
             let stats = self
                 .controller
@@ -215,11 +249,9 @@ impl Simulation {
             let wall = sw.elapsed_us();
             solve_us = self.s.slowdown
                 * match (&self.calibrated, self.s.timing) {
-                    (Some(c), _) => c.solve_us(stats.iterations as f64),
+                    (Some(c), _) => c.solve_us(stats.charged()),
                     (None, Timing::Wall) => wall,
-                    (None, Timing::Iterations) => {
-                        stats.iterations as f64 * self.s.iteration_cost_us
-                    }
+                    (None, Timing::Iterations) => stats.charged() * self.s.iteration_cost_us,
                 };
             iters = stats.iterations;
             unsolved = stats.unsolved;
@@ -300,6 +332,13 @@ impl Simulation {
         for (c, v) in tr.signals.iter_mut().zip(&self.sig) {
             c.push(*v);
         }
+        self.plant.torques(&self.x, &self.u, &mut self.tau);
+        for (c, v) in tr.torque.iter_mut().zip(&self.tau) {
+            c.push(*v);
+        }
+        if let Some(l) = self.controller.running_cost(&self.x, &self.u, &self.r) {
+            tr.running_cost.push(l);
+        }
         tr.solve_time_us.push(solve_us);
         tr.iterations.push(iters);
         tr.deadline_miss.push(miss);
@@ -331,22 +370,26 @@ impl Simulation {
         let mut cal = Calibration::default();
         for w in 0..CALIBRATION_WINDOWS {
             let alternating = w % 2 == 1;
-            let (mut calls, mut iters) = (0u64, 0u64);
+            let (mut calls, mut iters) = (0u64, 0.0);
             let sw = Stopwatch::start();
             while calls < 100_000 && (calls < 3 || sw.elapsed_us() < per_window) {
                 let m = Measurement {
-                    t: if alternating && calls % 2 == 1 { t_far } else { t0 },
+                    t: if alternating && calls % 2 == 1 {
+                        t_far
+                    } else {
+                        t0
+                    },
                     x: &self.xm,
                     y: &self.y,
                 };
                 iters += self
                     .controller
                     .compute(&m, self.scenario.as_ref(), &mut u)
-                    .iterations as u64;
+                    .charged();
                 calls += 1;
             }
             cal.window_us.push(sw.elapsed_us() / calls as f64);
-            cal.window_iterations.push(iters as f64 / calls as f64);
+            cal.window_iterations.push(iters / calls as f64);
         }
         let fastest = |kind: usize| {
             (kind..CALIBRATION_WINDOWS)
@@ -425,7 +468,11 @@ mod calibration_tests {
             self.last_t = m.t;
             let sw = Stopwatch::start();
             while sw.elapsed_us() < FIXED + PER * iterations as f64 {}
-            SolveStats { iterations, unsolved: false }
+            SolveStats {
+                iterations,
+                unsolved: false,
+                work: 0.0,
+            }
         }
         fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
             Default::default()
@@ -449,6 +496,9 @@ mod calibration_tests {
         // A one-cost model (the old calibration: time / max(iterations, 1)) would put every
         // solve of 6 iterations at 6 × 40 µs; this one is within a quarter of the true 130.
         let six = c.solve_us(ITERS as f64);
-        assert!((six - (FIXED + PER * 6.0)).abs() < 0.25 * (FIXED + PER * 6.0), "{six}");
+        assert!(
+            (six - (FIXED + PER * 6.0)).abs() < 0.25 * (FIXED + PER * 6.0),
+            "{six}"
+        );
     }
 }

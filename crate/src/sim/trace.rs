@@ -30,6 +30,12 @@ pub struct Trace {
     /// The controller's named signals, one column each (the last value is held where the
     /// controller was still busy with an earlier solve).
     pub signals: Vec<Vec<f64>>,
+    /// Actuator torques at the true state and the applied command
+    /// ([`crate::plant::PlantInfo::torques`]), one column each.
+    pub torque: Vec<Vec<f64>>,
+    /// The controller's own stage cost of the true state and applied command (paper 1's
+    /// eq. (12a) for its MPCs); empty for controllers without one.
+    pub running_cost: Vec<f64>,
 }
 
 impl Trace {
@@ -51,6 +57,8 @@ impl Trace {
             deadline_miss: Vec::with_capacity(capacity),
             unsolved: Vec::with_capacity(capacity),
             signals: col(ns),
+            torque: Vec::new(),
+            running_cost: Vec::new(),
         }
     }
 
@@ -86,6 +94,10 @@ impl Trace {
             deadline_miss: self.deadline_miss[from..to].to_vec(),
             unsolved: self.unsolved[from..to].to_vec(),
             signals: cols(&self.signals),
+            torque: cols(&self.torque),
+            running_cost: self.running_cost
+                [from.min(self.running_cost.len())..to.min(self.running_cost.len())]
+                .to_vec(),
         }
     }
 
@@ -99,6 +111,7 @@ impl Trace {
             (&mut self.input, &other.input),
             (&mut self.command, &other.command),
             (&mut self.signals, &other.signals),
+            (&mut self.torque, &other.torque),
         ] {
             for (c, s) in dst.iter_mut().zip(src) {
                 c.extend_from_slice(s);
@@ -108,5 +121,6 @@ impl Trace {
         self.iterations.extend_from_slice(&other.iterations);
         self.deadline_miss.extend_from_slice(&other.deadline_miss);
         self.unsolved.extend_from_slice(&other.unsolved);
+        self.running_cost.extend_from_slice(&other.running_cost);
     }
 }

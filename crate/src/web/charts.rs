@@ -2,10 +2,10 @@
 //!
 //! [`Charts`] holds layers — the run streaming now, runs the student kept, an experiment's
 //! variants — and draws them over one another on four canvases: joint angles against their
-//! references, actuator commands, solve time per control step against the control-period
+//! references, actuator torques (τ_p and τ_m apart for the PAM forearm, paper 1's Fig. 9), solve time per control step against the control-period
 //! budget (linear or log), and one chart of the student's choice: a phase plane (θ vs θ̇ per
 //! joint, paper 2's Fig. 9), the tip's Cartesian path against the reference path (paper 3's
-//! Fig. 4), or the controller's named signals. One visible layer is drawn in per-signal
+//! Fig. 4), the controller's named signals, or the actuator commands (volts, pressures). One visible layer is drawn in per-signal
 //! colours; several are drawn one colour per layer (later joints in lighter shades of it).
 //! Time series are min/max-decimated to the canvas width ([`crate::chart::Decimator`]) and
 //! 2-D paths thinned ([`crate::chart::Thinner`]), so redraws stay within a frame.
@@ -61,6 +61,7 @@ enum Extra {
     Phase,
     Xy,
     Signals,
+    Commands,
 }
 
 /// Running (min, max).
@@ -93,6 +94,10 @@ const ANGLES: usize = 0;
 const INPUTS: usize = 1;
 const SOLVE: usize = 2;
 const SIGNALS: usize = 3;
+/// The actuator commands (volts, pressures), drawn in the fourth canvas when chosen; the
+/// second canvas shows the actuator torques.
+const COMMANDS: usize = 4;
+const SERIES_CHARTS: usize = 5;
 
 struct Layer {
     id: u32,
@@ -102,8 +107,8 @@ struct Layer {
     meta: RunMeta,
     data: Trace,
     /// Decimators per time-series chart and series, and the width they were built for.
-    dec: [Vec<Decimator>; 4],
-    range: [Range; 4],
+    dec: [Vec<Decimator>; SERIES_CHARTS],
+    range: [Range; SERIES_CHARTS],
     /// Phase paths per joint (display units), tip path and reference path.
     phase: Vec<Thinner>,
     tip: Thinner,
@@ -121,6 +126,7 @@ impl Layer {
             input: vec![Vec::new(); meta.inputs.len()],
             command: vec![Vec::new(); meta.inputs.len()],
             signals: vec![Vec::new(); meta.signals.len()],
+            torque: vec![Vec::new(); meta.torques.len()],
             ..Default::default()
         };
         Self {
@@ -133,8 +139,8 @@ impl Layer {
             visible: true,
             meta,
             data,
-            dec: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
-            range: [Range::EMPTY; 4],
+            dec: std::array::from_fn(|_| Vec::new()),
+            range: [Range::EMPTY; SERIES_CHARTS],
             tip: Thinner::new(PATH_POINTS),
             tip_ref: Thinner::new(PATH_POINTS),
             phase_range: (Range::EMPTY, Range::EMPTY),
@@ -145,7 +151,8 @@ impl Layer {
     fn series(&self, c: usize) -> usize {
         match c {
             ANGLES => 2 * self.data.output.len(),
-            INPUTS => self.data.input.len(),
+            INPUTS => self.data.torque.len(),
+            COMMANDS => self.data.input.len(),
             SOLVE => 1,
             _ => self.data.signals.len(),
         }
@@ -168,7 +175,8 @@ impl Layer {
                     d.reference[s - no][k] * scale
                 }
             }
-            INPUTS => d.input[s][k],
+            INPUTS => d.torque[s][k],
+            COMMANDS => d.input[s][k],
             // Steps where no solve ran (controller busy) are not measurements: gaps.
             SOLVE => {
                 if d.iterations[k] > 0 {
@@ -184,7 +192,7 @@ impl Layer {
     /// Feed samples from `start` on into decimators, ranges and paths.
     fn feed(&mut self, start: usize, tip: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>) {
         let n = self.data.t.len();
-        for c in 0..4 {
+        for c in 0..SERIES_CHARTS {
             for s in 0..self.dec[c].len() {
                 for k in start..n {
                     let v = self.value(c, s, k);
@@ -456,6 +464,7 @@ impl Charts {
             "phase" => Extra::Phase,
             "xy" => Extra::Xy,
             "signals" => Extra::Signals,
+            "commands" => Extra::Commands,
             "none" | "" => Extra::None,
             k => {
                 return Err(plain_err(
@@ -499,6 +508,7 @@ impl Charts {
             Extra::Phase => self.draw_phase()?,
             Extra::Xy => self.draw_xy()?,
             Extra::Signals => self.draw_time(SIGNALS)?,
+            Extra::Commands => self.draw_time(COMMANDS)?,
             Extra::None => {}
         }
         self.dirty = false;
@@ -526,7 +536,7 @@ impl Charts {
 
     /// Angles, commands or signals over time.
     fn draw_time(&mut self, c: usize) -> Result<(), JsValue> {
-        let id = if c == SIGNALS {
+        let id = if c == SIGNALS || c == COMMANDS {
             &self.ids[3]
         } else {
             &self.ids[c]
@@ -545,7 +555,8 @@ impl Charts {
                     .and_then(|m| m.outputs.first())
                     .map_or("", |s| s.display_unit.as_str())
             ),
-            INPUTS => {
+            INPUTS => "actuator torque [N·m]".into(),
+            COMMANDS => {
                 let mut units: Vec<String> = first.map_or(Vec::new(), |m| {
                     m.inputs.iter().map(|s| s.unit.clone()).collect()
                 });
@@ -554,7 +565,11 @@ impl Charts {
             }
             _ => "controller signal".into(),
         };
-        let x_desc = if c == SIGNALS { "t [s]" } else { "" };
+        let x_desc = if c == SIGNALS || c == COMMANDS {
+            "t [s]"
+        } else {
+            ""
+        };
         let mut chart = frame(
             &root,
             (0.0, dur),
@@ -569,7 +584,8 @@ impl Charts {
             let l = &mut self.layers[li];
             let names: Vec<String> = match c {
                 ANGLES => l.meta.outputs.iter().map(|s| s.name.clone()).collect(),
-                INPUTS => l
+                INPUTS => l.meta.torques.iter().map(|s| s.name.clone()).collect(),
+                COMMANDS => l
                     .meta
                     .inputs
                     .iter()
@@ -673,9 +689,9 @@ impl Charts {
                 let floor = tf(lo);
                 chart
                     .draw_series(
-                        buf.iter()
-                            .filter(|p| below(p.1))
-                            .map(|&(t, _)| TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())),
+                        buf.iter().filter(|p| below(p.1)).map(|&(t, _)| {
+                            TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())
+                        }),
                     )
                     .map_err(draw_err)?
                     .label(if res > 0.0 {
@@ -683,7 +699,9 @@ impl Charts {
                     } else {
                         "below the clock's resolution: not a value".to_string()
                     })
-                    .legend(move |(x, y)| TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled()));
+                    .legend(move |(x, y)| {
+                        TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled())
+                    });
             }
         }
         self.buf = buf;

@@ -37,7 +37,9 @@ pub fn start() {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "a panic".into());
-        let at = info.location().map_or(String::new(), |l| format!(" ({}:{})", l.file(), l.line()));
+        let at = info
+            .location()
+            .map_or(String::new(), |l| format!(" ({}:{})", l.file(), l.line()));
         LAST_PANIC.with(|p| p.replace(format!("{}{at}", what.replace('\n', " "))));
         console_error_panic_hook::hook(info);
     }));
@@ -122,6 +124,7 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
     set(&o, "reference", &cols_to_js(&b.reference))?;
     set(&o, "input", &cols_to_js(&b.input))?;
     set(&o, "command", &cols_to_js(&b.command))?;
+    set(&o, "torque", &cols_to_js(&b.torque))?;
     set(
         &o,
         "solve_time_us",
@@ -140,7 +143,11 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
     )?;
     set(&o, "signals", &cols_to_js(&b.signals))?;
     let unsolved: Vec<u8> = b.unsolved.iter().map(|&m| m as u8).collect();
-    set(&o, "unsolved", &js_sys::Uint8Array::from(unsolved.as_slice()).into())?;
+    set(
+        &o,
+        "unsolved",
+        &js_sys::Uint8Array::from(unsolved.as_slice()).into(),
+    )?;
     Ok(o.into())
 }
 
@@ -199,6 +206,12 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
         } else {
             cols("signals")?
         },
+        torque: if get("torque")?.is_undefined() {
+            Vec::new()
+        } else {
+            cols("torque")?
+        },
+        running_cost: Vec::new(),
     })
 }
 
@@ -218,6 +231,9 @@ pub struct RunMeta {
     pub states: Vec<SignalMeta>,
     pub outputs: Vec<SignalMeta>,
     pub inputs: Vec<SignalMeta>,
+    /// Actuator torques (N·m), the torque chart's series.
+    #[serde(default)]
+    pub torques: Vec<SignalMeta>,
     pub duration: f64,
     pub control_period: f64,
     /// The control-period budget in µs.
@@ -413,6 +429,7 @@ impl WebRun {
             states: sig(&info.states),
             outputs: sig(&info.outputs),
             inputs: sig(&info.inputs),
+            torques: sig(&info.torques),
             duration: st.steps() as f64 * st.control_period,
             control_period: st.control_period,
             budget_us: st.control_period * 1e6 / st.slowdown,

@@ -5,6 +5,7 @@
 //!                        [--seed N] [--duration S] [--format json|csv]
 //! control-playground linearize --plant ID [--set key=value]... [--set x=.. --set u=..]
 //! control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
+//! control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
 //! control-playground experiment list
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
@@ -29,6 +30,7 @@ const USAGE: &str = "usage:
   control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
   control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
   control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
+  control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
   control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--seed S] [--threads N] [--set key=value]...";
@@ -185,6 +187,39 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
             j["step"] = serde_json::json!(k);
             j["t"] = serde_json::json!(sim.trace().t[k]);
+            Ok(j.to_string())
+        }
+        "export-ocp" => {
+            let rest = parse(cmd, tail, &opts(&["--step"]))?;
+            no_positional(&rest, cmd)?;
+            let cfg = run_config(&rest)?;
+            let k = rest
+                .step
+                .ok_or_else(|| ConfigError::new("--step", "is required"))?;
+            if !["ilqg-mpc", "two-stage-mpc"].contains(&cfg.controller.as_str()) {
+                return Err(ConfigError::new(
+                    "controller",
+                    format!(
+                        "'{}' solves no optimal control problem by iLQG; export-ocp needs ilqg-mpc or two-stage-mpc",
+                        cfg.controller
+                    ),
+                ));
+            }
+            let mut sim = cfg.build()?;
+            for i in 0..=k {
+                if !sim.step() && i < k {
+                    return Err(ConfigError::new(
+                        "--step",
+                        format!("the run ended after {} control steps", sim.trace().len()),
+                    ));
+                }
+            }
+            let mut j = sim
+                .controller()
+                .ocp_export()
+                .ok_or_else(|| ConfigError::new("--step", "no problem was solved at that step"))?;
+            j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
+            j["step"] = serde_json::json!(k);
             Ok(j.to_string())
         }
         "experiment" => experiment::command(tail),

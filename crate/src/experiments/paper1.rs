@@ -1,0 +1,242 @@
+//! Paper 1: the PAM + motor forearm's strategies (Table 1) on ±30° sinusoids, 10 s.
+//!
+//! Fig. 3 (maximum solve time against the 4 ms period, accumulated cost eq. (12)), Fig. 4
+//! (three voltage weights w_v at 1 Hz), Figs. 6 and 8 (tracking error; torque split and
+//! PAM-only vs hybrid). Every run emulates the real-time deadline (`sim.deadline = true`):
+//! a solve that overruns the 4 ms period takes effect late, the previous command held.
+//!
+//! Solve times: the wall clock of this machine by default. `sim.timing = iterations` gives
+//! the reproducible clock — each solve charged its work (stage passes × variables,
+//! [`crate::control::SolveStats::work`]) × [`ITERATION_COST_US`], the µs per unit measured on
+//! our machine (`cargo bench --bench ilqg`). `sim.slowdown` = [`PAPER_SLOWDOWN`] emulates the
+//! paper's hardware (see its docs).
+
+use super::{Bars, ChartKind, Column, Experiment, PaperValue, Variant};
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// µs per unit of solver work on our machine (`cargo bench --bench ilqg`, "work clock"):
+/// the deterministic clock's `sim.iteration_cost_us` for these experiments.
+pub const ITERATION_COST_US: f64 = 0.165;
+
+/// `sim.slowdown` that stands for the paper's hardware (a 2.6 GHz Xeon E5-2697 v3, ten
+/// OpenMP threads, C). Fig. 3a's bar heights are not in the text; what it states is that the
+/// maximum solve time of both fine strategies exceeded the 4 ms period at every frequency and
+/// that of the coarse and two-stage strategies did not. On the work clock, the largest solve
+/// of Fine 8 ms at 1 Hz is W_f8 = 2 875 units and the largest of Coarse 20 ms, Coarse 40 ms
+/// and Two-stage 1 740 (`cargo bench --bench ilqg`), so any factor in
+/// (4000 / (2 875 c), 4000 / (1 740 c)) = (8.4, 13.9) reproduces that statement at 1 Hz,
+/// c = [`ITERATION_COST_US`]; we take the bracket's geometric mean. No factor does at every
+/// frequency on our model: at 0.25 Hz the coarse strategies' largest solves (4 300 units, 13
+/// iterations at a velocity reversal, where the rounded Coulomb friction makes the problem
+/// stiff) exceed Fine 8 ms's at 1 Hz.
+pub const PAPER_SLOWDOWN: f64 = 10.8;
+
+/// The strategies of Table 1 and the PAM-only baseline, as the benchmark runs them.
+pub struct Strategy {
+    pub name: &'static str,
+    pub controller: &'static str,
+    pub set: &'static [(&'static str, &'static str)],
+}
+
+pub const STRATEGIES: &[Strategy] = &[
+    Strategy {
+        name: "Fine 4ms",
+        controller: "ilqg-mpc",
+        set: &[("controller.strategy", "fine-4ms")],
+    },
+    Strategy {
+        name: "Fine 8ms",
+        controller: "ilqg-mpc",
+        set: &[("controller.strategy", "fine-8ms")],
+    },
+    Strategy {
+        name: "Coarse 20ms",
+        controller: "ilqg-mpc",
+        set: &[("controller.strategy", "coarse-20ms")],
+    },
+    Strategy {
+        name: "Coarse 40ms",
+        controller: "ilqg-mpc",
+        set: &[("controller.strategy", "coarse-40ms")],
+    },
+    Strategy {
+        name: "Two-stage",
+        controller: "two-stage-mpc",
+        set: &[],
+    },
+    Strategy {
+        name: "PAM-only",
+        controller: "ilqg-mpc",
+        set: &[
+            ("controller.strategy", "coarse-20ms"),
+            ("controller.input_off", "1,0"),
+        ],
+    },
+];
+
+const COMMON: &[(&str, &str)] = &[
+    ("sim.duration", "10"),
+    ("sim.deadline", "true"),
+    ("sim.iteration_cost_us", "0.165"),
+];
+
+const MODEL_NOTE: &str = "Our forearm's parameters are not the paper's (it gives none of I, the PAM force law, \
+k_vp, T_p or the motor constant; ours are in plant::hybrid_pam), so only the comparisons can be checked.";
+
+/// Fig. 3: the five strategies at 0.25, 0.5 and 1 Hz.
+pub const FIG3: Experiment = Experiment {
+    id: "paper1-fig3",
+    title: "PAM forearm: Table 1's strategies — maximum solve time and accumulated cost",
+    paper: "Paper 1 — PAM + electric motor hybrid forearm, two-stage iLQG MPC",
+    reproduces: "Fig. 3a (maximum solve time vs the 4 ms period), Fig. 3b (accumulated cost, eq. (12)) and Fig. 6 (tracking error)",
+    explanation: "Each strategy solves paper 1's optimal control problem (eq. (12)–(13), w_θ = 40, w_p = 30, w_τ = 0.1, \
+w_v = 0.002, γ = 0.1 in bar) by iLQG every 4 ms over a 200 ms horizon: Fine 4ms (N = 50) and Fine 8ms (N = 25) on \
+fine model steps, Coarse 20ms (N = 10) and Coarse 40ms (N = 5) on coarse ones, and Two-stage, the coarse 20 ms problem \
+followed by a fine 4 ms problem (N_f = 20) over the fast subsystem eq. (11) only — θ and θ̇ with the pressure frozen \
+at the coarse optimum, the motor's correction v as the only input — applied as eq. (9). A solve longer than 4 ms \
+takes effect late (deadline emulation). The cost column is eq. (12a) summed over the 2 500 control steps at the \
+true state and the applied input. Solve times are this machine's; sim.slowdown=10.8 stands for the paper's 10-thread \
+Xeon (derived in experiments::paper1 from Fig. 3a's statement that both fine strategies overran 4 ms and the others \
+did not) and sim.timing=iterations gives a reproducible clock (each solve charged its work × 0.165 µs, our measured \
+cost). What holds on our model: the two-stage cost is below Coarse 20ms's at every frequency, the coarse costs rise \
+with frequency, the two-stage tracking error is the smallest. What does not: the paper finds Fine 4ms the worst \
+because its late solves ruin its tracking; on our forearm, even at the paper's slowdown (hundreds of late solves, up \
+to 3 periods late) Fine 4ms costs no more than Coarse 20ms — a command 4–12 ms late barely matters to a joint whose \
+pressure answers in 150 ms and whose motor torque is a fifth of the total. The paper's overruns must have been far \
+longer, or its hardware far more delay-sensitive, for the fine strategies to fail as in its Figs. 5 and 7.",
+    set: COMMON,
+    variants: &[
+        Variant { label: "Fine 4ms @ 0.25 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 0.25 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 0.25 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 0.25 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Two-stage @ 0.25 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Fine 4ms @ 0.5 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 0.5 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 0.5 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 0.5 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Two-stage @ 0.5 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Fine 4ms @ 1 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "1")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 1 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "1")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 1 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "1")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 1 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "1")], seeds: &[] },
+        Variant { label: "Two-stage @ 1 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1")], seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "solve_max", label: "max solve time", value: "solve_time.max_us", unit: "µs", scale: 1.0 },
+        Column { key: "misses", label: "deadline misses", value: "solve_time.deadline_misses", unit: "", scale: 1.0 },
+        Column { key: "cost", label: "accumulated cost (12)", value: "running_cost", unit: "", scale: 1.0 },
+        Column { key: "rms", label: "RMS tracking error", value: "rms_error", unit: "deg", scale: DEG },
+        Column { key: "share_m", label: "motor torque share", value: "torque_share@tau_m", unit: "", scale: 1.0 },
+    ],
+    paper_values: &[
+        PaperValue { variant: "Fine 4ms @ 1 Hz", column: "solve_max", value: 4000.0, text: "> 4000", source: "Fig. 3a, section 5.1",
+            note: "both fine strategies exceeded the 4 ms period at every frequency on the paper's 10-thread Xeon" },
+        PaperValue { variant: "Fine 8ms @ 1 Hz", column: "solve_max", value: 4000.0, text: "> 4000", source: "Fig. 3a, section 5.1",
+            note: "both fine strategies exceeded the 4 ms period at every frequency" },
+        PaperValue { variant: "Coarse 20ms @ 1 Hz", column: "solve_max", value: 4000.0, text: "< 4000", source: "Fig. 3a, section 5.1",
+            note: "the coarse and two-stage strategies stayed within the period" },
+        PaperValue { variant: "Coarse 40ms @ 1 Hz", column: "solve_max", value: 4000.0, text: "< 4000", source: "Fig. 3a, section 5.1",
+            note: "the coarse and two-stage strategies stayed within the period" },
+        PaperValue { variant: "Two-stage @ 1 Hz", column: "solve_max", value: 4000.0, text: "< 4000", source: "Fig. 3a, section 5.1",
+            note: "the coarse and two-stage strategies stayed within the period" },
+        PaperValue { variant: "Fine 4ms @ 1 Hz", column: "cost", value: f64::NAN, text: "largest at every frequency", source: "Fig. 3b",
+            note: "because its solves miss the deadline on the paper's hardware; on ours they miss only with sim.slowdown=10.8, and even then by at most 3 periods, which costs little (see the explanation)" },
+        PaperValue { variant: "Two-stage @ 1 Hz", column: "cost", value: f64::NAN, text: "below Coarse 20ms at every frequency", source: "Fig. 3b, section 5.1",
+            note: MODEL_NOTE },
+        PaperValue { variant: "Coarse 20ms @ 1 Hz", column: "cost", value: f64::NAN, text: "rises with frequency", source: "Fig. 3b",
+            note: "coarse strategies: similar to two-stage at 0.25 Hz, worse at higher frequencies" },
+    ],
+    charts: &[ChartKind::Signals],
+    bars: &[
+        Bars { column: "solve_max", line: Some(("control period (4 ms)", "params.sim.control_period", 1e6)) },
+        Bars { column: "cost", line: None },
+    ],
+};
+
+/// Fig. 4: the voltage weight w_v at 1 Hz.
+pub const FIG4: Experiment = Experiment {
+    id: "paper1-fig4",
+    title: "PAM forearm: the voltage weight w_v ∈ {0.02, 0.002, 0.0002} at 1 Hz",
+    paper: "Paper 1 — PAM + electric motor hybrid forearm, two-stage iLQG MPC",
+    reproduces: "Fig. 4 (accumulated cost of the five strategies for three voltage weights, 1 Hz)",
+    explanation: "The strategies of paper1-fig3 on the 1 Hz sinusoid with w_v = 0.02, 0.002 and 0.0002 in eq. (12a); each \
+run's accumulated cost is computed with its own weights, as the paper compares them. The paper: the two-stage strategy \
+has the lowest cost at every weight. On our forearm it has the smallest tracking error at w_v = 0.002 and 0.0002 \
+(Coarse 40ms's is smaller at 0.02) and a cost below Coarse 20ms's at 0.02 and 0.002 — but not the lowest cost: Coarse 40ms is cheaper at 0.02, the fine \
+strategies at 0.002 (they meet the deadline on our hardware), and at 0.0002 two-stage costs the most. Split into \
+eq. (12a)'s terms (1 Hz, w_v = 0.0002), Coarse 20ms pays 46 for the angle error, 292 for τ_p², 47 for τ_m² and 10 for \
+the voltages; Two-stage 32, 374, 23 and 5: it tracks better by leaning on the PAM — the motor's share of the torque \
+falls from 29 % to 20 %. Its fine stage re-optimises only the motor, with the pressure frozen (eq. (11a)) and only the \
+deviation v priced, so it does not weigh the PAM torque its corrections leave the coarse stage to supply. Deadline \
+emulation on; sim.slowdown and sim.timing as in paper1-fig3.",
+    set: COMMON,
+    variants: &[
+        Variant { label: "Fine 4ms @ 1 Hz, w_v = 0.02", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.02")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 1 Hz, w_v = 0.02", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.02")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 1 Hz, w_v = 0.02", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.02")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 1 Hz, w_v = 0.02", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.02")], seeds: &[] },
+        Variant { label: "Two-stage @ 1 Hz, w_v = 0.02", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1"), ("controller.w_v", "0.02")], seeds: &[] },
+        Variant { label: "Fine 4ms @ 1 Hz, w_v = 0.002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.002")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 1 Hz, w_v = 0.002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.002")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 1 Hz, w_v = 0.002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.002")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 1 Hz, w_v = 0.002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.002")], seeds: &[] },
+        Variant { label: "Two-stage @ 1 Hz, w_v = 0.002", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1"), ("controller.w_v", "0.002")], seeds: &[] },
+        Variant { label: "Fine 4ms @ 1 Hz, w_v = 0.0002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-4ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.0002")], seeds: &[] },
+        Variant { label: "Fine 8ms @ 1 Hz, w_v = 0.0002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "fine-8ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.0002")], seeds: &[] },
+        Variant { label: "Coarse 20ms @ 1 Hz, w_v = 0.0002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.0002")], seeds: &[] },
+        Variant { label: "Coarse 40ms @ 1 Hz, w_v = 0.0002", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-40ms"), ("scenario.frequency", "1"), ("controller.w_v", "0.0002")], seeds: &[] },
+        Variant { label: "Two-stage @ 1 Hz, w_v = 0.0002", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1"), ("controller.w_v", "0.0002")], seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "cost", label: "accumulated cost (12)", value: "running_cost", unit: "", scale: 1.0 },
+        Column { key: "rms", label: "RMS tracking error", value: "rms_error", unit: "deg", scale: DEG },
+        Column { key: "solve_max", label: "max solve time", value: "solve_time.max_us", unit: "µs", scale: 1.0 },
+        Column { key: "share_m", label: "motor torque share", value: "torque_share@tau_m", unit: "", scale: 1.0 },
+    ],
+    paper_values: &[
+        PaperValue { variant: "Two-stage @ 1 Hz, w_v = 0.02", column: "cost", value: f64::NAN, text: "lowest of the five", source: "Fig. 4", note: MODEL_NOTE },
+        PaperValue { variant: "Two-stage @ 1 Hz, w_v = 0.002", column: "cost", value: f64::NAN, text: "lowest of the five", source: "Fig. 4", note: MODEL_NOTE },
+        PaperValue { variant: "Two-stage @ 1 Hz, w_v = 0.0002", column: "cost", value: f64::NAN, text: "lowest of the five", source: "Fig. 4",
+            note: "not on our forearm: the highest cost of the five, with the lowest tracking error; the explanation splits the cost into its terms" },
+    ],
+    charts: &[],
+    bars: &[Bars { column: "cost", line: None }],
+};
+
+/// Fig. 8: torque split, and PAM-only against the hybrid two-stage control.
+pub const FIG8: Experiment = Experiment {
+    id: "paper1-fig8",
+    title: "PAM forearm: torque split between PAM and motor, and PAM-only vs hybrid",
+    paper: "Paper 1 — PAM + electric motor hybrid forearm, two-stage iLQG MPC",
+    reproduces: "Fig. 8a (each actuator's contribution to the joint torque), Fig. 8b (tracking error, PAM-only vs hybrid), Fig. 9 (torque profiles)",
+    explanation: "Two-stage MPC drives both actuators; PAM-only is Coarse 20ms with the motor held at v_m = 0 (the paper's \
+baseline: the coarse stage of the two-stage method alone). The torque chart shows τ_p and τ_m separately (Fig. 9). The \
+share is each actuator's ∫|τ| dt over both actuators'. The paper: the motor's contribution is much smaller than the \
+PAM's, yet it greatly improves tracking; it peaks earlier than the PAM in each upward movement at 1 Hz. Deadline \
+emulation on.",
+    set: COMMON,
+    variants: &[
+        Variant { label: "Two-stage @ 0.25 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "PAM-only @ 0.25 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("controller.input_off", "1,0"), ("scenario.frequency", "0.25")], seeds: &[] },
+        Variant { label: "Two-stage @ 0.5 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "PAM-only @ 0.5 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("controller.input_off", "1,0"), ("scenario.frequency", "0.5")], seeds: &[] },
+        Variant { label: "Two-stage @ 1 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1")], seeds: &[] },
+        Variant { label: "PAM-only @ 1 Hz", plant: "hybrid-pam", controller: "ilqg-mpc", scenario: "sine", set: &[("controller.strategy", "coarse-20ms"), ("controller.input_off", "1,0"), ("scenario.frequency", "1")], seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "rms", label: "RMS tracking error", value: "rms_error", unit: "deg", scale: DEG },
+        Column { key: "share_p", label: "PAM torque share", value: "torque_share@tau_p", unit: "", scale: 1.0 },
+        Column { key: "share_m", label: "motor torque share", value: "torque_share@tau_m", unit: "", scale: 1.0 },
+        Column { key: "tau_p", label: "mean |τ_p|", value: "torque_mean_abs@tau_p", unit: "N·m", scale: 1.0 },
+        Column { key: "tau_m", label: "mean |τ_m|", value: "torque_mean_abs@tau_m", unit: "N·m", scale: 1.0 },
+        Column { key: "cost", label: "accumulated cost (12)", value: "running_cost", unit: "", scale: 1.0 },
+    ],
+    paper_values: &[
+        PaperValue { variant: "Two-stage @ 1 Hz", column: "share_m", value: f64::NAN, text: "much smaller than the PAM's", source: "Fig. 8a, section 5.3", note: MODEL_NOTE },
+        PaperValue { variant: "PAM-only @ 1 Hz", column: "rms", value: f64::NAN, text: "clearly worse than the hybrid", source: "Fig. 8b", note: MODEL_NOTE },
+    ],
+    charts: &[],
+    bars: &[Bars { column: "rms", line: None }, Bars { column: "share_m", line: None }],
+};
