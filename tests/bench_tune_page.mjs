@@ -1,6 +1,6 @@
 // Tuning throughput in the page: closed-loop evaluations per second of the same PSO run with
 // a pool of 1 and of 2 workers, in headless Chromium (Debian's) against the project's own
-// server. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
+// server; then paper 1's iLQG strategies' solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
 import { spawn } from 'node:child_process';
 import { chromium } from 'playwright-core';
 
@@ -38,6 +38,29 @@ try {
   }
   const speedup = rates[2] / rates[1];
   console.log(`  speed-up ${speedup.toFixed(2)}× (goal ≥ 1.6×: ${speedup >= 1.6 ? 'met' : 'NOT met'})`);
+
+  // Paper 1's strategies as the page runs them (one worker, single-threaded wasm, the page's
+  // clock — 5 µs resolution, cross-origin isolated): 1 Hz ±30° sinusoid, 10 s.
+  console.log('paper 1 strategies in the page (Chromium, wasm, one worker; hybrid-pam, 1 Hz sinusoid, 10 s)');
+  const strategies = [
+    ['Fine 4ms', 'ilqg-mpc', { 'controller.strategy': 'fine-4ms' }],
+    ['Fine 8ms', 'ilqg-mpc', { 'controller.strategy': 'fine-8ms' }],
+    ['Coarse 20ms', 'ilqg-mpc', { 'controller.strategy': 'coarse-20ms' }],
+    ['Coarse 40ms', 'ilqg-mpc', { 'controller.strategy': 'coarse-40ms' }],
+    ['Two-stage', 'two-stage-mpc', {}],
+    ['PAM-only', 'ilqg-mpc', { 'controller.strategy': 'coarse-20ms', 'controller.input_off': '1,0' }],
+  ];
+  for (const [name, controller, set] of strategies) {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    const qs = new URLSearchParams({ plant: 'hybrid-pam', controller, scenario: 'sine', 'scenario.frequency': '1', 'sim.duration': '10', ...set, autorun: '1' });
+    await page.goto(`http://127.0.0.1:${port}/?${qs}`);
+    await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
+    const st = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
+    const timing = await page.evaluate(() => document.getElementById('timing-note').textContent);
+    await page.close();
+    const goal = name === 'Two-stage' ? 400 : 4000;
+    console.log(`  ${name.padEnd(12)} p50 ${st.p50_us.toFixed(1)} µs, p99 ${st.p99_us.toFixed(1)} µs, max ${st.max_us.toFixed(0)} µs (goal max < ${goal} µs: ${st.max_us < goal ? 'met' : 'NOT met'}) — ${timing}`);
+  }
 } finally {
   await browser.close();
   server.kill();

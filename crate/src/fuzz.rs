@@ -36,9 +36,9 @@ pub struct Case {
 
 /// Longest run the robustness tests simulate, in control steps.
 pub const MAX_RUN_STEPS: f64 = 400.0;
-/// Most control steps × iLQG horizon RK4 steps they simulate (~10 s of iLQG work at ~3
-/// iterations per solve).
-pub const MAX_ILQG_WORK: f64 = 40_000.0;
+/// Most control steps × iLQG horizon RK4 steps they simulate: ~1 s of iLQG work at the
+/// iteration limit (a hopeless case can take 50 iterations at every step).
+pub const MAX_ILQG_WORK: f64 = 10_000.0;
 /// Most integration sub-steps they simulate.
 pub const MAX_RUN_SUBSTEPS: f64 = 20_000.0;
 

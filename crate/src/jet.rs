@@ -106,8 +106,9 @@ impl Div for Jet {
     type Output = Jet;
     #[inline]
     fn div(self, o: Jet) -> Jet {
+        // The value as f64 division gives it: a model's Jet value is its f64 value, bit for bit.
         let inv = 1.0 / o.re;
-        let q = self.re * inv;
+        let q = self.re / o.re;
         let mut eps = [0.0; JET_DIRS];
         for k in 0..JET_DIRS {
             eps[k] = (self.eps[k] - q * o.eps[k]) * inv;
@@ -155,7 +156,15 @@ impl Div<f64> for Jet {
     type Output = Jet;
     #[inline]
     fn div(self, o: f64) -> Jet {
-        self * (1.0 / o)
+        let inv = 1.0 / o;
+        let mut eps = self.eps;
+        for e in eps.iter_mut() {
+            *e *= inv;
+        }
+        Jet {
+            re: self.re / o,
+            eps,
+        }
     }
 }
 
@@ -232,6 +241,11 @@ mod tests {
         let da = expr(Dual64::new(a, 1.0), Dual64::new(b, 0.0));
         let db = expr(Dual64::new(a, 0.0), Dual64::new(b, 1.0));
         assert_eq!(j.re, da.re);
+        assert_eq!(
+            j.re,
+            expr(a, b),
+            "the value is the f64 evaluation's, bit for bit"
+        );
         assert!(
             (j.eps[0] - da.eps).abs() < 1e-14 && (j.eps[3] - db.eps).abs() < 1e-14,
             "{j:?} {da:?} {db:?}"

@@ -138,32 +138,52 @@ fn the_papers_claims_on_the_default_forearm() {
 }
 
 #[test]
-fn the_papers_hardware_factor_makes_only_the_fine_strategies_overrun_at_1_hz() {
-    let extra = [
-        ("sim.timing", "iterations"),
-        ("sim.slowdown", &paper1::PAPER_SLOWDOWN.to_string()),
+fn the_papers_hardware_factor_makes_only_the_fine_strategies_overrun() {
+    // Fig. 3a at every frequency, on the reproducible clock at the paper's hardware factor.
+    let slow = paper1::PAPER_SLOWDOWN.to_string();
+    let extra = vec![
+        ("sim.timing".to_string(), "iterations".to_string()),
+        ("sim.slowdown".to_string(), slow),
     ];
-    for s in paper1::STRATEGIES.iter().filter(|s| s.name != "PAM-only") {
-        let mut c = RunConfig::new("hybrid-pam", s.controller, "sine")
-            .with("scenario.frequency", "1")
-            .with("sim.duration", "10")
-            .with("sim.deadline", "true")
-            .with(
-                "sim.iteration_cost_us",
-                &paper1::ITERATION_COST_US.to_string(),
-            );
-        for (k, v) in s.set.iter().chain(extra.iter()) {
-            c = c.with(k, v);
-        }
-        let r = report::run(c).unwrap();
-        let max = r.metrics.solve_time.max_us;
-        let fine = s.name.starts_with("Fine");
+    let jobs = experiments::jobs(&paper1::FIG3, &extra).unwrap();
+    let (a, b): (Vec<_>, Vec<_>) = jobs.into_iter().enumerate().partition(|(i, _)| i % 2 == 0);
+    let run = |part: Vec<(usize, experiments::Job)>| {
+        part.into_iter()
+            .map(|(_, j)| {
+                let label = paper1::FIG3.variants[j.variant].label;
+                let r = report::run(j.config).unwrap();
+                (
+                    label,
+                    r.metrics.solve_time.max_us,
+                    r.metrics.running_cost.unwrap(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let (ra, rb) = std::thread::scope(|s| {
+        let h = s.spawn(|| run(b));
+        (run(a), h.join().unwrap())
+    });
+    let all: Vec<_> = ra.into_iter().chain(rb).collect();
+    assert_eq!(all.len(), 15);
+    for (label, max, _) in &all {
+        let fine = label.starts_with("Fine");
         assert_eq!(
-            max > 4000.0,
+            *max > 4000.0,
             fine,
-            "{}: max {max} µs on the paper's hardware",
-            s.name
+            "{label}: max {max} µs on the paper's hardware"
         );
+    }
+    // What the experiment's explanation says of Fig. 3b: even late, Fine 4ms costs no more
+    // than Coarse 20ms on our forearm (the paper finds it the worst).
+    for f in ["0.25", "0.5", "1"] {
+        let cost = |s: &str| {
+            all.iter()
+                .find(|(l, _, _)| *l == format!("{s} @ {f} Hz"))
+                .unwrap()
+                .2
+        };
+        assert!(cost("Fine 4ms") <= cost("Coarse 20ms"), "{f} Hz");
     }
     // The experiments' clock is the documented constant.
     let set = paper1::FIG3

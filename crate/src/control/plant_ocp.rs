@@ -441,6 +441,23 @@ impl Problem for PlantOcp {
         }
     }
 
+    /// The Jets' values are the f64 model's bit for bit ([`crate::jet`]), so `next` is
+    /// [`Problem::step`]'s.
+    fn step_with_jacobians(
+        &mut self,
+        i: usize,
+        x: &[f64],
+        u: &[f64],
+        next: &mut [f64],
+        fx: &mut DMatrix<f64>,
+        fu: &mut DMatrix<f64>,
+    ) {
+        self.step_jacobians(i, x, u, fx, fu);
+        for (k, &s) in self.xmap.iter().enumerate() {
+            next[k] = self.xj[s].re;
+        }
+    }
+
     fn step_jacobians(
         &mut self,
         i: usize,

@@ -73,6 +73,20 @@ pub trait Problem {
         fx: &mut DMatrix<f64>,
         fu: &mut DMatrix<f64>,
     );
+    /// x_{i+1} and its Jacobians together (one pass where the derivatives carry the value, as
+    /// dual numbers do); `next` must equal [`Problem::step`]'s bit for bit.
+    fn step_with_jacobians(
+        &mut self,
+        i: usize,
+        x: &[f64],
+        u: &[f64],
+        next: &mut [f64],
+        fx: &mut DMatrix<f64>,
+        fu: &mut DMatrix<f64>,
+    ) {
+        self.step(i, x, u, next);
+        self.step_jacobians(i, x, u, fx, fu);
+    }
     /// l_i(x, u), or l_T(x) for `u = None` (i = N − 1).
     fn cost(&mut self, i: usize, x: &[f64], u: Option<&[f64]>) -> f64;
     /// The cost's gradient and Hessian at (x, u) into `d` (cleared by the caller).
@@ -159,6 +173,11 @@ pub struct Ilqg {
     us_new: Vec<DVector<f64>>,
     fx: Vec<DMatrix<f64>>,
     fu: Vec<DMatrix<f64>>,
+    /// Jacobians along the trial trajectory of a full step (α = 1), kept if it is accepted.
+    fx_new: Vec<DMatrix<f64>>,
+    fu_new: Vec<DMatrix<f64>>,
+    /// Whether `fx`, `fu` belong to the nominal trajectory.
+    have_jac: bool,
     derivs: Vec<CostDerivs>,
     qp: BoxQp,
     // Backward-pass scratch.
@@ -176,6 +195,9 @@ pub struct Ilqg {
     lo_d: Vec<f64>,
     hi_d: Vec<f64>,
     kx: DMatrix<f64>,
+    quu_k: Vec<f64>,
+    free: Vec<usize>,
+    col: Vec<f64>,
     dx: DVector<f64>,
     reg_delta: f64,
 }
@@ -200,6 +222,9 @@ impl Ilqg {
             us_new: vec![DVector::zeros(nu); m],
             fx: vec![DMatrix::zeros(nx, nx); m],
             fu: vec![DMatrix::zeros(nx, nu); m],
+            fx_new: vec![DMatrix::zeros(nx, nx); m],
+            fu_new: vec![DMatrix::zeros(nx, nu); m],
+            have_jac: false,
             derivs: vec![CostDerivs::zeros(nx, nu); n],
             qp: BoxQp::default(),
             vx: DVector::zeros(nx),
@@ -216,6 +241,9 @@ impl Ilqg {
             lo_d: vec![0.0; nu],
             hi_d: vec![0.0; nu],
             kx: DMatrix::zeros(nu, nx),
+            quu_k: vec![0.0; nu],
+            free: Vec::with_capacity(nu),
+            col: vec![0.0; nu],
             dx: DVector::zeros(nx),
             reg_delta: 1.0,
         }
@@ -235,20 +263,25 @@ impl Ilqg {
                 self.us[i][r] = self.us[i][r].clamp(lo[r], hi[r]);
             }
             let (a, b) = self.xs.split_at_mut(i + 1);
-            p.step(
+            p.step_with_jacobians(
                 i,
                 a[i].as_slice(),
                 self.us[i].as_slice(),
                 b[0].as_mut_slice(),
+                &mut self.fx[i],
+                &mut self.fu[i],
             );
             j += p.cost(i, self.xs[i].as_slice(), Some(self.us[i].as_slice()));
         }
+        self.have_jac = true;
         j + p.cost(self.n - 1, self.xs[self.n - 1].as_slice(), None)
     }
 
     /// Forward pass with step α: u = ū + αk + K(x − x̄), projected on the box; J of the new
-    /// trajectory (into `xs_new`, `us_new`).
+    /// trajectory (into `xs_new`, `us_new`). The full step (α = 1, accepted most of the time)
+    /// takes the dynamics' Jacobians along the way, for the next iteration.
     fn forward(&mut self, p: &mut dyn Problem, alpha: f64) -> f64 {
+        let with_jac = alpha == 1.0;
         let mut j = 0.0;
         self.xs_new[0].copy_from(&self.xs[0]);
         for i in 0..self.n - 1 {
@@ -263,12 +296,23 @@ impl Ilqg {
                 un[r] = un[r].clamp(lo[r], hi[r]);
             }
             let (a, b) = self.xs_new.split_at_mut(i + 1);
-            p.step(
-                i,
-                a[i].as_slice(),
-                self.us_new[i].as_slice(),
-                b[0].as_mut_slice(),
-            );
+            if with_jac {
+                p.step_with_jacobians(
+                    i,
+                    a[i].as_slice(),
+                    self.us_new[i].as_slice(),
+                    b[0].as_mut_slice(),
+                    &mut self.fx_new[i],
+                    &mut self.fu_new[i],
+                );
+            } else {
+                p.step(
+                    i,
+                    a[i].as_slice(),
+                    self.us_new[i].as_slice(),
+                    b[0].as_mut_slice(),
+                );
+            }
             j += p.cost(
                 i,
                 self.xs_new[i].as_slice(),
@@ -283,13 +327,15 @@ impl Ilqg {
 
     fn derivatives(&mut self, p: &mut dyn Problem) {
         for i in 0..self.n - 1 {
-            p.step_jacobians(
-                i,
-                self.xs[i].as_slice(),
-                self.us[i].as_slice(),
-                &mut self.fx[i],
-                &mut self.fu[i],
-            );
+            if !self.have_jac {
+                p.step_jacobians(
+                    i,
+                    self.xs[i].as_slice(),
+                    self.us[i].as_slice(),
+                    &mut self.fx[i],
+                    &mut self.fu[i],
+                );
+            }
             self.derivs[i].clear();
             p.cost_derivs(
                 i,
@@ -298,13 +344,16 @@ impl Ilqg {
                 &mut self.derivs[i],
             );
         }
+        self.have_jac = true;
         let last = self.n - 1;
         self.derivs[last].clear();
         p.cost_derivs(last, self.xs[last].as_slice(), None, &mut self.derivs[last]);
     }
 
     /// Backward pass at regularisation μ. Returns the expected-reduction terms (ΔV₁, ΔV₂), or
-    /// None if a stage's Q̃_uu is not positive definite on its free inputs.
+    /// None if a stage's Q̃_uu is not positive definite on its free inputs. The products are
+    /// written out over the column-major slices: at these sizes (a handful of states) a
+    /// general gemm's set-up costs more than the arithmetic.
     fn backward(&mut self, p: &dyn Problem, mu: f64) -> Option<(f64, f64)> {
         let (nx, nu) = (self.nx, self.nu);
         let last = self.n - 1;
@@ -312,26 +361,70 @@ impl Ilqg {
         self.vxx.copy_from(&self.derivs[last].lxx);
         let (mut dv1, mut dv2) = (0.0, 0.0);
         for i in (0..last).rev() {
-            let (fx, fu, d) = (&self.fx[i], &self.fu[i], &self.derivs[i]);
+            let (fx, fu, d) = (
+                self.fx[i].as_slice(),
+                self.fu[i].as_slice(),
+                &self.derivs[i],
+            );
+            let (vx, vxx) = (self.vx.as_slice(), self.vxx.as_slice());
+            let (lxx, lux, luu) = (d.lxx.as_slice(), d.lux.as_slice(), d.luu.as_slice());
+            let (qxx, qux, qux_r) = (
+                self.qxx.as_mut_slice(),
+                self.qux.as_mut_slice(),
+                self.qux_r.as_mut_slice(),
+            );
+            let (quu, quu_r) = (self.quu.as_mut_slice(), self.quu_r.as_mut_slice());
             // Q_x = l_x + f_xᵀV_x, Q_u = l_u + f_uᵀV_x.
-            self.qx.copy_from(&d.lx);
-            self.qx.gemv_tr(1.0, fx, &self.vx, 1.0);
-            self.qu.copy_from(&d.lu);
-            self.qu.gemv_tr(1.0, fu, &self.vx, 1.0);
-            // V_xx f_x and V_xx f_u, then the second-order terms.
-            self.t_xx.gemm(1.0, &self.vxx, fx, 0.0);
-            self.t_xu.gemm(1.0, &self.vxx, fu, 0.0);
-            self.qxx.copy_from(&d.lxx);
-            self.qxx.gemm_tr(1.0, fx, &self.t_xx, 1.0);
-            self.quu.copy_from(&d.luu);
-            self.quu.gemm_tr(1.0, fu, &self.t_xu, 1.0);
-            self.qux.copy_from(&d.lux);
-            self.qux.gemm_tr(1.0, fu, &self.t_xx, 1.0);
-            self.quu_r.copy_from(&self.quu);
-            self.qux_r.copy_from(&self.qux);
-            if mu > 0.0 {
-                self.quu_r.gemm_tr(mu, fu, fu, 1.0);
-                self.qux_r.gemm_tr(mu, fu, fx, 1.0);
+            for r in 0..nx {
+                self.qx[r] = d.lx[r] + (0..nx).map(|k| fx[k + r * nx] * vx[k]).sum::<f64>();
+            }
+            for r in 0..nu {
+                self.qu[r] = d.lu[r] + (0..nx).map(|k| fu[k + r * nx] * vx[k]).sum::<f64>();
+            }
+            // T = V_xx [f_x f_u], then Q_xx = l_xx + f_xᵀT_x, Q_uu = l_uu + f_uᵀT_u,
+            // Q_ux = l_ux + f_uᵀT_x, and the regularised Q̃ with μ f_uᵀ[f_x f_u].
+            let (txx, txu) = (self.t_xx.as_mut_slice(), self.t_xu.as_mut_slice());
+            for c in 0..nx {
+                for k in 0..nx {
+                    txx[k + c * nx] = (0..nx).map(|m| vxx[k + m * nx] * fx[m + c * nx]).sum();
+                }
+            }
+            for c in 0..nu {
+                for k in 0..nx {
+                    txu[k + c * nx] = (0..nx).map(|m| vxx[k + m * nx] * fu[m + c * nx]).sum();
+                }
+            }
+            for c in 0..nx {
+                for r in 0..nx {
+                    qxx[r + c * nx] = lxx[r + c * nx]
+                        + (0..nx)
+                            .map(|k| fx[k + r * nx] * txx[k + c * nx])
+                            .sum::<f64>();
+                }
+                for r in 0..nu {
+                    let q = lux[r + c * nu]
+                        + (0..nx)
+                            .map(|k| fu[k + r * nx] * txx[k + c * nx])
+                            .sum::<f64>();
+                    qux[r + c * nu] = q;
+                    qux_r[r + c * nu] = q + mu
+                        * (0..nx)
+                            .map(|k| fu[k + r * nx] * fx[k + c * nx])
+                            .sum::<f64>();
+                }
+            }
+            for c in 0..nu {
+                for r in 0..nu {
+                    let q = luu[r + c * nu]
+                        + (0..nx)
+                            .map(|k| fu[k + r * nx] * txu[k + c * nx])
+                            .sum::<f64>();
+                    quu[r + c * nu] = q;
+                    quu_r[r + c * nu] = q + mu
+                        * (0..nx)
+                            .map(|k| fu[k + r * nx] * fu[k + c * nx])
+                            .sum::<f64>();
+                }
             }
             // Box QP for the feedforward, warm-started from the last pass's.
             let (lo, hi) = p.input_bounds(i);
@@ -355,39 +448,69 @@ impl Ilqg {
             let k_gain = &mut self.gains[i];
             k_gain.fill(0.0);
             if self.qp.n_free > 0 {
-                let free: Vec<usize> = self.qp.free_indices().collect();
-                let mut col = vec![0.0; free.len()];
+                self.free.clear();
+                self.free.extend(self.qp.free_indices());
+                let nf = self.free.len();
                 for c in 0..nx {
-                    for (r, &fi) in free.iter().enumerate() {
-                        col[r] = -self.qux_r[(fi, c)];
+                    for (r, &fi) in self.free.iter().enumerate() {
+                        self.col[r] = -self.qux_r[(fi, c)];
                     }
-                    self.qp.solve_free(&mut col);
-                    for (r, &fi) in free.iter().enumerate() {
-                        k_gain[(fi, c)] = col[r];
+                    self.qp.solve_free(&mut self.col[..nf]);
+                    for (r, &fi) in self.free.iter().enumerate() {
+                        k_gain[(fi, c)] = self.col[r];
                     }
                 }
             }
-            let k = &self.ff[i];
+            let (k, kg) = (self.ff[i].as_slice(), self.gains[i].as_slice());
+            let (quu, qux) = (self.quu.as_slice(), self.qux.as_slice());
             // ΔV and the value update with the unregularised Q (Tassa et al. 2012, eq. 11):
             // V_x = Q_x + KᵀQ_uu k + KᵀQ_u + Q_uxᵀk, V_xx = Q_xx + KᵀQ_uuK + KᵀQ_ux + Q_uxᵀK.
-            dv1 += k.dot(&self.qu);
-            let quu_k = &self.quu * k;
-            dv2 += 0.5 * k.dot(&quu_k);
-            self.vx.copy_from(&self.qx);
-            self.vx.gemv_tr(1.0, k_gain, &quu_k, 1.0);
-            self.vx.gemv_tr(1.0, k_gain, &self.qu, 1.0);
-            self.vx.gemv_tr(1.0, &self.qux, k, 1.0);
-            self.kx.gemm(1.0, &self.quu, k_gain, 0.0);
-            self.vxx.copy_from(&self.qxx);
-            self.vxx.gemm_tr(1.0, k_gain, &self.kx, 1.0);
-            self.vxx.gemm_tr(1.0, k_gain, &self.qux, 1.0);
-            self.vxx.gemm_tr(1.0, &self.qux, k_gain, 1.0);
-            // Symmetrise against round-off.
-            for r in 0..nx {
-                for c in 0..r {
-                    let v = 0.5 * (self.vxx[(r, c)] + self.vxx[(c, r)]);
-                    self.vxx[(r, c)] = v;
-                    self.vxx[(c, r)] = v;
+            for r in 0..nu {
+                self.quu_k[r] = (0..nu).map(|c| quu[r + c * nu] * k[c]).sum();
+            }
+            dv1 += (0..nu).map(|r| k[r] * self.qu[r]).sum::<f64>();
+            dv2 += 0.5 * (0..nu).map(|r| k[r] * self.quu_k[r]).sum::<f64>();
+            for c in 0..nx {
+                self.vx[c] = self.qx[c]
+                    + (0..nu)
+                        .map(|r| {
+                            kg[r + c * nu] * (self.quu_k[r] + self.qu[r]) + qux[r + c * nu] * k[r]
+                        })
+                        .sum::<f64>();
+            }
+            // KX = Q_uu K (nu × nx).
+            let kx = self.kx.as_mut_slice();
+            for c in 0..nx {
+                for r in 0..nu {
+                    kx[r + c * nu] = (0..nu).map(|m| quu[r + m * nu] * kg[m + c * nu]).sum();
+                }
+            }
+            let vxx = self.vxx.as_mut_slice();
+            let qxx = self.qxx.as_slice();
+            for c in 0..nx {
+                for r in 0..=c {
+                    let v = qxx[r + c * nx]
+                        + (0..nu)
+                            .map(|m| {
+                                kg[m + r * nu] * (kx[m + c * nu] + qux[m + c * nu])
+                                    + qux[m + r * nu] * kg[m + c * nu]
+                            })
+                            .sum::<f64>();
+                    // Symmetric by construction; keep it exactly so against round-off.
+                    let v = if r == c {
+                        v
+                    } else {
+                        0.5 * (v
+                            + (qxx[c + r * nx]
+                                + (0..nu)
+                                    .map(|m| {
+                                        kg[m + c * nu] * (kx[m + r * nu] + qux[m + r * nu])
+                                            + qux[m + c * nu] * kg[m + r * nu]
+                                    })
+                                    .sum::<f64>()))
+                    };
+                    vxx[r + c * nx] = v;
+                    vxx[c + r * nx] = v;
                 }
             }
         }
@@ -487,15 +610,21 @@ impl Ilqg {
                     actual.signum()
                 };
                 if jn.is_finite() && ratio > s.accept_ratio {
-                    accepted = Some((jn, expected, actual));
+                    accepted = Some((jn, expected, actual, alpha == 1.0));
                     break;
                 }
                 alpha *= 0.5;
             }
             match accepted {
-                Some((jn, expected, actual)) => {
+                Some((jn, expected, actual, with_jac)) => {
                     std::mem::swap(&mut self.xs, &mut self.xs_new);
                     std::mem::swap(&mut self.us, &mut self.us_new);
+                    // The full step brought its Jacobians; a shorter one needs them taken.
+                    self.have_jac = with_jac;
+                    if with_jac {
+                        std::mem::swap(&mut self.fx, &mut self.fx_new);
+                        std::mem::swap(&mut self.fu, &mut self.fu_new);
+                    }
                     rep.expected_reduction = expected;
                     rep.actual_reduction = actual;
                     j = jn;

@@ -65,6 +65,43 @@ fn no_positional(a: &Args, cmd: &str) -> Result<(), ConfigError> {
     }
 }
 
+/// `export-qp` / `export-ocp`: the run of the arguments, stepped through control step
+/// `--step` K, for one of the `controllers` that can export (`what` says why others cannot).
+fn run_to_step(
+    cmd: &str,
+    tail: &[String],
+    controllers: &[&str],
+    what: &str,
+) -> Result<(control_playground::sim::Simulation, usize), ConfigError> {
+    let allowed: Vec<&str> = RUN_OPTS.iter().copied().chain(["--step"]).collect();
+    let rest = parse(cmd, tail, &allowed)?;
+    no_positional(&rest, cmd)?;
+    let cfg = run_config(&rest)?;
+    let k = rest
+        .step
+        .ok_or_else(|| ConfigError::new("--step", "is required"))?;
+    if !controllers.contains(&cfg.controller.as_str()) {
+        return Err(ConfigError::new(
+            "controller",
+            format!(
+                "'{}' {what}; {cmd} needs {}",
+                cfg.controller,
+                controllers.join(" or ")
+            ),
+        ));
+    }
+    let mut sim = cfg.build()?;
+    for i in 0..=k {
+        if !sim.step() && i < k {
+            return Err(ConfigError::new(
+                "--step",
+                format!("the run ended after {} control steps", sim.trace().len()),
+            ));
+        }
+    }
+    Ok((sim, k))
+}
+
 fn run(args: &[String]) -> Result<String, ConfigError> {
     let Some(cmd) = args.first() else {
         return Err(ConfigError::new(
@@ -154,31 +191,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             Ok(serde_json::json!({ "A": rows(&a), "B": rows(&b), "x": x, "u": u }).to_string())
         }
         "export-qp" => {
-            let rest = parse(cmd, tail, &opts(&["--step"]))?;
-            no_positional(&rest, cmd)?;
-            let cfg = run_config(&rest)?;
-            let k = rest
-                .step
-                .ok_or_else(|| ConfigError::new("--step", "is required"))?;
-            let mut sim = cfg.build()?;
-            if !["mpc-linear", "nmpc-sl"].contains(&cfg.controller.as_str()) {
-                return Err(ConfigError::new(
-                    "controller",
-                    format!(
-                        "'{}' solves no QP; export-qp needs mpc-linear or nmpc-sl",
-                        cfg.controller
-                    ),
-                ));
-            }
-            for i in 0..=k {
-                let more = sim.step();
-                if !more && i < k {
-                    return Err(ConfigError::new(
-                        "--step",
-                        format!("the run ended after {} control steps", sim.trace().len()),
-                    ));
-                }
-            }
+            let (sim, k) = run_to_step(cmd, tail, &["mpc-linear", "nmpc-sl"], "solves no QP")?;
             let e = sim
                 .controller()
                 .qp_export()
@@ -190,30 +203,12 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             Ok(j.to_string())
         }
         "export-ocp" => {
-            let rest = parse(cmd, tail, &opts(&["--step"]))?;
-            no_positional(&rest, cmd)?;
-            let cfg = run_config(&rest)?;
-            let k = rest
-                .step
-                .ok_or_else(|| ConfigError::new("--step", "is required"))?;
-            if !["ilqg-mpc", "two-stage-mpc"].contains(&cfg.controller.as_str()) {
-                return Err(ConfigError::new(
-                    "controller",
-                    format!(
-                        "'{}' solves no optimal control problem by iLQG; export-ocp needs ilqg-mpc or two-stage-mpc",
-                        cfg.controller
-                    ),
-                ));
-            }
-            let mut sim = cfg.build()?;
-            for i in 0..=k {
-                if !sim.step() && i < k {
-                    return Err(ConfigError::new(
-                        "--step",
-                        format!("the run ended after {} control steps", sim.trace().len()),
-                    ));
-                }
-            }
+            let (sim, k) = run_to_step(
+                cmd,
+                tail,
+                &["ilqg-mpc", "two-stage-mpc"],
+                "solves no optimal control problem by iLQG",
+            )?;
             let mut j = sim
                 .controller()
                 .ocp_export()
