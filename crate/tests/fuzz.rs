@@ -304,11 +304,12 @@ fn run_args(case: &Case, rng: &mut u64) -> Vec<String> {
 }
 
 /// Command-line mutations: every command with missing, unknown, duplicated and malformed
-/// options, `--step` past the end, malformed `linearize` points, unknown experiments.
+/// options, `--step` past the end (export-qp and export-ocp), malformed `linearize` points, unknown experiments.
 fn arg_cases(n: usize) -> Vec<Vec<String>> {
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<String>>();
     let base_run = s(&["run", "--plant", "scara", "--controller", "pid", "--scenario", "step", "--set", "sim.duration=0.05"]);
     let base_qp = s(&["export-qp", "--plant", "soft-joint", "--controller", "mpc-linear", "--scenario", "step", "--set", "sim.duration=0.05"]);
+    let base_ocp = s(&["export-ocp", "--plant", "hybrid-pam", "--controller", "two-stage-mpc", "--scenario", "sine", "--set", "sim.duration=0.05"]);
     let weird = ["", "-", "--", "---x", "--plant", "ünïcødé", "1e308", "NaN", "-1", "18446744073709551616", "=", "a=b=c", "sim.duration", "x=", "--set=sim.duration=1"];
     let points = ["", "nan", "inf", "1e300", "1e300,1e300,1e300,1e300,1e300,1e300", "0,0", "0,0,0,0,0,0,0,0,0,0,0,0,0", "a,b", ",", "0;0", "1e-320,0,0,0,0,0"];
     let plants = ["hybrid-pam", "triple-pendulum", "scara", "soft-joint", "soft-arm", "direct-drive", "nope"];
@@ -327,11 +328,11 @@ fn arg_cases(n: usize) -> Vec<Vec<String>> {
             1 => { let mut a = base_run.clone(); a.extend(["--step".into(), "3".into()]); a }
             2 => { let mut a = base_run.clone(); let i = 1 + 2 * (next() % 3); a.truncate(i + 1); a }
             3 => { let mut a = base_run.clone(); a.extend(["--seed".into(), w]); a }
-            4 => { let mut a = base_qp.clone(); a.extend(["--step".into(), ["0", "49", "50", "51", "1000000", "18446744073709551615", "-1", "x", ""][next() % 9].into()]); a }
+            4 => { let mut a = if next() % 2 == 0 { base_qp.clone() } else { base_ocp.clone() }; a.extend(["--step".into(), ["0", "49", "50", "51", "1000000", "18446744073709551615", "-1", "x", ""][next() % 9].into()]); a }
             5 => s(&["linearize", "--plant", plants[next() % plants.len()], "--set", &format!("x={}", points[next() % points.len()]), "--set", &format!("u={}", points[next() % points.len()])]),
             6 => s(&["linearize", "--plant", plants[next() % plants.len()], "--set", &format!("{}={}", ["m", "plant.m", "l1", "x", "u", "k_d"][next() % 6], weird[next() % weird.len()])]),
             7 => s(&["experiment", "run", ["nope", "", "paper5-pi-vs-ctc", "paper3-line"][next() % 4], ["--threads", "--format", "--set", "--traces", "--step"][next() % 5], &w]),
-            8 => s(&[["list", "help", "nope", "", "experiment", "tune", "linearize", "export-qp"][next() % 8], &w]),
+            8 => s(&[["list", "help", "nope", "", "experiment", "tune", "linearize", "export-qp", "export-ocp"][next() % 9], &w]),
             9 => s(&["tune", "--plant", "soft-joint", "--controller", "pid", "--scenario", "step", "--method", ["pso", "nelder-mead", "x", ""][next() % 4], "--param", ["controller.kp=1:10", "controller.kp=10:1", "controller.kp=0:1:log", "nope=1:2", "controller.kp", "controller.kp=a:b", "controller.kp=1:nan"][next() % 7], "--objective", ["ise", "", "nope", "ise+", "rise_time"][next() % 5], "--iterations", ["1", "0", "x"][next() % 3], "--agents", "2", "--set", "sim.duration=0.05"]),
             10 => { let mut a = base_run.clone(); a.extend(["--set".into(), "sim.duration=0.02".into(), "--set".into(), "sim.duration=0.03".into()]); a.push(["--format", "--plant"][next() % 2].into()); a.push(w); a }
             _ => { let mut a = base_run.clone(); let j = next() % a.len(); a.remove(j); a }

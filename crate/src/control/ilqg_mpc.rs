@@ -17,10 +17,11 @@
 //! `paper1`, eq. (12)–(13): w_θ (θ − θ^d)² + w_p smin(P − P0, 0)² + w_τ (τ_p² + τ_m²) +
 //! w_v (v_p² + v_m²), terminal eq. (12b). The paper does not say in which unit P enters
 //! eq. (13). We use bar (`pressure_scale` = 10 per MPa): then γ = 0.1 bar = 10 kPa smooths
-//! the floor over twice the wire's own slack width (5 kPa) and the penalty vanishes within
-//! ~0.5 bar above P0 (2·10⁻⁴ of w_p at the holding pressure). In MPa, γ = 0.1 would smooth over
-//! a sixth of the 0–0.6 MPa range and still charge w_p · 0.02² at the holding pressure,
-//! pulling the PAM away from where it must work; in kPa the floor would be a wall.
+//! the floor over twice the wire's own slack width (5 kPa), and at the forearm's holding
+//! pressure (~0.2 MPa, 1.5 bar above P0) the penalty is w_p · 2.8·10⁻⁶ — what a 0.08° angle
+//! error costs. In MPa, γ = 0.1 would smooth over a sixth of the 0–0.6 MPa range and charge
+//! w_p · 2.3·10⁻⁴ there, as much as a 0.75° error, pushing the PAM away from where it must
+//! work; in kPa the floor would be a wall (a 5 kPa dip below P0 costs 750).
 //!
 //! A solve that ends at the iteration limit (paper 1: 50) applies its last accepted iterate:
 //! unlike a QP iterate it satisfies the dynamics and bounds and costs no more than the warm
@@ -134,7 +135,9 @@ pub struct IlqgStage {
     /// Time of the last solve (for the shift).
     last_t: Option<f64>,
     prev: Vec<DVector<f64>>,
+    /// μ the next solve starts from, and the configured starting μ.
     reg: f64,
+    reg_init: f64,
 }
 
 impl IlqgStage {
@@ -144,6 +147,7 @@ impl IlqgStage {
         Self {
             prev: solver.us.clone(),
             reg: settings.reg_init,
+            reg_init: settings.reg_init,
             solver,
             ocp,
             report: None,
@@ -158,7 +162,7 @@ impl IlqgStage {
         }
         self.last_t = None;
         self.report = None;
-        self.reg = self.solver.settings.reg_init;
+        self.reg = self.reg_init;
     }
 
     /// Shift the warm start to time t (see the module docs).
@@ -189,9 +193,10 @@ impl IlqgStage {
         self.shift(t);
         self.solver.settings.reg_init = self.reg.max(self.solver.settings.reg_min);
         let rep = self.solver.solve(&mut self.ocp, x);
-        // The next solve starts from this one's μ, eased back (a hard step stays regularised).
+        // The next solve starts from the μ this one ended with (a hard problem stays
+        // regularised), or afresh after a solve that gave up.
         self.reg = if rep.status == IlqgStatus::RegularisationLimit {
-            self.solver.settings.reg_init
+            self.reg_init
         } else {
             rep.reg
         };

@@ -195,7 +195,7 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
     ControllerEntry {
         id: "two-stage-mpc",
         name: "Two-stage iLQG MPC by singular perturbation (paper 1)",
-        specs: two_stage_mpc::TwoStageParams::specs,
+        specs: two_stage_mpc::specs,
         supports: two_stage_mpc::supports,
         build: two_stage_mpc::build,
     },

@@ -53,14 +53,6 @@ pub fn specs() -> Vec<ParamSpec> {
     v
 }
 
-/// Backwards-compatible name for the registry.
-pub struct TwoStageParams;
-impl TwoStageParams {
-    pub fn specs() -> Vec<ParamSpec> {
-        specs()
-    }
-}
-
 pub fn supports(info: &PlantInfo) -> Result<(), String> {
     match &info.time_scales {
         Some(_) => Ok(()),

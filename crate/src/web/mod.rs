@@ -309,7 +309,10 @@ impl WebRun {
         let timing = match sim.settings().timing {
             crate::sim::settings::Timing::Wall => "wall clock per solve".to_string(),
             crate::sim::settings::Timing::Iterations => {
-                format!("iterations × {} µs", sim.settings().iteration_cost_us)
+                format!(
+                    "work × {} µs (work: iterations; iLQG: stage passes × variables)",
+                    sim.settings().iteration_cost_us
+                )
             }
         };
         Ok(WebRun {
@@ -323,7 +326,8 @@ impl WebRun {
         })
     }
 
-    /// Switch solve timing to `fixed + iterations × cost`, calibrated now on this machine
+    /// Switch solve timing to `fixed + work × cost` (work: iterations, or a controller's own
+    /// measure, [`crate::control::SolveStats::work`]), calibrated now on this machine
     /// ([`crate::sim::Simulation::calibrate`]); returns the fixed cost per solve in µs. Used
     /// when the page's clock is too coarse to time single solves. The timing note states the
     /// model and the spread of its windows.
@@ -335,7 +339,7 @@ impl WebRun {
                 let c = s.calibrate(budget_ms * 1e3);
                 self.resolution_us = 0.0;
                 self.timing = format!(
-                    "calibrated: {:.3} µs + iterations × {:.3} µs (fastest of {} windows; slowest steady window ×{:.1})",
+                    "calibrated: {:.3} µs + work × {:.3} µs (work: iterations; iLQG: stage passes × variables; fastest of {} windows; slowest steady window ×{:.1})",
                     c.fixed_us,
                     c.per_iteration_us,
                     c.window_us.len(),
