@@ -352,6 +352,24 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
   await page.close();
 });
 
+test('a pause of the page is drawn apart from the solve times and is no deadline miss', async () => {
+  const page = await newPage();
+  // The iLQG MPC (~0.1–0.2 ms a solve) is timed solve by solve on the isolated page, never by
+  // the calibrated model (which a pause could not show); step 300 is held up 30 ms.
+  await page.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'step', set: [['sim.duration', '2'], ['sim.deadline', 'true']] }, { autorun: '1', debug_pause_at: '300' }));
+  const r = await waitEnd(page, 60000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const st = r.summary.metrics.solve_time;
+  assert.match(await page.textContent('#timing-note'), /wall clock per solve/);
+  assert.ok(st.max_us >= 30000, `the pause's reading is kept: max ${st.max_us} µs`);
+  assert.ok(st.pauses >= 1, JSON.stringify(st));
+  // Drawn apart (magenta crosses, outside the palette); that it is no deadline miss is the
+  // runner's unit test (the page's summary has no per-step misses).
+  assert.ok(await colorPixels(page, 'chart-solve', '#be00be') > 10, 'the pause is drawn');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('Keep pins a run; the next run is drawn over it; pinned runs survive a controller change', async () => {
   const page = await newPage();
   await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2']] }, { autorun: '1' }));

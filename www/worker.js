@@ -60,6 +60,7 @@ function startRun(msg) {
   try {
     run = new WebRun(msg.config);
     if (Number.isInteger(msg.panicAt)) run.debug_panic_at(msg.panicAt);
+    if (Number.isInteger(msg.pauseAt)) run.debug_pause_at(msg.pauseAt, 30);
   } catch (e) {
     self.postMessage({ type: 'error', job, ...failure(e, msg.config) });
     return;

@@ -64,6 +64,10 @@ pub struct SolveTimeStats {
     /// Steps whose optimisation did not solve (the controller's fallback command applied).
     #[serde(default)]
     pub unsolved: usize,
+    /// Wall-clock readings that were pauses of the machine, not the controller's work
+    /// (shown; not deadline misses: [`crate::sim::runner`]).
+    #[serde(default)]
+    pub pauses: usize,
 }
 
 /// Cartesian tracking of a planar arm's tip (paper 3): the distance between the tip and the
@@ -239,6 +243,7 @@ pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
         deadline_misses: trace.deadline_miss.iter().filter(|&&m| m).count(),
         budget_us: period * 1e6,
         unsolved: trace.unsolved.iter().filter(|&&m| m).count(),
+        pauses: trace.paused.iter().filter(|&&m| m).count(),
     }
 }
 

@@ -3,6 +3,15 @@
 //! record → RK4 sub-steps over [t_k, t_k+1) with the command held and d(t) applied →
 //! divergence check.
 //!
+//! Pauses (`sim.timing = wall`): a wall-clock reading also contains whatever stopped the
+//! process meanwhile — a garbage collection, a background tab's throttling, the OS. A
+//! solve whose time per unit of work ([`crate::control::SolveStats::charged`]) is more than
+//! [`PAUSE_FACTOR`] times the median of the last [`PAUSE_WINDOW`] solves' and more than
+//! [`PAUSE_MIN_US`] above what that median predicts is recorded as a pause: its reading is
+//! kept (and drawn apart), but for the deadline it counts as the predicted time, since the
+//! controller did not overrun — a solve that takes long because it iterates more is charged
+//! more work and stays a miss.
+//!
 //! Deadline emulation (`sim.deadline`): a solve whose (scaled) time τ exceeds T takes effect
 //! only at t_k + τ, the previous command held until then, and the controller, still busy,
 //! skips the ticks before that. With `sim.timing = iterations` τ = work × cost, so such
@@ -17,6 +26,13 @@ use super::trace::Trace;
 use crate::control::{Controller, Measurement};
 use crate::plant::Plant;
 use rand::{rngs::StdRng, Rng, SeedableRng};
+
+/// A solve this many times slower per unit of work than the recent median is a pause.
+pub const PAUSE_FACTOR: f64 = 20.0;
+/// …and only if that is at least this much longer than predicted (µs): clock jitter is not.
+pub const PAUSE_MIN_US: f64 = 2000.0;
+/// Solves the median is taken over (and needed before any is judged).
+pub const PAUSE_WINDOW: usize = 32;
 
 /// Windows [`Simulation::calibrate`] splits its budget into (half steady, half alternating).
 pub const CALIBRATION_WINDOWS: usize = 8;
@@ -107,6 +123,11 @@ pub struct Simulation {
     /// The controller's last command before saturation.
     cmd: Vec<f64>,
     tau: Vec<f64>,
+    /// Wall µs per unit of work of the last solves (ring), for pause detection.
+    per_work: Vec<f64>,
+    per_work_next: usize,
+    /// Test hook: busy-wait this long (ms) inside the timed window at this step.
+    pause_at: Option<(usize, f64)>,
 }
 
 impl Simulation {
@@ -134,6 +155,9 @@ impl Simulation {
                 tr
             },
             tau: vec![0.0; info.ntau()],
+            per_work: Vec::with_capacity(PAUSE_WINDOW),
+            per_work_next: 0,
+            pause_at: None,
             sig: vec![0.0; ns],
             cmd: u0.clone(),
             xm: vec![0.0; info.nx()],
@@ -232,7 +256,8 @@ impl Simulation {
             self.y[i] = self.xm[s];
         }
 
-        let (mut solve_us, mut iters, mut miss, mut unsolved) = (0.0, 0, false, false);
+        let (mut solve_us, mut iters, mut miss, mut unsolved, mut paused) =
+            (0.0, 0, false, false, false);
         if t + 1e-12 >= self.busy_until {
             let m = Measurement {
                 t,
@@ -246,6 +271,11 @@ impl Simulation {
             let stats = self
                 .controller
                 .compute(&m, self.scenario.as_ref(), &mut self.u_new);
+            if let Some((k, ms)) = self.pause_at {
+                if k == self.k {
+                    while sw.elapsed_us() < ms * 1e3 {}
+                }
+            }
             let wall = sw.elapsed_us();
             solve_us = self.s.slowdown
                 * match (&self.calibrated, self.s.timing) {
@@ -268,9 +298,17 @@ impl Simulation {
             }
             self.cmd.copy_from_slice(&self.u_new);
             self.plant.saturate(&mut self.u_new);
-            miss = solve_us > period * 1e6;
+            // The time the deadline sees: a pause counts as what the solve should have taken.
+            let mut deadline_us = solve_us;
+            if self.calibrated.is_none() && self.s.timing == Timing::Wall {
+                if let Some(predicted) = self.pause_check(wall, stats.charged()) {
+                    paused = true;
+                    deadline_us = self.s.slowdown * predicted;
+                }
+            }
+            miss = deadline_us > period * 1e6;
             if self.s.deadline && miss {
-                let ready = t + solve_us * 1e-6;
+                let ready = t + deadline_us * 1e-6;
                 self.pending = Some((ready, self.u_new.clone()));
                 self.busy_until = ready;
             } else {
@@ -278,7 +316,7 @@ impl Simulation {
             }
         }
 
-        self.record(t, solve_us, iters, miss, unsolved);
+        self.record(t, solve_us, iters, miss, unsolved, paused);
         if self.k == self.n_steps {
             self.k += 1;
             self.status = Status::Finished;
@@ -311,7 +349,41 @@ impl Simulation {
         true
     }
 
-    fn record(&mut self, t: f64, solve_us: f64, iters: u32, miss: bool, unsolved: bool) {
+    /// `Some(predicted µs)` if a solve of `work` that took `wall` µs was a pause (see the
+    /// module docs); otherwise its time per unit of work joins the recent ones.
+    fn pause_check(&mut self, wall: f64, work: f64) -> Option<f64> {
+        let per = wall / work.max(1e-9);
+        if self.per_work.len() == PAUSE_WINDOW {
+            let mut sorted = self.per_work.clone();
+            sorted.sort_by(f64::total_cmp);
+            let predicted = sorted[PAUSE_WINDOW / 2] * work.max(1e-9);
+            if wall > PAUSE_FACTOR * predicted && wall - predicted > PAUSE_MIN_US {
+                return Some(predicted);
+            }
+            self.per_work[self.per_work_next] = per;
+            self.per_work_next = (self.per_work_next + 1) % PAUSE_WINDOW;
+        } else {
+            self.per_work.push(per);
+        }
+        None
+    }
+
+    /// Test hook (the page's `debug_pause_at` link parameter and the runner's tests): at
+    /// control step `step`, busy-wait `ms` inside the timed window after the controller has
+    /// answered, as a garbage collection would.
+    pub fn debug_pause_at(&mut self, step: usize, ms: f64) {
+        self.pause_at = Some((step, ms));
+    }
+
+    fn record(
+        &mut self,
+        t: f64,
+        solve_us: f64,
+        iters: u32,
+        miss: bool,
+        unsolved: bool,
+        paused: bool,
+    ) {
         let tr = &mut self.trace;
         tr.t.push(t);
         for (c, v) in tr.state.iter_mut().zip(&self.x) {
@@ -343,6 +415,7 @@ impl Simulation {
         tr.iterations.push(iters);
         tr.deadline_miss.push(miss);
         tr.unsolved.push(unsolved);
+        tr.paused.push(paused);
     }
 
     /// Calibrate the solve-time model `fixed + iterations × per_iteration` on this machine,
@@ -500,5 +573,100 @@ mod calibration_tests {
             (six - (FIXED + PER * 6.0)).abs() < 0.25 * (FIXED + PER * 6.0),
             "{six}"
         );
+    }
+}
+
+#[cfg(test)]
+mod pause_tests {
+    use super::*;
+    use crate::control::SolveStats;
+    use crate::params::Params;
+    use crate::sim::Reference;
+
+    /// Spins 50 µs per unit of work; its work is 1, or `heavy` at step `slow_step`.
+    struct Steady {
+        k: usize,
+        slow_step: usize,
+        heavy: f64,
+    }
+
+    impl Controller for Steady {
+        fn reset(&mut self, _: &[f64], _: &[f64]) {
+            self.k = 0;
+        }
+        fn compute(&mut self, _: &Measurement, _: &dyn Reference, _: &mut [f64]) -> SolveStats {
+            let work = if self.k == self.slow_step {
+                self.heavy
+            } else {
+                1.0
+            };
+            self.k += 1;
+            let sw = Stopwatch::start();
+            while sw.elapsed_us() < 50.0 * work {}
+            SolveStats {
+                iterations: work as u32,
+                unsolved: false,
+                work,
+            }
+        }
+        fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
+            Default::default()
+        }
+    }
+
+    fn sim(heavy: f64) -> Simulation {
+        let plant = crate::plant::build("scara", &[]).unwrap();
+        let spare = crate::plant::build("scara", &[]).unwrap();
+        let scen = (crate::sim::scenario::entry("step").unwrap().build)(plant.as_ref(), spare, &[])
+            .unwrap();
+        let set = [("duration", "0.1"), ("deadline", "true")]
+            .map(|(k, v)| (k.to_string(), v.to_string()));
+        let s = SimSettings::from_overrides("sim", &set).unwrap();
+        Simulation::new(
+            plant,
+            Box::new(Steady {
+                k: 0,
+                slow_step: 60,
+                heavy,
+            }),
+            scen,
+            s,
+        )
+    }
+
+    #[test]
+    fn a_pause_of_the_machine_is_shown_but_is_no_deadline_miss() {
+        // Step 60 is held up 8 ms after the controller answered: its work was as always.
+        let mut s = sim(1.0);
+        s.debug_pause_at(60, 8.0);
+        s.run();
+        let tr = s.trace();
+        assert!(
+            tr.solve_time_us[60] > 8000.0,
+            "the reading is kept: {}",
+            tr.solve_time_us[60]
+        );
+        assert!(tr.paused[60] && !tr.deadline_miss[60]);
+        // (Other steps may meet a real pause of a loaded machine: counted, not asserted.)
+        let st = crate::metrics::solve_time_stats(tr, 0.001);
+        assert!(st.pauses >= 1, "{st:?}");
+        // The command computed at step 60 took effect at once: no later step was skipped.
+        assert!(tr.iterations[61] > 0);
+    }
+
+    #[test]
+    fn a_solve_that_works_harder_is_a_miss_not_a_pause() {
+        // Step 60 iterates 200 times as much: 10 ms of genuine work against the 1 ms period.
+        let mut s = sim(200.0);
+        s.run();
+        let tr = s.trace();
+        assert!(
+            !tr.paused[60] && tr.deadline_miss[60],
+            "{} µs",
+            tr.solve_time_us[60]
+        );
+        // Deadline emulation: the controller was busy for the next ~9 periods.
+        assert_eq!(tr.iterations[61], 0);
+        assert_eq!(crate::metrics::solve_time_stats(tr, 0.001).pauses, 0);
     }
 }

@@ -27,6 +27,11 @@ pub struct Trace {
     /// Whether the controller's optimisation did not solve at this step (its fallback
     /// command was applied).
     pub unsolved: Vec<bool>,
+    /// Whether the wall-clock reading of this step's solve was a pause of the machine (a
+    /// garbage collection, a background tab) rather than the controller's work: its time per
+    /// unit of work jumped far above the run's typical ([`crate::sim::runner`]). Shown, not
+    /// counted as a deadline miss.
+    pub paused: Vec<bool>,
     /// The controller's named signals, one column each (the last value is held where the
     /// controller was still busy with an earlier solve).
     pub signals: Vec<Vec<f64>>,
@@ -56,6 +61,7 @@ impl Trace {
             iterations: Vec::with_capacity(capacity),
             deadline_miss: Vec::with_capacity(capacity),
             unsolved: Vec::with_capacity(capacity),
+            paused: Vec::with_capacity(capacity),
             signals: col(ns),
             torque: Vec::new(),
             running_cost: Vec::new(),
@@ -93,6 +99,7 @@ impl Trace {
             iterations: self.iterations[from..to].to_vec(),
             deadline_miss: self.deadline_miss[from..to].to_vec(),
             unsolved: self.unsolved[from..to].to_vec(),
+            paused: self.paused[from.min(self.paused.len())..to.min(self.paused.len())].to_vec(),
             signals: cols(&self.signals),
             torque: cols(&self.torque),
             running_cost: self.running_cost
@@ -121,6 +128,7 @@ impl Trace {
         self.iterations.extend_from_slice(&other.iterations);
         self.deadline_miss.extend_from_slice(&other.deadline_miss);
         self.unsolved.extend_from_slice(&other.unsolved);
+        self.paused.extend_from_slice(&other.paused);
         self.running_cost.extend_from_slice(&other.running_cost);
     }
 }

@@ -153,7 +153,8 @@ impl Layer {
             ANGLES => 2 * self.data.output.len(),
             INPUTS => self.data.torque.len(),
             COMMANDS => self.data.input.len(),
-            SOLVE => 1,
+            // Solve times, and the readings that were pauses of the machine (drawn apart).
+            SOLVE => 2,
             _ => self.data.signals.len(),
         }
     }
@@ -179,7 +180,8 @@ impl Layer {
             COMMANDS => d.input[s][k],
             // Steps where no solve ran (controller busy) are not measurements: gaps.
             SOLVE => {
-                if d.iterations[k] > 0 {
+                let paused = d.paused.get(k).copied().unwrap_or(false);
+                if d.iterations[k] > 0 && paused == (s == 1) {
                     d.solve_time_us[k]
                 } else {
                     f64::NAN
@@ -702,6 +704,21 @@ impl Charts {
                     .legend(move |(x, y)| {
                         TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled())
                     });
+            }
+            // Pauses of the machine: measured, shown, not the controller's deadline misses.
+            l.polyline(SOLVE, 1, cols, &mut buf);
+            if buf.iter().any(|p| p.1.is_finite()) {
+                // Outside the palette, so that no layer is mistaken for it.
+                let pause_c = RGBColor(190, 0, 190);
+                chart
+                    .draw_series(
+                        buf.iter()
+                            .filter(|p| p.1.is_finite() && !below(p.1))
+                            .map(|&(t, y)| Cross::new((t, tf(y)), 4, pause_c.stroke_width(2))),
+                    )
+                    .map_err(draw_err)?
+                    .label("pause of the browser or machine: not a deadline miss")
+                    .legend(move |(x, y)| Cross::new((x + 7, y), 4, pause_c.stroke_width(2)));
             }
         }
         self.buf = buf;

@@ -142,6 +142,12 @@ pub(crate) fn batch_to_js(b: &Trace) -> Result<JsValue, JsValue> {
         &js_sys::Uint8Array::from(miss.as_slice()).into(),
     )?;
     set(&o, "signals", &cols_to_js(&b.signals))?;
+    let paused: Vec<u8> = b.paused.iter().map(|&m| m as u8).collect();
+    set(
+        &o,
+        "paused",
+        &js_sys::Uint8Array::from(paused.as_slice()).into(),
+    )?;
     let unsolved: Vec<u8> = b.unsolved.iter().map(|&m| m as u8).collect();
     set(
         &o,
@@ -205,6 +211,14 @@ pub(crate) fn batch_from_js(v: &JsValue) -> Result<Trace, JsValue> {
             Vec::new()
         } else {
             cols("signals")?
+        },
+        paused: {
+            let v = get("paused")?;
+            if v.is_undefined() {
+                Vec::new()
+            } else {
+                js_f64(&v).into_iter().map(|x| x != 0.0).collect()
+            }
         },
         torque: if get("torque")?.is_undefined() {
             Vec::new()
@@ -380,6 +394,14 @@ impl WebRun {
         self.sim
             .as_mut()
             .is_some_and(|s| s.advance(max_steps as usize))
+    }
+
+    /// Test hook (the end-to-end tests' `debug_pause_at` link parameter): hold the worker up
+    /// `ms` inside the timed window of control step `step`, as a garbage collection would.
+    pub fn debug_pause_at(&mut self, step: u32, ms: f64) {
+        if let Some(s) = self.sim.as_mut() {
+            s.debug_pause_at(step as usize, ms);
+        }
     }
 
     /// Test hook (the end-to-end tests' `debug_panic_at` link parameter): panic once the run
