@@ -254,7 +254,10 @@ mod tests {
         // King Louie's final pose (−25°, 60°) is a reachable steady state.
         let (xs, u) = trim(&p, &[(-25f64).to_radians(), 60f64.to_radians()]).unwrap();
         assert!((xs[1] - 60f64.to_radians()).abs() < 1e-9);
-        assert!(u.iter().all(|&v| (0.0..=25.0).contains(&v)), "{u:?}");
+        // A genuine steady state (trim clamps u into range; the derivatives are independent).
+        let mut dx = vec![0.0; 10];
+        p.f(&xs, &u, &[0.0, 0.0], &mut dx);
+        assert!(dx.iter().all(|v| v.abs() < 1e-8), "{dx:?} at u = {u:?}");
     }
 
     #[test]

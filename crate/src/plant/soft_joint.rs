@@ -274,7 +274,11 @@ mod tests {
         // ±60° is reachable within 0–25 psig, near the limit.
         let (x, u) = trim(&plant(), &[60f64.to_radians()]).unwrap();
         assert!((x[0] - 60f64.to_radians()).abs() < 1e-9);
-        assert!(u[0] <= 25.0 && u[1] >= 0.0);
+        // A genuine steady state of the model (trim clamps u to the limits, so checking the
+        // range would check nothing): every derivative vanishes at (x, u).
+        let mut dx = [0.0; 5];
+        plant().f(&x, &u, &[0.0], &mut dx);
+        assert!(dx.iter().all(|v| v.abs() < 1e-8), "{dx:?} at u = {u:?}");
         assert!(trim(&plant(), &[80f64.to_radians()]).is_err());
     }
 
