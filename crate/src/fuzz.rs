@@ -69,21 +69,11 @@ impl Case {
         };
         let sub = get("substeps", 1.0);
         match self.config.controller.as_str() {
+            // The grid the parameters resolve to (a named strategy's or the custom one).
             "ilqg-mpc" => {
-                let n = match r
-                    .controller
-                    .iter()
-                    .rev()
-                    .find(|(k, _)| k == "strategy")
-                    .map(|(_, v)| v.as_str())
-                {
-                    Some("fine-4ms") => 50.0,
-                    Some("fine-8ms") => 25.0,
-                    Some("coarse-20ms") => 10.0,
-                    Some("coarse-40ms") => 5.0,
-                    _ => get("horizon", 10.0),
-                };
-                n * sub
+                crate::control::ilqg_mpc::IlqgMpcParams::from_overrides("controller", &r.controller)
+                    .map_or(get("horizon", 10.0), |p| crate::control::ilqg_mpc::grid(&p).1 as f64)
+                    * sub
             }
             "two-stage-mpc" => (get("coarse_horizon", 10.0) + get("fine_horizon", 20.0)) * sub,
             _ => 0.0,

@@ -361,7 +361,7 @@ pub(crate) fn check_work(
 }
 
 /// The model step and horizon the parameters resolve to.
-pub(crate) fn grid(p: &IlqgMpcParams) -> (f64, usize) {
+pub fn grid(p: &IlqgMpcParams) -> (f64, usize) {
     p.strategy.grid().unwrap_or((p.step, p.horizon))
 }
 
@@ -400,16 +400,6 @@ pub struct IlqgMpc {
     hi: Vec<f64>,
     n: usize,
     nvar: usize,
-}
-
-impl IlqgMpc {
-    /// The problem solved at the last step (for `export-ocp`).
-    pub fn last_problem(&self) -> &IlqgStage {
-        &self.stage
-    }
-    pub fn params(&self) -> &IlqgMpcParams {
-        &self.p
-    }
 }
 
 impl Controller for IlqgMpc {

@@ -30,7 +30,7 @@ use crate::jet::{Jet, JET_DIRS};
 use crate::plant::Plant;
 use crate::sim::RefSample;
 use crate::solve::ilqg::{CostDerivs, Problem};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use num_dual::Dual2_64;
 
 /// Weights of the stage cost (see the module docs).
@@ -97,6 +97,8 @@ pub struct PlantOcp {
     pub cost: OcpCost,
     /// Reference at each of the N stages.
     pub refs: Vec<RefSample>,
+    /// Stage 0's reference, kept while [`Self::running_cost`] borrows the slot.
+    ref0: RefSample,
     fast: Option<FastSpec>,
     /// Bounds of the decision inputs: the same at every stage, or (fast subsystem) per stage,
     /// the full bounds less the base input.
@@ -158,6 +160,7 @@ impl PlantOcp {
             n,
             cost,
             refs: vec![RefSample::new(ny); n],
+            ref0: RefSample::new(ny),
             lo: vec![umap_bounds(&lo, &umap)],
             hi: vec![umap_bounds(&hi, &umap)],
             full_lo: lo,
@@ -215,6 +218,21 @@ impl PlantOcp {
 
     pub fn fast(&self) -> Option<&FastSpec> {
         self.fast.as_ref()
+    }
+
+    /// Re-freeze the fast subsystem on a new coarse plan, in place (every control period):
+    /// fine stage j takes the coarse state and input `hold[j]` (eq. (6)).
+    pub fn refreeze(&mut self, hold: &[usize], xs: &[DVector<f64>], us: &[DVector<f64>]) {
+        let Some(f) = self.fast.as_mut() else { return };
+        for (j, &k) in hold.iter().enumerate() {
+            f.frozen[j].copy_from_slice(xs[k.min(xs.len() - 1)].as_slice());
+            let b = us[k.min(us.len() - 1)].as_slice();
+            f.base_u[j].copy_from_slice(b);
+            for (c, &r) in f.inputs.iter().enumerate() {
+                self.lo[j][c] = self.full_lo[r] - b[r];
+                self.hi[j][c] = self.full_hi[r] - b[r];
+            }
+        }
     }
 
     fn nvar(&self) -> usize {
@@ -405,15 +423,19 @@ impl PlantOcp {
     /// The controller's own cost of a full state and input at reference `r` (paper 1's
     /// eq. (12a) with `cost` = paper1): for the run's accumulated-cost record.
     pub fn running_cost(&mut self, x: &[f64], u: &[f64], r: &RefSample) -> f64 {
-        let keep = std::mem::replace(&mut self.refs[0], r.clone());
+        if self.fast.is_some() {
+            return f64::NAN;
+        }
+        // Stage 0's reference is swapped for r and back (buffers reused: this runs every step).
+        self.ref0.y.copy_from_slice(&self.refs[0].y);
+        self.ref0.dy.copy_from_slice(&self.refs[0].dy);
+        self.refs[0].y.copy_from_slice(&r.y);
+        self.refs[0].dy.copy_from_slice(&r.dy);
         self.xf.copy_from_slice(x);
         self.uf.copy_from_slice(u);
-        let l = if self.fast.is_none() {
-            self.stage_cost(0, Some(&u.to_vec()))
-        } else {
-            f64::NAN
-        };
-        self.refs[0] = keep;
+        let l = self.stage_cost(0, Some(u));
+        self.refs[0].y.copy_from_slice(&self.ref0.y);
+        self.refs[0].dy.copy_from_slice(&self.ref0.dy);
         l
     }
 }

@@ -70,7 +70,6 @@ pub struct TwoStageMpc {
     pub fine: IlqgStage,
     fast_states: Vec<usize>,
     fast_inputs: Vec<usize>,
-    slow: Vec<usize>,
     /// Fine stage j → coarse stage.
     hold: Vec<usize>,
     nx: usize,
@@ -81,33 +80,10 @@ pub struct TwoStageMpc {
 }
 
 impl TwoStageMpc {
-    pub fn grid(&self) -> &TwoStageGrid {
-        &self.grid
-    }
-    pub fn params(&self) -> &IlqgMpcParams {
-        &self.p
-    }
-
     /// Hold the coarse plan on the fine grid (eq. (6)) and hand it to the fine problem.
     fn refresh_fine(&mut self) {
         let (xs, us) = (&self.coarse.solver.xs, &self.coarse.solver.us);
-        let frozen = self
-            .hold
-            .iter()
-            .map(|&k| xs[k.min(xs.len() - 1)].as_slice().to_vec())
-            .collect();
-        let base_u = self
-            .hold
-            .iter()
-            .map(|&k| us[k.min(us.len() - 1)].as_slice().to_vec())
-            .collect();
-        self.fine.ocp.set_fast(FastSpec {
-            states: self.fast_states.clone(),
-            inputs: self.fast_inputs.clone(),
-            slow: self.slow.clone(),
-            frozen,
-            base_u,
-        });
+        self.fine.ocp.refreeze(&self.hold, xs, us);
     }
 }
 
@@ -323,7 +299,6 @@ pub fn build(
         nx: info.nx(),
         fast_states,
         fast_inputs: ts.fast_inputs,
-        slow: ts.slow_states,
         hold,
         grid,
         p,

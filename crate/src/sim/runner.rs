@@ -125,6 +125,7 @@ pub struct Simulation {
     tau: Vec<f64>,
     /// Wall µs per unit of work of the last solves (ring), for pause detection.
     per_work: Vec<f64>,
+    per_work_sorted: Vec<f64>,
     per_work_next: usize,
     /// Test hook: busy-wait this long (ms) inside the timed window at this step.
     pause_at: Option<(usize, f64)>,
@@ -156,6 +157,7 @@ impl Simulation {
             },
             tau: vec![0.0; info.ntau()],
             per_work: Vec::with_capacity(PAUSE_WINDOW),
+            per_work_sorted: vec![0.0; PAUSE_WINDOW],
             per_work_next: 0,
             pause_at: None,
             sig: vec![0.0; ns],
@@ -354,9 +356,11 @@ impl Simulation {
     fn pause_check(&mut self, wall: f64, work: f64) -> Option<f64> {
         let per = wall / work.max(1e-9);
         if self.per_work.len() == PAUSE_WINDOW {
-            let mut sorted = self.per_work.clone();
-            sorted.sort_by(f64::total_cmp);
-            let predicted = sorted[PAUSE_WINDOW / 2] * work.max(1e-9);
+            self.per_work_sorted.copy_from_slice(&self.per_work);
+            let (_, median, _) = self
+                .per_work_sorted
+                .select_nth_unstable_by(PAUSE_WINDOW / 2, f64::total_cmp);
+            let predicted = *median * work.max(1e-9);
             if wall > PAUSE_FACTOR * predicted && wall - predicted > PAUSE_MIN_US {
                 return Some(predicted);
             }

@@ -44,6 +44,7 @@ pub struct BoxQp {
     xc: Vec<f64>,
     idx: Vec<usize>,
     rhs: Vec<f64>,
+    factored_free: Vec<bool>,
 }
 
 const MAX_ITER: usize = 100;
@@ -65,6 +66,7 @@ impl BoxQp {
             self.xc = vec![0.0; n];
             self.idx = Vec::with_capacity(n);
             self.rhs = vec![0.0; n];
+            self.factored_free = vec![false; n];
         }
     }
 
@@ -85,7 +87,8 @@ impl BoxQp {
         }
         self.iterations = 0;
         let mut value = quad(h, g, &self.x);
-        let mut factored_for: Option<Vec<bool>> = None;
+        // The free set the factor in `chol` belongs to (none yet this solve).
+        let mut factored = false;
         let mut status = BoxQpStatus::IterationLimit;
         for it in 0..MAX_ITER {
             self.iterations = it + 1;
@@ -102,11 +105,12 @@ impl BoxQp {
                 status = BoxQpStatus::AllClamped;
                 break;
             }
-            if factored_for.as_deref() != Some(&self.free[..]) {
+            if !factored || self.factored_free != self.free {
                 if !self.factor(h) {
                     return BoxQpStatus::NotPositiveDefinite;
                 }
-                factored_for = Some(self.free.clone());
+                factored = true;
+                self.factored_free.copy_from_slice(&self.free);
             }
             let gnorm = self
                 .idx
