@@ -1,6 +1,7 @@
 // Tuning throughput in the page: closed-loop evaluations per second of the same PSO run with
 // a pool of 1 and of 2 workers, in headless Chromium (Debian's) against the project's own
-// server; then paper 1's iLQG strategies' solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
+// server; then paper 2's whole PSO as an experiment with 1 and 2 workers; then paper 1's
+// iLQG strategies' solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
 import { spawn } from 'node:child_process';
 import { chromium } from 'playwright-core';
 
@@ -38,6 +39,20 @@ try {
   }
   const speedup = rates[2] / rates[1];
   console.log(`  speed-up ${speedup.toFixed(2)}× (goal ≥ 1.6×: ${speedup >= 1.6 ? 'met' : 'NOT met'})`);
+
+  // Paper 2's whole PSO as an experiment from a link (Table 2: 1 010 runs of the pendulum).
+  console.log("paper 2's PSO of η in the page (paper2-pso: 1 010 closed-loop runs; goal < 10 s)");
+  const pso = {};
+  for (const workers of [1, 2]) {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    await page.goto(`http://127.0.0.1:${port}/?experiment=paper2-pso&tune.workers=${workers}&autorun=1`);
+    await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
+    const s = await page.evaluate(() => __app.expTuneStats);
+    await page.close();
+    pso[workers] = s.seconds;
+    console.log(`  ${workers} worker${workers > 1 ? 's' : ''}: ${s.seconds.toFixed(2)} s for ${s.evaluations} runs (${(s.evaluations / s.seconds).toFixed(0)} runs/s; goal < 10 s: ${s.seconds < 10 ? 'met' : 'NOT met'})`);
+  }
+  console.log(`  speed-up ${(pso[1] / pso[2]).toFixed(2)}× over one worker`);
 
   // Paper 1's strategies as the page runs them (one worker, single-threaded wasm, the page's
   // clock — 5 µs resolution, cross-origin isolated): 1 Hz ±30° sinusoid, 10 s.

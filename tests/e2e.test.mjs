@@ -530,3 +530,54 @@ test('papers 3 and 5 from links: the SCARA tip path, the PI/MPC comparison and t
   assert.deepEqual(page.errors, []);
   await page.close();
 });
+
+test('paper 2 from links: the four cases with phase planes and s(t), and the PSO of η streamed (= CLI)', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper2-cases&autorun=1');
+  const r = await waitEnd(page, 120000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  assert.equal((await page.$$eval('#legend li', (li) => li.length)), 12);
+  // The summary is the CLI's, cell for cell, with the paper's numbers beside ours.
+  const cli = cliJson(['experiment', 'run', 'paper2-cases']);
+  const cols = cli.summary.columns.map((c) => c.key);
+  const shown = await page.$$eval('#exp-summary td[data-value]', (tds) => tds.map((td) => [td.dataset.variant, td.dataset.column, Number(td.dataset.value)]));
+  let compared = 0;
+  for (const [variant, column, value] of shown) {
+    if (column.startsWith('paper:')) continue;
+    assert.equal(value, cli.summary.rows.find((rr) => rr[0] === variant)[cols.indexOf(column)], `${variant} ${column}`);
+    compared++;
+  }
+  assert.equal(compared, 12 * 9);
+  assert.ok((await page.$$eval('#exp-summary td.paper', (tds) => tds.map((td) => td.textContent))).includes('0.053'));
+  // Phase planes (the experiment's first chart), then the sliding variables s1, s2: the
+  // first variant alone (the other eleven switched off in the legend).
+  for (let i = 2; i <= 12; i++) await page.click(`#legend li:nth-child(${i}) input`);
+  await page.waitForTimeout(300);
+  assert.equal(await page.inputValue('#extra-kind'), 'phase');
+  // One variant alone: each joint (or signal) in its palette colour.
+  const drawn = async () => { const n = []; for (const hex of ['#1f77b4', '#d62728', '#2ca02c']) n.push(await colorPixels(page, 'chart-extra', hex)); return n; };
+  const phase = await drawn();
+  // (1-px lines, antialiased: only their cores match the colour.)
+  assert.ok(phase.every((n) => n > 5) && phase[0] + phase[1] + phase[2] > 100, `phase planes of θ1..θ3: ${phase}`);
+  await page.selectOption('#extra-kind', 'signals');
+  await page.waitForTimeout(400);
+  const sig = await drawn();
+  assert.ok(sig[0] > 20 && sig[1] > 20, `s1, s2: ${sig}`);
+  // PSO: Table 2's 1 010 runs on the pool, the convergence streamed, the optimum = the CLI's.
+  await page.goto(base + '/?experiment=paper2-pso&autorun=1');
+  await page.waitForFunction(() => window.__app && window.__app.expTuneStats && window.__app.expTuneStats.evaluations > 0, null, { timeout: 60000 });
+  const r2 = await waitEnd(page, 240000);
+  assert.equal(r2.state, 'done', JSON.stringify(r2.error));
+  const stats = await page.evaluate(() => window.__app.expTuneStats);
+  assert.equal(stats.evaluations, 1010);
+  figures.paper2_pso_page = { seconds: Number(stats.seconds.toFixed(2)), workers: stats.workers, runs: stats.evaluations };
+  const rep = await page.evaluate(() => window.__app.experiment);
+  const cliPso = cliJson(['experiment', 'run', 'paper2-pso']);
+  assert.equal(rep.tuning.best.cost, cliPso.tuning.best.cost);
+  assert.deepEqual(rep.tuning.best.set, cliPso.tuning.best.set);
+  assert.deepEqual(rep.summary.rows, cliPso.summary.rows);
+  assert.ok(await colorPixels(page, 'chart-exp-convergence', '#1f77b4') > 50, 'convergence drawn');
+  assert.match(await page.textContent('#exp-tune-paper'), /1488\.76/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});

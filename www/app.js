@@ -3,7 +3,7 @@
 // the charts: a single run (with runs the student keeps drawn under it), an experiment (a
 // paper's comparison: its variants overlaid, the summary beside the paper's numbers) and
 // tuning (PSO or Nelder–Mead over a pool of workers).
-import init, { catalog, validate, experiments, experiment_jobs, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
+import init, { catalog, validate, experiments, experiment_jobs, experiment_tuning, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
 import { drawRobot } from './robot.js';
 import { Form } from './form.js';
 import { Pool } from './pool.js';
@@ -246,7 +246,9 @@ function extraKinds() {
   const plantIds = experimentId ? byId(EXPS, experimentId).variants.map((v) => v.plant) : [sel.plant];
   if (plantIds.some((p) => byId(CAT.plants, p).has_tip)) kinds.push(['xy', 'tip path x–y']);
   // Controllers name their signals when they run: offered once a run has reported some.
-  if (signalsSeen || query.get('chart') === 'signals') kinds.push(['signals', 'controller signals']);
+  // An experiment that asks for them offers them from the start.
+  const expSignals = experimentId && (byId(EXPS, experimentId).charts || []).includes('signals');
+  if (signalsSeen || expSignals || query.get('chart') === 'signals') kinds.push(['signals', 'controller signals']);
   // Where the inputs are not the torques (volts, pressures), the commands get a chart too.
   if (plantIds.some((p) => byId(CAT.plants, p).inputs.some((i) => i.unit !== 'N·m'))) kinds.push(['commands', 'actuator commands']);
   kinds.push(['none', 'none']);
@@ -372,7 +374,12 @@ function run() {
 function stop() {
   $('status').textContent = 'Stopping…';
   if (app.state === 'tuning') { stopTune(); return; }
-  if (app.state === 'experiment') { pool.stopGracefully(); return; }
+  if (app.state === 'experiment') {
+    // A search's candidate runs cannot be cut short usefully: end them; variants stop at the
+    // end of their slice and the summary covers what they simulated.
+    if (app.expPhase === 'search') { expStop = true; pool.stopNow(); } else pool.stopGracefully();
+    return;
+  }
   main.stopGracefully();
 }
 
@@ -529,13 +536,60 @@ function onExperimentPick() {
   updateUrl();
 }
 
+let expStop = false;
+
+// An experiment's search (paper 2's PSO over η): Table 2's swarm on the pool, the convergence
+// chart streamed. Returns the tuner's report, or null if stopped.
+async function runExperimentSearch(e, treq) {
+  const tuner = new WebTuner(treq);
+  const box = $('exp-tuning');
+  box.hidden = false;
+  $('exp-tune-paper').textContent = `Paper: ${e.tuning.paper}`;
+  sizeCanvas($('chart-exp-convergence'));
+  const conv = new ConvergenceChart('chart-exp-convergence');
+  const objective = tuner.objective().spec;
+  let rep = tuner.report();
+  const total = rep.settings.iterations;
+  const submitAll = (cands) => Promise.all(cands.map((c) => pool.submit({ type: 'evaluate', config: c, objective })));
+  const t0 = performance.now();
+  let cands = tuner.ask();
+  let pending = cands && submitAll(cands);
+  let lastDrawn = -Infinity;
+  while (pending && !expStop) {
+    const res = await pending;
+    if (expStop || res.some((r) => r.type === 'stopped')) break;
+    tuner.tell(res.map((r) => (r.type === 'evaluated' ? r.result : { cost: 3e9, penalty: `worker failed: ${r.error ? r.error.message : r.type}` })));
+    cands = tuner.ask();
+    pending = cands && submitAll(cands); // dispatched before drawing: the workers never wait
+    rep = tuner.report();
+    const now = performance.now();
+    app.expTuneStats = { evaluations: rep.evaluations, seconds: (now - t0) / 1000, workers: pool.size };
+    if (rep.history.length && now - lastDrawn > 200) {
+      lastDrawn = now;
+      conv.draw(rep.history, total);
+      const last = rep.history[rep.history.length - 1];
+      $('exp-tune-status').textContent = `${e.tuning.method.toUpperCase()} iteration ${last.iteration} of ${total} · ${rep.evaluations} runs in ${((now - t0) / 1000).toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)} at ${Object.entries(last.best_params).map(([k, v]) => `${k} = ${num(v, 5)}`).join(', ')}`;
+      $('progress-fill').style.width = `${Math.min(100, (100 * last.iteration) / total).toFixed(1)}%`;
+    }
+  }
+  if (expStop) return null;
+  rep = tuner.report();
+  const secs = (performance.now() - t0) / 1000;
+  app.expTuneStats = { evaluations: rep.evaluations, seconds: secs, workers: pool.size };
+  if (rep.history.length) conv.draw(rep.history, total);
+  const reached = rep.history.find((h) => h.best_cost === rep.best.cost);
+  $('exp-tune-status').textContent = `${e.tuning.method.toUpperCase()} ${rep.status}: best cost ${num(rep.best.cost, 6)} (reached at iteration ${reached ? reached.iteration : '?'}) at ${Object.entries(rep.best.params).map(([k, v]) => `${k} = ${num(v, 6)}`).join(', ')} · ${rep.evaluations} runs in ${secs.toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''}`;
+  return rep;
+}
+
 async function runExperiment() {
   const e = byId(EXPS, experimentId);
   const { set, errors } = expOverrides();
   if (errors.length) { showError(errors[0]); return; }
-  let jobs;
-  try { jobs = experiment_jobs(e.id, set); } catch (err) { showError(errorOf(err)); return; }
+  let jobs, treq = null;
+  try { treq = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { showError(errorOf(err)); return; }
   busyUi('experiment');
+  expStop = false;
   pool.resize(POOL_SIZE);
   app.experiment = null;
   removeLayers((l) => l.kind === 'current' || l.kind === 'variant' || l.kind === 'tune');
@@ -543,9 +597,22 @@ async function runExperiment() {
   chunks = []; samples = 0; meta = null;
   $('results').hidden = true;
   $('exp-results').hidden = false;
+  $('exp-tuning').hidden = true;
   $('exp-summary').replaceChildren();
   $('exp-bars').replaceChildren();
   $('exp-notes').replaceChildren();
+  $('exp-progress').replaceChildren();
+  let tuned = null, tuning = null;
+  if (treq) {
+    $('status').textContent = `Searching (${e.tuning.method}) on ${POOL_SIZE} workers…`;
+    app.expPhase = 'search';
+    try { tuning = await runExperimentSearch(e, treq); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
+    app.expPhase = null;
+    if (!tuning) { $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
+    tuned = tuning.best.set;
+    app.expTuning = tuning;
+    try { jobs = experiment_jobs(e.id, set, tuned); } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  }
   $('status').textContent = `Running ${jobs.length} runs on ${Math.min(POOL_SIZE, jobs.length)} workers…`;
   // One progress bar per run (a variant with several seeds has one per seed).
   const prog = $('exp-progress');
@@ -601,7 +668,7 @@ async function runExperiment() {
   }
   const outcomes = done.map((m) => ({ metrics: m.summary.metrics, params: m.summary.params, status: m.summary.status, inputs: m.summary.inputs }));
   let report;
-  try { report = experiment_report(e.id, set, outcomes); } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  try { report = experiment_report(e.id, set, outcomes, tuned, tuning); } catch (err) { showError(errorOf(err)); setIdle(); return; }
   app.experiment = report;
   app.experimentWall = wall;
   renderSummary(report);

@@ -62,4 +62,45 @@ fn main() {
             if speedup >= 1.6 { "met" } else { "NOT met" }
         );
     }
+
+    paper2_pso();
+}
+
+/// Paper 2's whole PSO (`paper2-pso`: Table 2's 10 agents × 100 iterations = 1 010 runs of
+/// 10 s of the pendulum under H∞/SMC) with 1 and 2 threads. Goal: under 10 s on this 2-core
+/// machine (the page's figure, with 1 and 2 workers, is `tests/bench_tune_page.mjs`'s).
+fn paper2_pso() {
+    let exp = control_playground::experiments::find("paper2-pso").expect("registered");
+    println!("paper 2's PSO of η (paper2-pso: 10 agents × 100 iterations = 1 010 closed-loop runs), native");
+    let mut secs = Vec::new();
+    let mut best = Vec::new();
+    for threads in [1usize, 2] {
+        let req = control_playground::experiments::tune_request(exp, &[])
+            .expect("valid")
+            .expect("paper2-pso searches");
+        let mut tuner = Tuner::new(req).expect("valid tuning request");
+        let obj = tuner.objective().clone();
+        let t0 = Instant::now();
+        tuner.run_with(|c| parallel::map(c, threads, |c| evaluate(c, &obj)));
+        secs.push(t0.elapsed().as_secs_f64());
+        best.push(tuner.report()["best"].clone());
+        println!(
+            "  {threads} thread{}: {:.2} s ({} runs, {:.0} runs/s; goal < 10 s: {})",
+            if threads > 1 { "s" } else { "" },
+            secs[secs.len() - 1],
+            tuner.evaluations(),
+            tuner.evaluations() as f64 / secs[secs.len() - 1],
+            if secs[secs.len() - 1] < 10.0 {
+                "met"
+            } else {
+                "NOT met"
+            }
+        );
+    }
+    assert_eq!(best[0], best[1], "the thread count changed the result");
+    println!(
+        "  speed-up {:.2}× over one thread; best {}",
+        secs[0] / secs[1],
+        best[0]
+    );
 }

@@ -48,6 +48,9 @@ pub struct OutputMetrics {
     pub itae: f64,
     pub rms_error: f64,
     pub max_error: f64,
+    /// IAE / duration: the mean |error| over the run (paper 2's "average error").
+    #[serde(default)]
+    pub mean_abs_error: f64,
     pub steps: Vec<StepMetrics>,
     pub mean_step: Option<StepMeans>,
 }
@@ -90,6 +93,10 @@ pub struct Metrics {
     /// Largest |command| the controller asked for before the actuator limits, per input (above
     /// `input_max` when the plant clipped it).
     pub command_max: Vec<f64>,
+    /// Largest |u| applied over the second half of the run, per input (paper 2's "steady
+    /// torque" amplitude, once the start-up transient is over).
+    #[serde(default)]
+    pub input_steady_max: Vec<f64>,
     /// cost_error_weight · Σ ISE + cost_input_weight · Σ ∫u².
     pub cost: f64,
     pub solve_time: SolveTimeStats,
@@ -308,6 +315,7 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
                 0.0
             },
             max_error: emax,
+            mean_abs_error: if n > 0 { iae / (n as f64 * ts) } else { 0.0 },
             steps: sm,
             mean_step,
         });
@@ -345,6 +353,11 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
         running_cost: (!trace.running_cost.is_empty()).then(|| trace.running_cost.iter().sum()),
         outputs,
         input_max: trace.input.iter().map(absmax).collect(),
+        input_steady_max: trace
+            .input
+            .iter()
+            .map(|c| c[c.len() / 2..].iter().fold(0.0f64, |m, v| m.max(v.abs())))
+            .collect(),
         command_max: if trace.command.is_empty() {
             trace.input.iter().map(absmax).collect()
         } else {
@@ -463,7 +476,8 @@ mod tests {
             tr.output[0].push(0.0);
             tr.reference[0].push(0.0);
             tr.input[0].push(2.0);
-            tr.input[1].push(0.0);
+            // A decaying second input: its steady amplitude is its value at mid-run.
+            tr.input[1].push(-(-t / tau).exp());
             tr.solve_time_us.push(k as f64);
             tr.iterations.push(1);
             tr.deadline_miss.push(false);
@@ -478,6 +492,13 @@ mod tests {
         assert!((o.iae - tau).abs() < 1e-3 * tau);
         assert!((o.itae - tau * tau).abs() < 1e-3 * tau * tau);
         assert!((o.max_error - 1.0).abs() < 1e-12);
+        // Mean |e| = ∫|e|/T = τ/T for T ≫ τ.
+        let dur = n as f64 * ts;
+        assert!((o.mean_abs_error - tau / dur).abs() < 1e-3 * tau / dur);
+        // Largest |u| over the second half: e^(−(T/2)/τ) of the decaying input.
+        let half = (n / 2) as f64 * ts;
+        assert!((m.input_steady_max[1] - (-half / tau).exp()).abs() < 1e-12);
+        assert_eq!(m.input_steady_max[0], 2.0);
         assert!((m.input_energy[0] - 4.0 * n as f64 * ts).abs() < 1e-9);
         assert!((m.solve_time.p50_us - 25_000.0).abs() <= 1.0);
         assert_eq!(m.solve_time.max_us, (n - 1) as f64);

@@ -9,10 +9,11 @@
 //!
 //! | name | what |
 //! |---|---|
-//! | `ise`, `iae`, `itae`, `rms_error`, `max_error` | per output (rad, SI) |
+//! | `ise`, `iae`, `itae`, `rms_error`, `max_error`, `mean_abs_error` | per output (rad, SI; `mean_abs_error` = IAE / duration) |
 //! | `rise_time`, `overshoot_pct`, `settling_time`, `steady_state_error`, `oscillations` | per output, mean over steps |
 //! | `input_energy` | ∫u² dt per input |
 //! | `max_input`, `max_command` | largest \|u\| applied / asked for before the limits, per input (the largest over the inputs without `@`) |
+//! | `steady_input` | largest \|u\| applied over the second half of the run, per input (paper 2's "steady torque" amplitude; the largest without `@`) |
 //! | `cost` | the run's accumulated cost (`sim.cost_*_weight`) |
 //! | `running_cost` | Σ of the controller's own stage cost over the run (paper 1's eq. (12a) accumulated, Fig. 3b) |
 //! | `torque_mean_abs`, `torque_share` | per actuator torque (`tau_p`, `tau_m`): mean \|τ\|, and its share of all actuators' ∫\|τ\| (paper 1, Fig. 8a); summed without `@` |
@@ -31,6 +32,7 @@ enum Quantity {
     Itae,
     RmsError,
     MaxError,
+    MeanAbsError,
     RiseTime,
     OvershootPct,
     SettlingTime,
@@ -39,6 +41,7 @@ enum Quantity {
     InputEnergy,
     MaxInput,
     MaxCommand,
+    SteadyInput,
     Cost,
     TipMax,
     TipRms,
@@ -58,6 +61,7 @@ const NAMES: &[(&str, Quantity)] = &[
     ("itae", Quantity::Itae),
     ("rms_error", Quantity::RmsError),
     ("max_error", Quantity::MaxError),
+    ("mean_abs_error", Quantity::MeanAbsError),
     ("rise_time", Quantity::RiseTime),
     ("overshoot_pct", Quantity::OvershootPct),
     ("settling_time", Quantity::SettlingTime),
@@ -66,6 +70,7 @@ const NAMES: &[(&str, Quantity)] = &[
     ("input_energy", Quantity::InputEnergy),
     ("max_input", Quantity::MaxInput),
     ("max_command", Quantity::MaxCommand),
+    ("steady_input", Quantity::SteadyInput),
     ("cost", Quantity::Cost),
     ("tip_max_error", Quantity::TipMax),
     ("tip_rms_error", Quantity::TipRms),
@@ -207,10 +212,14 @@ impl Selector {
             Quantity::SolveP99 => st.p99_us,
             Quantity::SolveMax => st.max_us,
             Quantity::DeadlineMisses => st.deadline_misses as f64,
-            Quantity::InputEnergy | Quantity::MaxInput | Quantity::MaxCommand => {
+            Quantity::InputEnergy
+            | Quantity::MaxInput
+            | Quantity::MaxCommand
+            | Quantity::SteadyInput => {
                 let col = match self.q {
                     Quantity::InputEnergy => &m.input_energy,
                     Quantity::MaxInput => &m.input_max,
+                    Quantity::SteadyInput => &m.input_steady_max,
                     _ => &m.command_max,
                 };
                 let idx = pick(col.len(), &|i| {
@@ -245,6 +254,7 @@ impl Selector {
                                 Quantity::Iae => o.iae,
                                 Quantity::Itae => o.itae,
                                 Quantity::RmsError => o.rms_error,
+                                Quantity::MeanAbsError => o.mean_abs_error,
                                 _ => o.max_error,
                             }
                         })
@@ -262,6 +272,7 @@ impl Quantity {
             Quantity::InputEnergy
                 | Quantity::MaxInput
                 | Quantity::MaxCommand
+                | Quantity::SteadyInput
                 | Quantity::TorqueMeanAbs
                 | Quantity::TorqueShare
         )
@@ -285,6 +296,7 @@ impl Quantity {
                     | Quantity::Itae
                     | Quantity::RmsError
                     | Quantity::MaxError
+                    | Quantity::MeanAbsError
             )
     }
     fn of_steps(self, s: &StepMeans) -> f64 {
@@ -311,6 +323,7 @@ mod tests {
             itae: 100.0 * ise,
             rms_error: 0.5,
             max_error: 2.0,
+            mean_abs_error: 0.25 * ise,
             steps: vec![],
             mean_step: steps.map(|(rise, os)| StepMeans {
                 rise_time: rise,
@@ -328,6 +341,7 @@ mod tests {
             input_energy: vec![4.0, 6.0],
             input_max: vec![1.0, 3.0],
             command_max: vec![1.0, 5.0],
+            input_steady_max: vec![0.5, 0.25],
             cost: 7.5,
             solve_time: SolveTimeStats {
                 max_us: 12.0,
@@ -366,6 +380,12 @@ mod tests {
         assert!(v(&m, "running_cost").unwrap_err().contains("no stage cost"));
         m.running_cost = Some(12.5);
         assert_eq!(v(&m, "running_cost").unwrap(), 12.5);
+        // Paper 2's columns: mean |e| per output (summed without @), steady torque per input
+        // (the largest without @).
+        assert_eq!(v(&m, "mean_abs_error@q2").unwrap(), 0.75);
+        assert_eq!(v(&m, "mean_abs_error").unwrap(), 1.0);
+        assert_eq!(v(&m, "steady_input@tm2").unwrap(), 0.25);
+        assert_eq!(v(&m, "steady_input").unwrap(), 0.5);
     }
 
     #[test]

@@ -46,6 +46,8 @@ fn list_describes_everything() {
             "ctc-pd",
             "ctc-predictive",
             "lqr",
+            "hinf-smc",
+            "h2",
             "mpc-linear",
             "ilqg-mpc",
             "two-stage-mpc",

@@ -132,19 +132,33 @@ fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
     assert!(list.length() >= 2);
     // Jobs of a real experiment; an override a variant lacks names the variant.
     let set = serde_wasm_bindgen::to_value(&vec![("sim.duration", "1")]).unwrap();
-    let jobs = js_sys::Array::from(&experiment_jobs("paper5-pi-vs-ctc", set).unwrap());
+    let jobs = js_sys::Array::from(&experiment_jobs("paper5-pi-vs-ctc", set, JsValue::NULL).unwrap());
     assert_eq!(jobs.length(), 3);
     let bad = serde_wasm_bindgen::to_value(&vec![("controller.q", "1")]).unwrap();
-    let e = experiment_jobs("paper5-pi-vs-ctc", bad).err().unwrap();
+    let e = experiment_jobs("paper5-pi-vs-ctc", bad, JsValue::NULL).err().unwrap();
     assert_eq!(field(&e), "controller.q");
     assert!(js_field(&e, "message")
         .as_string()
         .unwrap()
         .contains("variant '"));
     assert_eq!(
-        field(&experiment_jobs("nope", JsValue::NULL).err().unwrap()),
+        field(&experiment_jobs("nope", JsValue::NULL, JsValue::NULL).err().unwrap()),
         "experiment"
     );
+    // paper2-pso searches first: its request builds a WebTuner whose first batch is Table 2's
+    // 10 agents; its optimum goes only to the tuned variant's job.
+    use control_playground::web::experiments::experiment_tuning;
+    assert!(experiment_tuning("paper5-pi-vs-ctc", JsValue::NULL).unwrap().is_null());
+    let req = experiment_tuning("paper2-pso", JsValue::NULL).unwrap();
+    let mut t = WebTuner::new(req).unwrap();
+    assert_eq!(js_sys::Array::from(&t.ask().unwrap()).length(), 10);
+    let tuned = serde_wasm_bindgen::to_value(&vec![("controller.eta", "150,300")]).unwrap();
+    let jobs = js_sys::Array::from(&experiment_jobs("paper2-pso", JsValue::NULL, tuned).unwrap());
+    let set_of = |i: u32| {
+        let cfg = js_field(&jobs.get(i), "config");
+        format!("{:?}", js_field(&cfg, "set"))
+    };
+    assert!(set_of(1).contains("150,300") && !set_of(0).contains("150,300"));
     // A tuner: a bad range names the parameter, a malformed request says so, nothing panics.
     #[derive(Serialize)]
     struct Req<'a> {

@@ -7,10 +7,9 @@
 //! model, [[A, B], [C, 0]] [δx; δu] = [0; r − y_op] (minimum-norm), and
 //! u = u_s − K (x − x_s). For paper 2's pendulum the target is the upright itself.
 
-use super::{ControlContext, Controller, Measurement, SolveStats};
+use super::{matrix_json, ControlContext, Controller, Measurement, SolveStats, SteadyTarget};
 use crate::params::{ConfigError, Params};
-use crate::plant::output_matrix;
-use crate::sim::{RefSample, Reference};
+use crate::sim::Reference;
 use crate::solve::{discretize::zoh, riccati::dlqr};
 use nalgebra::{DMatrix, DVector};
 
@@ -34,16 +33,10 @@ crate::params! {
 pub struct Lqr {
     p: LqrParams,
     k: DMatrix<f64>,
-    /// Maps r − y_op to [δx; δu].
-    target: DMatrix<f64>,
-    x_op: DVector<f64>,
-    u_op: DVector<f64>,
-    y_op: DVector<f64>,
-    nx: usize,
-    r: RefSample,
+    /// The design for `design`: continuous and sampled model, weights, DARE solution.
+    design: serde_json::Value,
+    target: SteadyTarget,
     // Work buffers (no allocation per step).
-    dr: DVector<f64>,
-    s: DVector<f64>,
     ex: DVector<f64>,
     cmd: DVector<f64>,
 }
@@ -52,18 +45,10 @@ impl Controller for Lqr {
     fn reset(&mut self, _x0: &[f64], _u0: &[f64]) {}
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
-        // u = u_op + δu_s − K (x − x_op − δx_s), in the preallocated buffers.
-        r.sample(m.t, &mut self.r);
-        for i in 0..self.dr.len() {
-            self.dr[i] = self.r.y[i] - self.y_op[i];
-        }
-        self.s.gemv(1.0, &self.target, &self.dr, 0.0);
-        let nx = self.nx;
-        for i in 0..nx {
-            self.ex[i] = m.x[i] - self.x_op[i] - self.s[i];
-        }
-        self.cmd.copy_from(&self.u_op);
-        self.cmd += self.s.rows(nx, self.u_op.len());
+        // u = u_s − K (x − x_s), in the preallocated buffers.
+        self.target.update(m.t, r);
+        self.target.deviation(m.x, &mut self.ex);
+        self.cmd.copy_from(&self.target.u_s);
         self.cmd.gemv(-1.0, &self.k, &self.ex, 1.0);
         u.copy_from_slice(self.cmd.as_slice());
         SolveStats {
@@ -75,11 +60,12 @@ impl Controller for Lqr {
 
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut j = self.p.to_json();
-        let rows: Vec<Vec<f64>> = (0..self.k.nrows())
-            .map(|i| self.k.row(i).iter().copied().collect())
-            .collect();
-        j.insert("K".into(), serde_json::json!(rows));
+        j.insert("K".into(), matrix_json(&self.k));
         j
+    }
+
+    fn design(&self) -> Option<serde_json::Value> {
+        Some(self.design.clone())
     }
 }
 
@@ -100,31 +86,27 @@ pub fn build(
         q[(j.vel, j.vel)] = p.q_vel;
     }
     let r = DMatrix::from_diagonal_element(nu, nu, p.r);
-    let (k, _) = dlqr(&ad, &bd, &q, &r)
+    let (k, x) = dlqr(&ad, &bd, &q, &r)
         .map_err(|e| ConfigError::new("controller", format!("LQR design failed: {e}")))?;
-    let c = output_matrix(info);
-    let ny = info.ny();
-    let mut sys = DMatrix::zeros(nx + ny, nx + nu);
-    sys.view_mut((0, 0), (nx, nx)).copy_from(&a);
-    sys.view_mut((0, nx), (nx, nu)).copy_from(&b);
-    sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
-    let pinv = crate::solve::dense::pinv(&sys).ok_or_else(|| {
-        ConfigError::new("controller", "steady-state target equations are singular")
-    })?;
-    let target = pinv.columns(nx, ny).into_owned();
-    let mut y_op = vec![0.0; ny];
-    model.output(&x_op, &mut y_op);
+    let target = SteadyTarget::new(model, &x_op, &u_op, &a, &b)?;
+    let design = serde_json::json!({
+        "controller": "lqr",
+        "form": "discrete: x[k+1] = A x[k] + B u[k] (ZOH of A_continuous, B_continuous at period), u = u_s − K (x − x_s), K = (R + BᵀPB)⁻¹BᵀPA, P the stabilising DARE solution",
+        "period": ctx.period,
+        "A_continuous": matrix_json(&a),
+        "B_continuous": matrix_json(&b),
+        "A": matrix_json(&ad),
+        "B": matrix_json(&bd),
+        "Q": matrix_json(&q),
+        "R": matrix_json(&r),
+        "K": matrix_json(&k),
+        "P": matrix_json(&x),
+    });
     Ok(Box::new(Lqr {
         p,
         k,
+        design,
         target,
-        x_op: DVector::from_vec(x_op),
-        u_op: DVector::from_vec(u_op),
-        y_op: DVector::from_vec(y_op),
-        nx,
-        r: RefSample::new(ny),
-        dr: DVector::zeros(ny),
-        s: DVector::zeros(nx + nu),
         ex: DVector::zeros(nx),
         cmd: DVector::zeros(nu),
     }))

@@ -4,6 +4,8 @@
 
 pub mod ctc_pd;
 pub mod ctc_predictive;
+pub mod h2;
+pub mod hinf_smc;
 pub mod ilqg_mpc;
 pub mod lqr;
 pub mod mpc_linear;
@@ -92,6 +94,105 @@ pub trait Controller: Send {
     fn ocp_export(&self) -> Option<serde_json::Value> {
         None
     }
+    /// The controller's design as numbers (`control-playground design`): the matrices it
+    /// was computed from and the ones it computed, for checking against another tool.
+    fn design(&self) -> Option<serde_json::Value> {
+        None
+    }
+}
+
+/// A matrix as JSON rows.
+pub fn matrix_json(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
+    let rows: Vec<Vec<f64>> = (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect();
+    serde_json::json!(rows)
+}
+
+/// The steady state a linear design regulates to when the reference moves the outputs off
+/// the operating point: (x_s, u_s) solves [[A, B], [C, 0]] [δx; δu] = [0; r − y_op]
+/// (minimum-norm, so an under-actuated plant gets the least-squares target). For a
+/// reference at the operating point (paper 2's regulation) it is the operating point.
+pub struct SteadyTarget {
+    /// Maps r − y_op to [δx; δu].
+    map: nalgebra::DMatrix<f64>,
+    x_op: nalgebra::DVector<f64>,
+    u_op: nalgebra::DVector<f64>,
+    y_op: nalgebra::DVector<f64>,
+    r: crate::sim::RefSample,
+    dr: nalgebra::DVector<f64>,
+    s: nalgebra::DVector<f64>,
+    /// `dr` holds the last reference (false before the first update).
+    fresh: bool,
+    /// The target after the last `update`.
+    pub x_s: nalgebra::DVector<f64>,
+    pub u_s: nalgebra::DVector<f64>,
+}
+
+impl SteadyTarget {
+    pub fn new(
+        model: &dyn Plant,
+        x_op: &[f64],
+        u_op: &[f64],
+        a: &nalgebra::DMatrix<f64>,
+        b: &nalgebra::DMatrix<f64>,
+    ) -> Result<Self, ConfigError> {
+        let info = model.info();
+        let (nx, nu, ny) = (info.nx(), info.nu(), info.ny());
+        let c = crate::plant::output_matrix(info);
+        let mut sys = nalgebra::DMatrix::zeros(nx + ny, nx + nu);
+        sys.view_mut((0, 0), (nx, nx)).copy_from(a);
+        sys.view_mut((0, nx), (nx, nu)).copy_from(b);
+        sys.view_mut((nx, 0), (ny, nx)).copy_from(&c);
+        let pinv = crate::solve::dense::pinv(&sys).ok_or_else(|| {
+            ConfigError::new("controller", "steady-state target equations are singular")
+        })?;
+        let mut y_op = vec![0.0; ny];
+        model.output(x_op, &mut y_op);
+        Ok(Self {
+            map: pinv.columns(nx, ny).into_owned(),
+            x_op: nalgebra::DVector::from_column_slice(x_op),
+            u_op: nalgebra::DVector::from_column_slice(u_op),
+            y_op: nalgebra::DVector::from_vec(y_op),
+            r: crate::sim::RefSample::new(ny),
+            dr: nalgebra::DVector::zeros(ny),
+            s: nalgebra::DVector::zeros(nx + nu),
+            fresh: false,
+            x_s: nalgebra::DVector::from_column_slice(x_op),
+            u_s: nalgebra::DVector::from_column_slice(u_op),
+        })
+    }
+
+    /// Move the target to the reference at time t (no allocation; nothing to do while the
+    /// reference holds still, as in a regulation).
+    pub fn update(&mut self, t: f64, r: &dyn Reference) {
+        r.sample(t, &mut self.r);
+        let mut same = self.fresh;
+        for i in 0..self.dr.len() {
+            let d = self.r.y[i] - self.y_op[i];
+            same &= d == self.dr[i];
+            self.dr[i] = d;
+        }
+        self.fresh = true;
+        if same {
+            return;
+        }
+        self.s.gemv(1.0, &self.map, &self.dr, 0.0);
+        let nx = self.x_op.len();
+        for i in 0..nx {
+            self.x_s[i] = self.x_op[i] + self.s[i];
+        }
+        for i in 0..self.u_op.len() {
+            self.u_s[i] = self.u_op[i] + self.s[nx + i];
+        }
+    }
+
+    /// x − x_s.
+    pub fn deviation(&self, x: &[f64], out: &mut nalgebra::DVector<f64>) {
+        for i in 0..out.len() {
+            out[i] = x[i] - self.x_s[i];
+        }
+    }
 }
 
 /// What a controller is built from.
@@ -177,6 +278,20 @@ pub const CONTROLLERS: &[ControllerEntry] = &[
         specs: lqr::LqrParams::specs,
         supports: any_plant,
         build: lqr::build,
+    },
+    ControllerEntry {
+        id: "hinf-smc",
+        name: "Hybrid H∞ / sliding-mode control (paper 2)",
+        specs: hinf_smc::HinfSmcParams::specs,
+        supports: any_plant,
+        build: hinf_smc::build,
+    },
+    ControllerEntry {
+        id: "h2",
+        name: "H2 state feedback with paper 2's weighting W_s",
+        specs: h2::H2Params::specs,
+        supports: any_plant,
+        build: h2::build,
     },
     ControllerEntry {
         id: "mpc-linear",

@@ -13,6 +13,7 @@
 //! One file per paper holds its experiments; [`EXPERIMENTS`] lists them all.
 
 pub mod paper1;
+pub mod paper2;
 pub mod paper3;
 pub mod paper4;
 pub mod paper5;
@@ -88,6 +89,32 @@ pub struct Bars {
     pub line: Option<(&'static str, &'static str, f64)>,
 }
 
+/// A tuning problem an experiment solves before its variants run (paper 2's PSO over η,
+/// paper 4's Nelder–Mead over the MPC weights): the search starts from the `base` variant's
+/// configuration, and the variants in `apply_to` run at the optimum found (its assignments
+/// appended to their overrides). The report carries the tuner's report (convergence history,
+/// best) under `tuning`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Tuning {
+    /// Label of the variant whose configuration is searched.
+    pub base: &'static str,
+    /// `pso` or `nelder-mead`.
+    pub method: &'static str,
+    /// `KEY=LO:HI[:log]` per dimension.
+    pub params: &'static [&'static str],
+    pub objective: &'static str,
+    pub iterations: usize,
+    /// Swarm size (PSO).
+    pub agents: usize,
+    /// The optimiser's seed.
+    pub seed: u64,
+    /// Labels of the variants that run at the optimum.
+    pub apply_to: &'static [&'static str],
+    /// What the paper reports of its own search (shown beside the convergence chart; its
+    /// numbers are also paper values of the summary table).
+    pub paper: &'static str,
+}
+
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Experiment {
     pub id: &'static str,
@@ -104,6 +131,8 @@ pub struct Experiment {
     pub paper_values: &'static [PaperValue],
     pub charts: &'static [ChartKind],
     pub bars: &'static [Bars],
+    /// A search to run first, or `None`.
+    pub tuning: Option<Tuning>,
 }
 
 /// Every registered experiment.
@@ -111,6 +140,8 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper1::FIG3,
     paper1::FIG4,
     paper1::FIG8,
+    paper2::CASES,
+    paper2::PSO,
     paper3::LINE,
     paper4::PID_VS_MPC,
     paper5::PI_VS_CTC,
@@ -144,17 +175,65 @@ fn for_variant(v: &Variant) -> impl Fn(ConfigError) -> ConfigError + '_ {
     move |e| ConfigError::new(e.field, format!("{} (variant '{}')", e.message, v.label))
 }
 
+/// A variant's configuration: the experiment's overrides, the variant's, then `extra`.
+fn variant_config(exp: &Experiment, v: &Variant, extra: &[(String, String)]) -> RunConfig {
+    let mut c = RunConfig::new(v.plant, v.controller, v.scenario);
+    for (k, val) in exp.set.iter().chain(v.set) {
+        c = c.with(k, val);
+    }
+    c.set.extend(extra.iter().cloned());
+    c
+}
+
+/// The experiment's search as a tuner request (base variant with `extra` applied), or
+/// `None` if it has none.
+pub fn tune_request(
+    exp: &Experiment,
+    extra: &[(String, String)],
+) -> Result<Option<crate::tune::TuneRequest>, ConfigError> {
+    let Some(t) = &exp.tuning else {
+        return Ok(None);
+    };
+    let v = exp
+        .variants
+        .iter()
+        .find(|v| v.label == t.base)
+        .ok_or_else(|| ConfigError::new("experiment", format!("no base variant '{}'", t.base)))?;
+    let config = variant_config(exp, v, extra);
+    config.resolve().map_err(for_variant(v))?;
+    let method = <crate::tune::Method as crate::params::ParamValue>::parse(t.method)
+        .map_err(|m| ConfigError::new("tune.method", m))?;
+    Ok(Some(crate::tune::TuneRequest {
+        config,
+        method,
+        params: t.params.iter().map(|s| s.to_string()).collect(),
+        objective: t.objective.to_string(),
+        iterations: Some(t.iterations),
+        agents: (t.agents > 0).then_some(t.agents),
+        seed: t.seed,
+    }))
+}
+
 /// The runs of an experiment with `extra` overrides applied to every variant (after the
 /// experiment's and the variant's own). Every key is checked for every variant: an override
 /// that a variant does not have is an error naming the variant.
 pub fn jobs(exp: &Experiment, extra: &[(String, String)]) -> Result<Vec<Job>, ConfigError> {
+    jobs_tuned(exp, extra, &[])
+}
+
+/// [`jobs`] with the optimum `tuned` of the experiment's search appended to the overrides of
+/// the variants it applies to.
+pub fn jobs_tuned(
+    exp: &Experiment,
+    extra: &[(String, String)],
+    tuned: &[(String, String)],
+) -> Result<Vec<Job>, ConfigError> {
     let mut out = Vec::new();
     for (i, v) in exp.variants.iter().enumerate() {
-        let mut c = RunConfig::new(v.plant, v.controller, v.scenario);
-        for (k, val) in exp.set.iter().chain(v.set) {
-            c = c.with(k, val);
+        let mut c = variant_config(exp, v, extra);
+        if exp.tuning.is_some_and(|t| t.apply_to.contains(&v.label)) {
+            c.set.extend(tuned.iter().cloned());
         }
-        c.set.extend(extra.iter().cloned());
         c.resolve().map_err(for_variant(v))?;
         if v.seeds.is_empty() {
             out.push(Job {
@@ -228,6 +307,11 @@ pub fn param_at(params: &Value, path: &str) -> Result<Option<f64>, String> {
 pub fn column_value(c: &Column, o: &Outcome) -> Result<Option<f64>, String> {
     let si = if c.value.starts_with("params.") {
         param_at(&o.params, c.value)?
+    } else if let Some(spec) = c.value.strip_prefix("objective:") {
+        // A tuning objective (paper 2's eq. (49)) evaluated on the run.
+        let obj = crate::tune::objective::Objective::parse(spec).map_err(|e| e.message)?;
+        let inputs: Vec<&str> = o.inputs.iter().map(|s| s.as_str()).collect();
+        Some(obj.value(&o.metrics, &inputs)?)
     } else {
         let inputs: Vec<&str> = o.inputs.iter().map(|s| s.as_str()).collect();
         Some(Selector::parse(c.value)?.value(&o.metrics, &inputs)?)
@@ -485,8 +569,17 @@ mod tests {
                 assert!(!p.source.is_empty());
             }
             for c in e.columns {
-                if !c.value.starts_with("params.") {
+                if let Some(spec) = c.value.strip_prefix("objective:") {
+                    crate::tune::objective::Objective::parse(spec).unwrap();
+                } else if !c.value.starts_with("params.") {
                     Selector::parse(c.value).unwrap();
+                }
+            }
+            if let Some(t) = &e.tuning {
+                let req = tune_request(e, &[]).unwrap().unwrap();
+                crate::tune::Tuner::new(req).unwrap_or_else(|err| panic!("{}: {err}", e.id));
+                for l in t.apply_to {
+                    assert!(e.variants.iter().any(|v| v.label == *l), "{}: {l}", e.id);
                 }
             }
             for b in e.bars {
@@ -601,6 +694,7 @@ mod tests {
         }],
         charts: &[],
         bars: &[],
+        tuning: None,
     };
 
     #[test]

@@ -45,4 +45,5 @@ expected; the thesis's text calls its rise time a 90 % rise time, its chapter 6 
         Bars { column: "overshoot", line: None },
         Bars { column: "solve_max", line: Some(("control period (300 Hz)", "params.sim.control_period", 1e6)) },
     ],
+    tuning: None,
 };

@@ -193,11 +193,23 @@ impl TriplePendulum {
         let r23 = w[1] - w[2];
         let damp = [w[0] * p.c1 + r12 * c12, r23 * c23 - r12 * c12, -(r23 * c23)];
         let mut rhs = [T::from(0.0); 3];
+        // sin(θi − θj) once per pair (odd in its argument): the step's hot spot.
+        let s01 = (th[0] - th[1]).sin();
+        let s02 = (th[0] - th[2]).sin();
+        let s12 = (th[1] - th[2]).sin();
+        let sd = |i: usize, j: usize| match (i, j) {
+            (0, 1) => s01,
+            (1, 0) => -s01,
+            (0, 2) => s02,
+            (2, 0) => -s02,
+            (1, 2) => s12,
+            _ => -s12,
+        };
         for i in 0..3 {
             let mut n = T::from(0.0);
             for j in 0..3 {
                 if i != j {
-                    n += (th[i] - th[j]).sin() * w[j] * w[j] * aij(i, j);
+                    n += sd(i, j) * w[j] * w[j] * aij(i, j);
                 }
             }
             let grav = th[i].sin() * (self.mm[i] * p.g);

@@ -269,16 +269,20 @@ impl Simulation {
             if self.k == 0 {
                 self.controller.prepare(&m, self.scenario.as_ref());
             }
-            let sw = Stopwatch::start();
+            // The clock is read only when the reading is used (a wall-clock record, or the
+            // pause test hook): on a fast controller two reads cost as much as the solve.
+            let clocked = self.pause_at.is_some()
+                || (self.calibrated.is_none() && self.s.timing == Timing::Wall);
+            let sw = clocked.then(Stopwatch::start);
             let stats = self
                 .controller
                 .compute(&m, self.scenario.as_ref(), &mut self.u_new);
-            if let Some((k, ms)) = self.pause_at {
+            if let (Some((k, ms)), Some(sw)) = (self.pause_at, &sw) {
                 if k == self.k {
                     while sw.elapsed_us() < ms * 1e3 {}
                 }
             }
-            let wall = sw.elapsed_us();
+            let wall = sw.map_or(0.0, |sw| sw.elapsed_us());
             solve_us = self.s.slowdown
                 * match (&self.calibrated, self.s.timing) {
                     (Some(c), _) => c.solve_us(stats.charged()),
@@ -355,7 +359,9 @@ impl Simulation {
     /// module docs); otherwise its time per unit of work joins the recent ones.
     fn pause_check(&mut self, wall: f64, work: f64) -> Option<f64> {
         let per = wall / work.max(1e-9);
-        if self.per_work.len() == PAUSE_WINDOW {
+        // A reading within PAUSE_MIN_US cannot be that far above any prediction (≥ 0): no
+        // median needed, the common case of a fast controller.
+        if self.per_work.len() == PAUSE_WINDOW && wall > PAUSE_MIN_US {
             self.per_work_sorted.copy_from_slice(&self.per_work);
             let (_, median, _) = self
                 .per_work_sorted
@@ -364,6 +370,9 @@ impl Simulation {
             if wall > PAUSE_FACTOR * predicted && wall - predicted > PAUSE_MIN_US {
                 return Some(predicted);
             }
+            self.per_work[self.per_work_next] = per;
+            self.per_work_next = (self.per_work_next + 1) % PAUSE_WINDOW;
+        } else if self.per_work.len() == PAUSE_WINDOW {
             self.per_work[self.per_work_next] = per;
             self.per_work_next = (self.per_work_next + 1) % PAUSE_WINDOW;
         } else {
@@ -494,6 +503,17 @@ impl Simulation {
     /// window), in µs; 0 when no calibration is in force.
     pub fn calibrated_solve_us(&self) -> f64 {
         self.calibrated.as_ref().map_or(0.0, Calibration::steady_us)
+    }
+
+    /// Charge every solve its work instead of reading the clock (`sim.timing =
+    /// iterations`), unless the deadline is emulated — then the clock decides when commands
+    /// take effect and stays. For runs nobody reads solve times of: a tuner's evaluations
+    /// (objectives refuse wall-clock selectors), where the trajectory is the same either way
+    /// and the clock reads are a tenth of a fast controller's step.
+    pub fn charge_work_unless_deadline(&mut self) {
+        if !self.s.deadline {
+            self.s.timing = Timing::Iterations;
+        }
     }
 
     /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).

@@ -78,7 +78,13 @@ pub struct Evaluation {
 /// Run one candidate to the end and price it (pure: the same configuration gives the same
 /// evaluation on any thread and in wasm).
 pub fn evaluate(cfg: &RunConfig, objective: &Objective) -> Evaluation {
-    let r = match crate::report::run(cfg.clone()) {
+    let built = cfg.build().map(|mut sim| {
+        // The objective reads no wall-clock times: charge work, skip the clock.
+        sim.charge_work_unless_deadline();
+        sim.run();
+        crate::report::RunResult::from_simulation(cfg.clone(), sim)
+    });
+    let r = match built {
         Ok(r) => r,
         Err(e) => {
             return Evaluation {

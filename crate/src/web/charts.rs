@@ -22,7 +22,9 @@ use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 /// Tableau 10: distinct on white, and the page's legend uses the same list.
-const PALETTE: [RGBColor; 10] = [
+/// Tableau 10 and two more (black, navy) so that paper 2's twelve variants each get their
+/// own colour.
+const PALETTE: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -33,6 +35,8 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
+    RGBColor(0, 0, 0),
+    RGBColor(0, 0, 128),
 ];
 
 /// The palette as CSS colours, for the page's legend swatches.

@@ -22,12 +22,31 @@ fn extra(set: JsValue) -> Result<Vec<(String, String)>, JsValue> {
         .map_err(|e| plain_err("set", format!("expected [[key, value], …]: {e}")))
 }
 
-/// The runs of experiment `id` with overrides `set` for every variant: `[{variant, seed,
-/// config}]`, or `{field, message}` naming the variant whose keys do not fit.
+/// The search experiment `id` runs before its variants, as a `WebTuner` request (`{plant,
+/// controller, scenario, set, method, params, objective, iterations, agents, seed}`), or
+/// `null` if it has none.
 #[wasm_bindgen]
-pub fn experiment_jobs(id: &str, set: JsValue) -> Result<JsValue, JsValue> {
+pub fn experiment_tuning(id: &str, set: JsValue) -> Result<JsValue, JsValue> {
     let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
-    let jobs = experiments::jobs(exp, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    match experiments::tune_request(exp, &extra(set)?).map_err(|e| to_js_err(&e))? {
+        None => Ok(JsValue::NULL),
+        Some(r) => ser(&serde_json::json!({
+            "plant": r.config.plant, "controller": r.config.controller, "scenario": r.config.scenario,
+            "set": r.config.set, "method": r.method.as_str(), "params": r.params,
+            "objective": r.objective, "iterations": r.iterations, "agents": r.agents, "seed": r.seed,
+        })),
+    }
+}
+
+/// The runs of experiment `id` with overrides `set` for every variant and the optimum
+/// `tuned` of its search (`[[key, value], …]`, or null) for the variants it applies to:
+/// `[{variant, seed, config}]`, or `{field, message}` naming the variant whose keys do not
+/// fit.
+#[wasm_bindgen]
+pub fn experiment_jobs(id: &str, set: JsValue, tuned: JsValue) -> Result<JsValue, JsValue> {
+    let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
+    let jobs =
+        experiments::jobs_tuned(exp, &extra(set)?, &extra(tuned)?).map_err(|e| to_js_err(&e))?;
     ser(&jobs
         .iter()
         .map(|j| serde_json::json!({"variant": j.variant, "seed": j.seed, "config": j.config}))
@@ -43,11 +62,20 @@ struct JsOutcome {
 }
 
 /// The report (the CLI's `experiment run` JSON) from the jobs' results in job order, each
-/// the `{metrics, params, status, inputs}` of `WebRun.finish()`.
+/// the `{metrics, params, status, inputs}` of `WebRun.finish()`; `tuned` as for
+/// [`experiment_jobs`], and `tuning` the search's `WebTuner.report()` (or null), which the
+/// report carries under `tuning` as the CLI's does.
 #[wasm_bindgen]
-pub fn experiment_report(id: &str, set: JsValue, outcomes: JsValue) -> Result<JsValue, JsValue> {
+pub fn experiment_report(
+    id: &str,
+    set: JsValue,
+    outcomes: JsValue,
+    tuned: JsValue,
+    tuning: JsValue,
+) -> Result<JsValue, JsValue> {
     let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
-    let jobs = experiments::jobs(exp, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    let jobs =
+        experiments::jobs_tuned(exp, &extra(set)?, &extra(tuned)?).map_err(|e| to_js_err(&e))?;
     let outs: Vec<JsOutcome> =
         serde_wasm_bindgen::from_value(outcomes).map_err(|e| plain_err("outcomes", e))?;
     if outs.len() != jobs.len() {
@@ -66,7 +94,12 @@ pub fn experiment_report(id: &str, set: JsValue, outcomes: JsValue) -> Result<Js
             run: None,
         })
         .collect();
-    ser(&experiments::summarise(exp, &jobs, &outs))
+    let mut rep = experiments::summarise(exp, &jobs, &outs);
+    if !(tuning.is_undefined() || tuning.is_null()) {
+        rep["tuning"] = serde_wasm_bindgen::from_value(tuning)
+            .map_err(|e| plain_err("tuning", format!("malformed tuning report: {e}")))?;
+    }
+    ser(&rep)
 }
 
 /// The report's summary table as CSV.

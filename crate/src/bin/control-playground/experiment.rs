@@ -5,6 +5,7 @@ use crate::args::parse;
 use crate::args::threads as parallel;
 use control_playground::experiments::{self, Outcome};
 use control_playground::params::ConfigError;
+use control_playground::tune::{evaluate, Tuner};
 
 pub fn command(args: &[String]) -> Result<String, ConfigError> {
     let Some(sub) = args.first() else {
@@ -46,13 +47,27 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
                 }
             };
             let exp = experiments::find(id)?;
-            let jobs = experiments::jobs(exp, &a.set)?;
             let threads = a.threads.unwrap_or_else(parallel::available);
+            // An experiment with a search runs it first; its optimum goes to the variants it
+            // applies to, and its report (convergence history) into the experiment's.
+            let mut tuning = None;
+            let mut tuned = Vec::new();
+            if let Some(req) = experiments::tune_request(exp, &a.set)? {
+                let mut tuner = Tuner::new(req)?;
+                let objective = tuner.objective().clone();
+                tuner.run_with(|cfgs| parallel::map(cfgs, threads, |c| evaluate(c, &objective)));
+                tuned = tuner.space().assignments(&tuner.best().0);
+                tuning = Some(tuner.report());
+            }
+            let jobs = experiments::jobs_tuned(exp, &a.set, &tuned)?;
             let results = parallel::map(&jobs, threads, |j| {
                 experiments::run_job(exp, j).map(|r| Outcome::of(&r, a.traces))
             });
             let outcomes = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-            let report = experiments::summarise(exp, &jobs, &outcomes);
+            let mut report = experiments::summarise(exp, &jobs, &outcomes);
+            if let Some(t) = tuning {
+                report["tuning"] = t;
+            }
             Ok(if a.format.as_deref() == Some("csv") {
                 experiments::summary_csv(&report).trim_end().to_string()
             } else {

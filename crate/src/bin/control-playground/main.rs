@@ -6,6 +6,7 @@
 //! control-playground linearize --plant ID [--set key=value]... [--set x=.. --set u=..]
 //! control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
 //! control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
+//! control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
 //! control-playground experiment list
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
@@ -31,6 +32,7 @@ const USAGE: &str = "usage:
   control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
   control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
   control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
+  control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
   control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--seed S] [--threads N] [--set key=value]...";
@@ -216,6 +218,29 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
             j["step"] = serde_json::json!(k);
             Ok(j.to_string())
+        }
+        "design" => {
+            let rest = parse(cmd, tail, RUN_OPTS)?;
+            no_positional(&rest, cmd)?;
+            // The design does not depend on the scenario; `regulate` (every plant has it)
+            // unless one is named, so that scenario-specific keys can still be given.
+            let cfg = RunConfig {
+                plant: need(&rest.plant, "--plant")?,
+                controller: need(&rest.controller, "--controller")?,
+                scenario: rest.scenario.clone().unwrap_or_else(|| "regulate".into()),
+                set: rest.set.clone(),
+            };
+            let sim = cfg.build()?;
+            let d = sim.controller().design().ok_or_else(|| {
+                ConfigError::new(
+                    "controller",
+                    format!(
+                        "'{}' has no design to print (design: hinf-smc, h2, lqr)",
+                        cfg.controller
+                    ),
+                )
+            })?;
+            Ok(d.to_string())
         }
         "experiment" => experiment::command(tail),
         "tune" => tune::command(tail),
