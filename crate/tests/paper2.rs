@@ -649,3 +649,54 @@ fn the_pso_experiment_applies_its_optimum_to_the_tuned_variant_only() {
     assert_eq!(eta(1).as_deref(), Some("111,222"));
     assert_ne!(eta(0).as_deref(), Some("111,222"));
 }
+
+#[test]
+fn the_pso_optimum_and_the_papers_eta_both_hold_the_pendulum_up() {
+    // From paper 2's initial state, at the paper's η and at the corner our PSO finds.
+    for eta in ["168.4755,1017.3", "100,100"] {
+        let r = nominal("hinf-smc", &[("controller.eta", eta)]);
+        assert_eq!(r.status_json()["finished"], true, "η = {eta}");
+        let j = r.to_json();
+        let last = j["state"].as_array().unwrap().last().unwrap().clone();
+        for k in 0..3 {
+            assert!(
+                last[k].as_f64().unwrap().abs() < 0.05f64.to_radians(),
+                "η = {eta}: {last}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_h2_weights_are_21_tunable_dimensions() {
+    // Paper 2 tuned W_s's 21 numbers in [10, 100] by PSO: the tuner accepts every element.
+    let base = RunConfig::new("triple-pendulum", "h2", "regulate").with("sim.duration", "2");
+    let params: Vec<String> = (1..=3)
+        .flat_map(|f| (0..7).map(move |i| format!("controller.ws{f}[{i}]=10:100")))
+        .collect();
+    let mut t = Tuner::new(TuneRequest {
+        config: base,
+        method: Method::Pso,
+        params,
+        objective: "paper2-eq49".into(),
+        iterations: Some(1),
+        agents: Some(3),
+        seed: 2,
+    })
+    .unwrap();
+    assert_eq!(t.space().dims.len(), 21);
+    let obj = t.objective().clone();
+    let cands = t.ask().unwrap();
+    assert_eq!(cands.len(), 3);
+    let evals: Vec<_> = cands.iter().map(|c| evaluate(c, &obj)).collect();
+    // Every W_s in [10, 100]⁷ is a stable weight with a solvable H2 design: no candidate is
+    // refused as invalid (one may still let the pendulum fall, a diverged run's penalty).
+    for e in &evals {
+        assert!(
+            !e.penalty.as_deref().unwrap_or("").starts_with("invalid"),
+            "{e:?}"
+        );
+    }
+    assert!(evals.iter().any(|e| e.penalty.is_none()), "{evals:?}");
+    t.tell(&evals);
+}

@@ -106,8 +106,13 @@ ours). H∞/SMC is section 4's design from our own linearisation (the paper's pr
 its Table 1), at the paper's PSO optimum η = (168.4755, 1017.3), sign switching, γ = 1.1 γ*; its rank-1 \
 uncertainty bound needs a remedy (ε, ρ weights; see `design`). H2 uses the paper's W_s with our control weight \
 w_u = 1, full-information state feedback. LQR is the crate's DARE design (Q = 100 on angles, 1 on rates, R = 1). \
-Claims tested here: H∞/SMC stabilises all four cases; its start-up torques are below H2's; under parameter \
-variation it keeps its error while LQR degrades. \"Peak |θ|\" is the paper's overshoot (the largest excursion), \
+The paper's claims on our model: H∞/SMC stabilises all four cases — holds; its start-up torques are below \
+H2's — holds, but by 4–48 %, not the paper's ~6×, a gap that rests on the H2's control weight, which the paper \
+does not give; under parameter variation it keeps its error while LQR degrades — does not hold: LQR's mean \
+error moves by under 1 %, H∞/SMC's by about 10 %. Why: the +10 %/+15 % change moves the entries of A's rate rows \
+by up to 1.42 (gravity and damping terms), seven times the bound Q = 0.2 the SMC is designed for, so its \
+robustness guarantee does not cover this case, while the LQR's margins absorb a change of that size; the \
+SMC's equivalent control, computed from the nominal model, carries the mismatch into ṡ. \"Peak |θ|\" is the paper's overshoot (the largest excursion), \
 \"start-up\" the largest torque of the run (it occurs at the start), \"steady\" the largest over the last 5 s.",
     set: COMMON,
     variants: &[
