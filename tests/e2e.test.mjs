@@ -581,3 +581,40 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   assert.deepEqual(page.errors, []);
   await page.close();
 });
+
+test('a worker that dies is reported with its configuration and replaced; a frozen, throttled tab does not corrupt a run', async () => {
+  const page = await newPage();
+  // debug_worker_die_at: the test hook that makes this run's worker throw an uncaught error
+  // (outside wasm) once it has simulated 200 control steps.
+  await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&sim.duration=4&debug_worker_die_at=200&autorun=1');
+  const r = await waitEnd(page);
+  assert.ok(r.error, `no error reported: ${JSON.stringify(r)}`);
+  assert.equal(r.error.field, 'worker');
+  assert.match(r.error.message, /worker killed by the test hook at control step 200/);
+  assert.match(r.error.message, /on soft-joint \/ pid \/ step with sim\.duration=4;/);
+  assert.ok(!r.error.message.includes('\n'), 'one line');
+  // The dead worker was replaced: Run again, same page, no reload.
+  const before = await page.evaluate(() => __app.runCount);
+  await page.click('#run');
+  await page.waitForFunction((n) => window.__app && window.__app.runCount > n && (['done', 'stopped'].includes(window.__app.state) || window.__app.error), before, { timeout: 60000 });
+  assert.equal(await page.evaluate(() => __app.state), 'done');
+  // A tab frozen mid-run (as a browser freezes a background tab), then CPU-throttled 6×:
+  // the run resumes and its numbers are the CLI's, every sample there.
+  const cfg = { plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence', set: [['sim.duration', '50']] };
+  const cdp = await page.context().newCDPSession(page);
+  await page.goto(base + '/?' + qs(cfg, { autorun: '1' }));
+  await page.waitForFunction(() => window.__app && window.__app.state === 'running', null, { timeout: 60000 });
+  await page.waitForTimeout(200);
+  await cdp.send('Page.setWebLifecycleState', { state: 'frozen' });
+  await new Promise((res) => setTimeout(res, 1500));
+  await cdp.send('Page.setWebLifecycleState', { state: 'active' });
+  await cdp.send('Emulation.setCPUThrottlingRate', { rate: 6 });
+  await new Promise((res) => setTimeout(res, 1000));
+  await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
+  const end = await waitEnd(page, 120000);
+  assert.equal(end.state, 'done', JSON.stringify(end.error));
+  await checkAgainstCli(page, cfg);
+  assert.equal(await page.evaluate(() => __app.summary.metrics.solve_time.solves), cli(cfg).metrics.solve_time.solves);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});

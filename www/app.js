@@ -48,13 +48,16 @@ if (experimentId !== null && !byId(EXPS, experimentId)) {
   app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
   experimentId = null;
 }
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at']);
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at']);
 // Test hook (end-to-end tests only): the next single run panics inside wasm at this control
 // step, so that the crash report and the recovery can be checked.
 let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
 // Test hook (end-to-end tests only): the next single run's worker is held up 30 ms inside the
 // timed window of this control step, as a garbage collection would hold it.
 let debugPauseAt = query.has('debug_pause_at') ? Number.parseInt(query.get('debug_pause_at'), 10) : null;
+// Test hook (end-to-end tests only): the next single run's worker dies of an uncaught error at
+// this control step.
+let debugDieAt = query.has('debug_worker_die_at') ? Number.parseInt(query.get('debug_worker_die_at'), 10) : null;
 const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
 let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
 for (const [k] of query.entries()) {
@@ -368,6 +371,7 @@ function run() {
   const msg = { type: 'run', config: cfg };
   if (Number.isInteger(debugPanicAt)) { msg.panicAt = debugPanicAt; debugPanicAt = null; }
   if (Number.isInteger(debugPauseAt)) { msg.pauseAt = debugPauseAt; debugPauseAt = null; }
+  if (Number.isInteger(debugDieAt)) { msg.dieAt = debugDieAt; debugDieAt = null; }
   main.submit(msg, onRunMessage).then(onRunEnd);
 }
 

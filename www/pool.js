@@ -25,7 +25,11 @@ export class Pool {
       e.preventDefault && e.preventDefault();
       const job = slot.job;
       this.replace(slot);
-      if (job) job.resolve({ type: 'error', job: job.id, error: { field: 'worker', message: (e.message || 'the simulation worker failed') + '; it has been restarted' }, fatal: true });
+      if (job) {
+        const c = job.msg && job.msg.config;
+        const cfg = c ? ` on ${c.plant} / ${c.controller} / ${c.scenario}` + (c.set && c.set.length ? ' with ' + c.set.map(([k, v]) => `${k}=${v}`).join(', ') : '') : '';
+        job.resolve({ type: 'error', job: job.id, error: { field: 'worker', message: `the simulation worker died (${(e.message || 'unknown error').replace(/^Uncaught Error: /, '')})${cfg}; it has been restarted, the next run starts afresh` }, fatal: true });
+      }
       this.pump();
     };
     return slot;

@@ -90,6 +90,13 @@ function startRun(msg) {
       const wall = (performance.now() - t0) / 1000;
       const simTime = run.sim_time();
       self.postMessage({ type: 'batch', job, batch, progress: run.progress(), simTime, rtf: simTime / Math.max(wall, 1e-9) });
+      if (Number.isInteger(msg.dieAt) && simTime >= msg.dieAt * meta.control_period) {
+        // Test hook (the page's debug_worker_die_at): the worker dies — it closes itself, so
+        // it answers nothing more, and reports an uncaught error, as a worker that hits a
+        // bug in this file or is killed for its memory would.
+        setTimeout(() => { self.close(); throw new Error(`worker killed by the test hook at control step ${msg.dieAt}`); }, 0);
+        return;
+      }
       if (running && !stopRequested) {
         setTimeout(loop, 0);
         return;
