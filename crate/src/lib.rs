@@ -35,6 +35,7 @@ pub mod config;
 pub mod control;
 pub mod experiments;
 pub mod fuzz;
+pub mod identify;
 pub mod jet;
 pub mod math;
 pub mod metrics;
