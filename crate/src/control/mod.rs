@@ -13,6 +13,7 @@ pub mod nmpc_sl;
 pub mod pi_zn;
 pub mod pid;
 pub mod plant_ocp;
+pub mod soft_models;
 pub mod two_stage_mpc;
 
 use crate::params::{ConfigError, ParamSpec, Params};

@@ -28,13 +28,17 @@
 //! set) shifted by one stage. Solver: the dual active-set method of
 //! [`crate::solve::qp_active_set`] by default, ADMM ([`crate::solve::qp`]) as the option.
 
+use super::soft_models::{self, ModelKind, SoftModel};
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
 use crate::sim::{RefSample, Reference};
 use crate::solve::qp::{QpResult, QpSettings, QpSolver, QpStatus, INF};
 use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
-use crate::solve::{discretize::zoh, riccati::dare};
+use crate::solve::{
+    discretize::{tustin, zoh},
+    riccati::dare,
+};
 use nalgebra::{DMatrix, DVector};
 
 crate::choice! {
@@ -137,6 +141,16 @@ crate::params! {
         /// by k_i ∫(r − y) dt, frozen while an input saturates (anti-windup). Removes the
         /// offset the linear model's mismatch leaves. 0 = off.
         ki: f64 = 0.0, "1/s", [0.0, 1e4];
+        /// The model: `plant` (the Jacobian of the controller's copy of the plant) or one of
+        /// paper 4's identified joint models — `impedance2`, `impedance4`, `torque` (see
+        /// control::soft_models; identified on a simulated bench at build time).
+        model: ModelKind = ModelKind::Plant, "", [0.0, 0.0];
+        /// Seed of the identification bench's sensor noise.
+        id_seed: u64 = 1, "", [0, 9007199254740991u64];
+        /// Factor on the bench sensors' noise (0.1°, 0.05 psi, 0.005 N·m; 0 = noise-free).
+        id_noise: f64 = 1.0, "", [0.0, 100.0];
+        /// Points per axis of the steady-state map's drain/fill grid (paper 4, Fig. 3.1).
+        map_grid: usize = 11, "", [4, 41];
     }
 }
 
@@ -188,6 +202,12 @@ pub struct MpcLinear {
     /// How far the final clamp moved the QP's first move (largest over the inputs): the
     /// solver's own constraint violation, ~0 for a solved QP.
     clamped: f64,
+    /// An identified model's states in the plant's state vector (None: the model is the
+    /// plant's own copy, same states), and the buffer the measurement is projected into.
+    state_map: Option<Vec<usize>>,
+    xm: Vec<f64>,
+    /// What the identification found (for the run's controller info).
+    identified: Option<serde_json::Value>,
 }
 
 /// The condensed QP's variables and constraint rows — the one description that the matrix
@@ -295,6 +315,53 @@ struct Design {
     su: DVector<f64>,
 }
 
+/// How a model is discretised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Discretization {
+    ZeroOrderHold,
+    Bilinear,
+}
+
+/// A zero singular value (to rounding, relative to the largest). Asked only of the
+/// identified models' small matrices; a matrix with non-finite entries, or whose SVD does not
+/// converge in 200 sweeps, counts as not singular (nalgebra's unbounded SVD never returned on
+/// a fuzzed direct-drive Jacobian).
+fn singular(a: &DMatrix<f64>) -> bool {
+    if a.nrows() == 0 || a.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    match a.clone().try_svd(false, false, f64::EPSILON, 200) {
+        Some(svd) => {
+            let (lo, hi) = svd
+                .singular_values
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            lo <= 1e-12 * hi.max(1e-300)
+        }
+        None => false,
+    }
+}
+
+/// Paper 4's identified models are discretised by the bilinear (Tustin) transform where their
+/// A is singular (the 4-state planar model, eq. (3.11): no θ column), as the thesis does, and
+/// by zero-order hold otherwise; the plant's own Jacobian always by zero-order hold.
+pub fn discretize(
+    kind: ModelKind,
+    ac: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    period: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, Discretization), String> {
+    if kind != ModelKind::Plant && singular(ac) {
+        let (a, bd) = tustin(ac, b, period).ok_or("the bilinear transform is singular")?;
+        Ok((a, bd, Discretization::Bilinear))
+    } else {
+        let (a, bd) = zoh(ac, b, period);
+        Ok((a, bd, Discretization::ZeroOrderHold))
+    }
+}
+
 impl Design {
     /// Linearise `model` at (x̄, ū) and condense the MPC problem over the horizon. A
     /// re-linearised design passes the operating point's design as `anchor` and keeps its
@@ -323,7 +390,7 @@ impl Design {
         let mut baug = DMatrix::zeros(nx, nu + 1);
         baug.columns_mut(0, nu).copy_from(&bc);
         baug.set_column(nu, &fbar);
-        let (a, bd) = zoh(&ac, &baug, period);
+        let (a, bd, _) = discretize(p.model, &ac, &baug, period)?;
         let b = bd.columns(0, nu).into_owned();
         let drift = bd.column(nu).into_owned();
         let c = output_matrix(info);
@@ -693,24 +760,9 @@ impl MpcLinear {
     }
 }
 
-impl Controller for MpcLinear {
-    fn reset(&mut self, _x0: &[f64], u0: &[f64]) {
-        // A fresh solver: the solvers keep state between solves (the active set's last guess,
-        // ADMM's iterates and step size), and a run must not depend on what came before it
-        // (the page calibrates its clock on a few solves first).
-        self.d = self.op.clone();
-        if let Ok(b) = Self::backend(&self.p, &self.d) {
-            self.solver = b;
-        }
-        self.warm = None;
-        self.last = None;
-        self.held = false;
-        self.clamped = 0.0;
-        self.u_prev = DVector::from_column_slice(u0);
-        self.integ.fill(0.0);
-    }
-
-    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+impl MpcLinear {
+    /// One step on the model's own states.
+    fn compute_on(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         let period = self.period_s;
         let nu = self.nu;
         if self.p.relinearize {
@@ -817,11 +869,51 @@ impl Controller for MpcLinear {
             work: 0.0,
         }
     }
+}
+
+impl Controller for MpcLinear {
+    fn reset(&mut self, _x0: &[f64], u0: &[f64]) {
+        // A fresh solver: the solvers keep state between solves (the active set's last guess,
+        // ADMM's iterates and step size), and a run must not depend on what came before it
+        // (the page calibrates its clock on a few solves first).
+        self.d = self.op.clone();
+        if let Ok(b) = Self::backend(&self.p, &self.d) {
+            self.solver = b;
+        }
+        self.warm = None;
+        self.last = None;
+        self.held = false;
+        self.clamped = 0.0;
+        self.u_prev = DVector::from_column_slice(u0);
+        self.integ.fill(0.0);
+    }
+
+    fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
+        // An identified model sees its own states of the measurement.
+        let Some(map) = &self.state_map else {
+            return self.compute_on(m, r, u);
+        };
+        let mut xm = std::mem::take(&mut self.xm);
+        for (k, &i) in map.iter().enumerate() {
+            xm[k] = m.x[i];
+        }
+        let mm = Measurement {
+            t: m.t,
+            x: &xm,
+            y: m.y,
+        };
+        let st = self.compute_on(&mm, r, u);
+        self.xm = xm;
+        st
+    }
 
     fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut j = self.p.to_json();
         j.insert("decision_variables".into(), self.nz().into());
         j.insert("constraints".into(), self.d.am.nrows().into());
+        if let Some(id) = &self.identified {
+            j.insert("identified".into(), id.clone());
+        }
         j
     }
 
@@ -860,7 +952,19 @@ pub fn build(
     o: &[(String, String)],
 ) -> Result<Box<dyn Controller>, ConfigError> {
     let p = MpcLinearParams::from_overrides("controller", o)?;
-    let model = ctx.model;
+    // Paper 4's identified models: the bench experiments run on the controller's copy of the
+    // plant, and the MPC works on the model's own states of the measurement.
+    let (model, state_map, identified): (Box<dyn Plant>, _, _) = if p.model == ModelKind::Plant {
+        (ctx.model, None, None)
+    } else {
+        let (lo, hi) = ctx.model.input_limits();
+        let id =
+            soft_models::identify_joint(ctx.model.as_ref(), p.map_grid, p.id_noise, p.id_seed)?;
+        let sm = SoftModel::new(p.model, id, lo, hi)?;
+        let map = soft_models::state_map(sm.info(), ctx.model.info())?;
+        let json = sm.to_json();
+        (Box::new(sm), Some(map), Some(json))
+    };
     let info = model.info();
     let (nu, ny, n) = (info.nu(), info.ny(), p.horizon);
     let slew = super::per_item("controller.slew_max", &p.slew_max, nu, "input")?;
@@ -903,7 +1007,10 @@ pub fn build(
         clamped: 0.0,
         op: d.clone(),
         d,
+        xm: vec![0.0; model.info().nx()],
         model,
+        state_map,
+        identified,
         p,
     }))
 }

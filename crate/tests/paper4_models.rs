@@ -1,0 +1,144 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! Paper 4, chapter 3: the soft joint's identified controller models in `mpc-linear`
+//! (`controller.model`), identified on a simulated bench — discretisation, state selection,
+//! what was identified, and the closed loop on the step sequence.
+
+use control_playground::config::RunConfig;
+use control_playground::control::mpc_linear::{discretize, Discretization};
+use control_playground::control::soft_models::{identify_joint, state_map, ModelKind, SoftModel};
+use control_playground::control::{design_linearization, linearization_at};
+use control_playground::plant::{self, Plant};
+use control_playground::report::run;
+
+fn model(kind: ModelKind) -> SoftModel {
+    let joint = plant::build("soft-joint", &[]).unwrap();
+    let (lo, hi) = joint.input_limits();
+    let id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
+    SoftModel::new(kind, id, lo, hi).unwrap()
+}
+
+#[test]
+fn tustin_exactly_where_a_is_singular() {
+    let t = 1.0 / 300.0;
+    for (kind, want) in [
+        (ModelKind::Impedance2, Discretization::ZeroOrderHold),
+        (ModelKind::Impedance4, Discretization::Bilinear),
+        (ModelKind::Torque, Discretization::ZeroOrderHold),
+    ] {
+        let m = model(kind);
+        let (a, b) = design_linearization(&m, 0.0);
+        let (ad, bd, how) = discretize(kind, &a, &b, t).unwrap();
+        assert_eq!(how, want, "{kind:?}");
+        // Eq. (3.11)'s A has no θ column: the planar model's A is singular, the others not.
+        let theta_col = a.column(0).norm();
+        assert_eq!(
+            theta_col == 0.0,
+            kind == ModelKind::Impedance4,
+            "{kind:?}: A = {a}"
+        );
+        // And the result is the transform it claims: Tustin satisfies
+        // (I − AT/2) A_d = I + AT/2; ZOH has A_d = e^{AT} (eigenvalues e^{λT}).
+        let n = a.nrows();
+        let i = nalgebra::DMatrix::<f64>::identity(n, n);
+        if how == Discretization::Bilinear {
+            assert!(((&i - &a * (t / 2.0)) * &ad - (&i + &a * (t / 2.0))).norm() < 1e-12);
+            assert!(((&i - &a * (t / 2.0)) * &bd - &b * t).norm() < 1e-12);
+        } else {
+            let ea = a.complex_eigenvalues();
+            let ed = ad.complex_eigenvalues();
+            for l in ea.iter() {
+                let z = (l * t).exp();
+                assert!(
+                    ed.iter().any(|e| (e - z).norm() < 1e-9),
+                    "{kind:?}: e^λT = {z} not in {ed}"
+                );
+            }
+        }
+        // A plant Jacobian is never Tustin'd, singular or not.
+        let (.., how) = discretize(ModelKind::Plant, &a, &b, t).unwrap();
+        assert_eq!(how, Discretization::ZeroOrderHold);
+    }
+}
+
+#[test]
+fn the_models_pick_their_states_out_of_the_joints_measurement_by_name() {
+    let joint = plant::build("soft-joint", &[]).unwrap();
+    assert_eq!(
+        state_map(model(ModelKind::Impedance2).info(), joint.info()).unwrap(),
+        vec![0, 1]
+    );
+    assert_eq!(
+        state_map(model(ModelKind::Impedance4).info(), joint.info()).unwrap(),
+        vec![0, 1, 2, 3]
+    );
+    // A plant without a soft joint's states cannot be identified: the error names the field.
+    let e = RunConfig::new("triple-pendulum", "mpc-linear", "regulate")
+        .with("controller.model", "torque")
+        .build()
+        .err()
+        .unwrap();
+    assert_eq!(e.field, "controller.model");
+}
+
+#[test]
+fn the_identified_torque_model_predicts_the_joints_static_torque() {
+    // Independent of the fit's own residual: the joint's torque at mid-range pressures and a
+    // few angles inside ±15°, against the torque model's prediction with the link fit's
+    // stiffness correction (the rig's K_sm is a one-bladder average).
+    let joint = plant::soft_joint::SoftJoint::new(Default::default()).unwrap();
+    let m = model(ModelKind::Torque);
+    let id = m.identification();
+    for th in [-10f64, -4.0, 3.0, 9.0] {
+        let th = th.to_radians();
+        let truth = joint.actuator().torque(th, 12.5, 12.5);
+        let pred = id.torque.torque(th, 12.5, 12.5) - id.link.stiffness_correction * th;
+        assert!((pred - truth).abs() < 0.01, "θ = {th}: {pred} vs {truth}");
+    }
+    // And the tangent plane of the identified map is the joint's: α2 = −α3 ≈ β/K_s at
+    // mid-range (the static balance β0 P0 − β1 P1 = K_s θ, plus the pressure stiffness).
+    let (a, _) = linearization_at(
+        &model(ModelKind::Impedance4),
+        &[0.0, 0.0, 12.5, 12.5],
+        &[12.5, 12.5],
+        0.0,
+    );
+    let k_over_i = -a[(1, 2)]; // K_s α2 / I with a minus: eq. (3.11)
+    let i = id.link.inertia;
+    let alpha2 = k_over_i * i / (id.torque.k_sm + id.link.stiffness_correction);
+    assert!((alpha2 - 0.09 / 1.2).abs() < 0.15 * 0.075, "α2 = {alpha2}");
+}
+
+#[test]
+fn every_model_closes_the_loop_on_the_step_sequence() {
+    // Paper 4's step sequence (30° steps from −60° to 60° every 10 s) at 300 Hz, horizon 20,
+    // Q = 6.5, R = 0.01, S = 0.0005; the planar model re-linearised every step as the thesis
+    // updates its tangent plane. Each loop settles every step (one that rings or drifts would
+    // not).
+    for (kind, relin) in [
+        ("impedance2", "false"),
+        ("impedance4", "true"),
+        ("torque", "false"),
+    ] {
+        let r = run(RunConfig::new("soft-joint", "mpc-linear", "step-sequence")
+            .with("controller.model", kind)
+            .with("controller.relinearize", relin))
+        .unwrap();
+        let j = r.to_json();
+        assert_eq!(j["status"]["finished"], true, "{kind}");
+        let ms = &j["metrics"]["outputs"][0]["mean_step"];
+        let settle = ms["settling_time"].as_f64().unwrap();
+        let sse = ms["steady_state_error"].as_f64().unwrap().to_degrees();
+        assert!(settle < 4.0, "{kind}: settling {settle} s");
+        if kind == "impedance4" {
+            // The planar model's θ enters no derivative (eq. 3.11), so its steady states are
+            // a family: any angle holds at any balanced pressures. Without the thesis's
+            // pressure targets (eq. 4.3) in the cost nothing picks the pressures that hold
+            // the reference, and the loop settles tens of degrees off.
+            assert!(sse > 5.0, "{kind}: {sse}°");
+        } else {
+            assert!(sse < 1.0, "{kind}: steady-state error {sse}°");
+        }
+        // The identification is in the run's controller info.
+        assert_eq!(j["params"]["controller"]["identified"]["kind"], kind);
+    }
+}
