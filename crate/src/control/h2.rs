@@ -191,7 +191,10 @@ pub fn design(
     }
     let r = d12.transpose() * &d12;
     let q = c1.transpose() * &c1;
-    let rinv = DMatrix::identity(nu, nu) / (w_u * w_u);
+    let rinv = r
+        .cholesky()
+        .ok_or_else(|| ConfigError::new("controller.w_u", "D12ᵀD12 must be positive definite"))?
+        .inverse();
     let g = &b2 * &rinv * b2.transpose();
     let x = care_general(&a, &g, &q)
         .map_err(|e| ConfigError::new("controller", format!("H2 Riccati equation failed: {e}")))?;
@@ -205,7 +208,6 @@ pub fn design(
         ));
     }
     let h2_norm = (b1.transpose() * &x * &b1).trace().max(0.0).sqrt();
-    let _ = r;
     let closed_loop_eigenvalues = crate::solve::dense::eigenvalues(&acl)
         .unwrap_or_default()
         .iter()
