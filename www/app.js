@@ -540,6 +540,24 @@ function onExperimentPick() {
   updateUrl();
 }
 
+// A search on the worker pool (the Tune panel's, an experiment's): each iteration's candidates
+// are dispatched as soon as the last ones are told, before this thread draws anything, so the
+// workers never wait for the page; `onTold(report)` follows every iteration. Ends when the
+// optimiser is done, `stopped()` says so, or the pool was stopped.
+async function searchOnPool(tuner, objective, stopped, onTold) {
+  const submitAll = (cands) => Promise.all(cands.map((c) => pool.submit({ type: 'evaluate', config: c, objective })));
+  let cands = tuner.ask();
+  let pending = cands && submitAll(cands);
+  while (pending && !stopped()) {
+    const res = await pending;
+    if (stopped() || res.some((r) => r.type === 'stopped')) return;
+    tuner.tell(res.map((r) => (r.type === 'evaluated' ? r.result : { cost: 3e9, penalty: `worker failed: ${r.error ? r.error.message : r.type}` })));
+    cands = tuner.ask();
+    pending = cands && submitAll(cands);
+    onTold(tuner.report());
+  }
+}
+
 let expStop = false;
 
 // An experiment's search (paper 2's PSO over η): Table 2's swarm on the pool, the convergence
@@ -554,18 +572,9 @@ async function runExperimentSearch(e, treq) {
   const objective = tuner.objective().spec;
   let rep = tuner.report();
   const total = rep.settings.iterations;
-  const submitAll = (cands) => Promise.all(cands.map((c) => pool.submit({ type: 'evaluate', config: c, objective })));
   const t0 = performance.now();
-  let cands = tuner.ask();
-  let pending = cands && submitAll(cands);
   let lastDrawn = -Infinity;
-  while (pending && !expStop) {
-    const res = await pending;
-    if (expStop || res.some((r) => r.type === 'stopped')) break;
-    tuner.tell(res.map((r) => (r.type === 'evaluated' ? r.result : { cost: 3e9, penalty: `worker failed: ${r.error ? r.error.message : r.type}` })));
-    cands = tuner.ask();
-    pending = cands && submitAll(cands); // dispatched before drawing: the workers never wait
-    rep = tuner.report();
+  await searchOnPool(tuner, objective, () => expStop, (rep) => {
     const now = performance.now();
     app.expTuneStats = { evaluations: rep.evaluations, seconds: (now - t0) / 1000, workers: pool.size };
     if (rep.history.length && now - lastDrawn > 200) {
@@ -575,7 +584,7 @@ async function runExperimentSearch(e, treq) {
       $('exp-tune-status').textContent = `${e.tuning.method.toUpperCase()} iteration ${last.iteration} of ${total} · ${rep.evaluations} runs in ${((now - t0) / 1000).toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)} at ${Object.entries(last.best_params).map(([k, v]) => `${k} = ${num(v, 5)}`).join(', ')}`;
       $('progress-fill').style.width = `${Math.min(100, (100 * last.iteration) / total).toFixed(1)}%`;
     }
-  }
+  });
   if (expStop) return null;
   rep = tuner.report();
   const secs = (performance.now() - t0) / 1000;
@@ -862,19 +871,9 @@ async function startTune() {
   };
   let rep = tuner.report();
   const total = rep.settings.iterations;
-  const submitAll = (cands) => Promise.all(cands.map((c) => pool.submit({ type: 'evaluate', config: c, objective })));
-  // The next batch is dispatched as soon as the last one is told, before this thread draws
-  // anything, so the workers never wait for the page.
-  let cands = tuner.ask();
-  let pending = cands && submitAll(cands);
   let lastShown = -Infinity, lastDrawn = -Infinity, first = null;
-  while (pending && !tuneStop) {
-    const res = await pending;
-    if (tuneStop || res.some((r) => r.type === 'stopped')) break;
-    tuner.tell(res.map((r) => (r.type === 'evaluated' ? r.result : { cost: 3e9, penalty: `worker failed: ${r.error ? r.error.message : r.type}` })));
-    cands = tuner.ask();
-    pending = cands && submitAll(cands);
-    rep = tuner.report();
+  await searchOnPool(tuner, objective, () => tuneStop, (r) => {
+    rep = r;
     const now = performance.now();
     const secs = (now - t0) / 1000;
     // Steady state: from the end of the first iteration (the workers' start-up excluded).
@@ -896,7 +895,7 @@ async function startTune() {
     }
     app.tuneHistory = rep.history;
     app.tuneSeen.push(rep.history.length); // what the chart could draw, iteration by iteration
-  }
+  });
   if (tuneStop) tuner.stop();
   rep = tuner.report();
   if (rep.history.length && rep.best.cost < best) runBest();

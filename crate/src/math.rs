@@ -43,6 +43,14 @@ pub fn log10(x: f64) -> f64 {
     libm::log10(x)
 }
 /// 10^x.
+/// A standard normal draw by Box–Muller with libm (rand_distr's ziggurat uses the platform's
+/// exp/ln), so seeded noise is the same natively and in wasm. Draws u1 then u2.
+pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    f64::sqrt(-2.0 * ln(u1)) * cos(2.0 * std::f64::consts::PI * u2)
+}
+
 pub fn exp10(x: f64) -> f64 {
     libm::pow(10.0, x)
 }

@@ -7,7 +7,7 @@
 use control_playground::config::RunConfig;
 use control_playground::control::h2;
 use control_playground::control::hinf_smc::{self, GammaChoice, SmcDesign};
-use control_playground::experiments::{self, Outcome};
+use control_playground::experiments;
 use control_playground::report::{run, RunResult};
 use control_playground::tune::{evaluate, objective::Objective, Method, TuneRequest, Tuner};
 use nalgebra::{Complex, DMatrix};
@@ -517,13 +517,7 @@ fn design_prints_all_three_designs_and_they_check_out() {
 }
 
 fn cases() -> Value {
-    let exp = experiments::find("paper2-cases").unwrap();
-    let jobs = experiments::jobs(exp, &[]).unwrap();
-    let outs: Vec<Outcome> = jobs
-        .iter()
-        .map(|j| Outcome::of(&experiments::run_job(exp, j).unwrap(), false))
-        .collect();
-    experiments::summarise(exp, &jobs, &outs)
+    experiments::run_serial(experiments::find("paper2-cases").unwrap(), &[]).unwrap()
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! and the tip line with and without the force (the `paper3-line` experiment).
 
 use control_playground::config::RunConfig;
-use control_playground::experiments::{self, Outcome};
+use control_playground::experiments;
 use control_playground::report::run;
 
 /// e(t) of ë + 2ζω ė + ω² e = 0 from e(0) = e0, ė(0) = 0 (ζ < 1).
@@ -65,13 +65,7 @@ fn a_lightly_damped_request_is_refused_naming_zeta() {
 
 #[test]
 fn paper3_line_with_and_without_the_tip_force() {
-    let exp = experiments::find("paper3-line").unwrap();
-    let jobs = experiments::jobs(exp, &[]).unwrap();
-    let outs: Vec<Outcome> = jobs
-        .iter()
-        .map(|j| Outcome::of(&experiments::run_job(exp, j).unwrap(), false))
-        .collect();
-    let rep = experiments::summarise(exp, &jobs, &outs);
+    let rep = experiments::run_serial(experiments::find("paper3-line").unwrap(), &[]).unwrap();
     let val = |v: usize, k: &str| rep["variants"][v]["values"][k].as_f64().unwrap();
     // No force: the tip is on the line to well under a tenth of a millimetre.
     assert!(val(0, "tip_max") < 0.01, "{}", val(0, "tip_max"));

@@ -4,17 +4,11 @@
 //! do not (with the reason in the experiment's explanation).
 
 use control_playground::config::RunConfig;
-use control_playground::experiments::{self, Outcome};
+use control_playground::experiments;
 use control_playground::report::run;
 
 fn summary() -> serde_json::Value {
-    let exp = experiments::find("paper5-pi-vs-mpc").unwrap();
-    let jobs = experiments::jobs(exp, &[]).unwrap();
-    let outs: Vec<Outcome> = jobs
-        .iter()
-        .map(|j| Outcome::of(&experiments::run_job(exp, j).unwrap(), false))
-        .collect();
-    experiments::summarise(exp, &jobs, &outs)
+    experiments::run_serial(experiments::find("paper5-pi-vs-mpc").unwrap(), &[]).unwrap()
 }
 
 #[test]

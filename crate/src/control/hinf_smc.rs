@@ -325,19 +325,10 @@ pub fn design(
         .ok_or_else(|| err("controller.rho", "O22 + ρI is not positive definite"))?
         .inverse();
     let at = |g: f64| reduced(&a11, &a12, &lft_b, &o11, &o12, &o22_inv, g);
+    // The design level: a given γ (its feasibility check is the design's solve), or
+    // `margin` × the smallest feasible one (solved once more there).
     let (gamma, gamma_min) = match gamma {
-        GammaChoice::Given(g) => {
-            if let Err(why) = solve_at(&at(g)) {
-                let hint = smallest_gamma(&at)
-                    .map(|g| format!("; the smallest feasible γ is ≈ {g:.6}"))
-                    .unwrap_or_default();
-                return Err(err(
-                    "controller.gamma",
-                    format!("γ = {g} is infeasible ({why}){hint}"),
-                ));
-            }
-            (g, None)
-        }
+        GammaChoice::Given(g) => (g, None),
         GammaChoice::Smallest { margin } => {
             let g = smallest_gamma(&at).ok_or_else(|| {
                 err(
@@ -349,7 +340,18 @@ pub fn design(
         }
     };
     let red = at(gamma);
-    let p = solve_at(&red).map_err(|why| err("controller.gamma", format!("γ = {gamma}: {why}")))?;
+    let p = solve_at(&red).map_err(|why| {
+        let hint = match gamma_min {
+            None => smallest_gamma(&at)
+                .map(|g| format!("; the smallest feasible γ is ≈ {g:.6}"))
+                .unwrap_or_default(),
+            Some(_) => String::new(),
+        };
+        err(
+            "controller.gamma",
+            format!("γ = {gamma} is infeasible ({why}){hint}"),
+        )
+    })?;
     let residual = care_residual(&red.a, &red.g, &red.q, &p);
     let k = &o22_inv * (a12.transpose() * &p + o12.transpose());
     let mut ki = DMatrix::zeros(m, n);

@@ -179,9 +179,7 @@ impl SoftModel {
 
     /// K_s(θ) of eq. (3.15), its max rounded over 1° (softplus).
     fn stiffness<T: Scalar>(&self, theta: T) -> T {
-        let deg = theta.abs() * (180.0 / std::f64::consts::PI);
-        let beyond = ((deg - 15.0).exp() + 1.0).ln();
-        beyond * self.id.torque.m + self.id.torque.k_sm
+        crate::plant::soft_joint::degrees_beyond_15(theta) * self.id.torque.m + self.id.torque.k_sm
     }
 
     fn joint_torque<T: Scalar>(&self, x: &[T], u: &[T]) -> T {

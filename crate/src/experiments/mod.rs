@@ -259,6 +259,18 @@ pub fn run_job(exp: &Experiment, job: &Job) -> Result<RunResult, ConfigError> {
     crate::report::run(job.config.clone()).map_err(for_variant(&exp.variants[job.variant]))
 }
 
+/// Every job of `exp` (with `extra` overrides) run in turn on this thread and summarised —
+/// the report `experiment run` prints, without traces, for callers without threads (tests).
+/// The experiment's search, if it has one, is not run: its tuned variants run untuned.
+pub fn run_serial(exp: &Experiment, extra: &[(String, String)]) -> Result<Value, ConfigError> {
+    let js = jobs(exp, extra)?;
+    let outs = js
+        .iter()
+        .map(|j| run_job(exp, j).map(|r| Outcome::of(&r, false)))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(summarise(exp, &js, &outs))
+}
+
 /// What the summary needs of a finished run (all of it travels as JSON from a worker).
 #[derive(Clone, Debug)]
 pub struct Outcome {

@@ -27,7 +27,7 @@ pub mod torque;
 use crate::params::ConfigError;
 use crate::plant::Plant;
 use crate::sim::integrate::Rk4;
-use rand::{rngs::StdRng, Rng, SeedableRng};
+use rand::{rngs::StdRng, SeedableRng};
 
 /// Measurement noise of the bench sensors (standard deviations).
 #[derive(Clone, Copy, Debug)]
@@ -158,11 +158,7 @@ impl<'a> Rig<'a> {
         if std == 0.0 {
             return 0.0;
         }
-        // Box–Muller with libm (reproducible across targets).
-        let u1: f64 = 1.0 - self.rng.random::<f64>();
-        let u2: f64 = self.rng.random::<f64>();
-        std * f64::sqrt(-2.0 * crate::math::ln(u1))
-            * crate::math::cos(2.0 * std::f64::consts::PI * u2)
+        std * crate::math::standard_normal(&mut self.rng)
     }
 
     /// The pressure limits of the valves.

@@ -38,13 +38,19 @@ pub struct SoftActuator {
     pub hyst_torque: f64,
 }
 
+/// max(0, |θ| − 15°) in degrees (eq. 3.15), rounded by a softplus with a 1° corner so that
+/// it has a derivative.
+pub fn degrees_beyond_15<T: Scalar>(theta: T) -> T {
+    let deg = theta.abs() * (180.0 / std::f64::consts::PI);
+    ((deg - 15.0).exp() + 1.0).ln()
+}
+
 impl SoftActuator {
     /// Joint stiffness K_s(θ, P) of eq. (3.15) plus the pressure term.
     pub fn stiffness<T: Scalar>(&self, theta: T, p0: T, p1: T) -> T {
-        let deg = theta.abs() * (180.0 / std::f64::consts::PI);
-        // softplus with a 1° corner instead of max(0, |θ| − 15°)
-        let beyond = ((deg - 15.0).exp() + 1.0).ln();
-        (p0 + p1 - self.p_ref_sum) * self.k_pressure + beyond * self.stiffening + self.k_sm
+        (p0 + p1 - self.p_ref_sum) * self.k_pressure
+            + degrees_beyond_15(theta) * self.stiffening
+            + self.k_sm
     }
 
     /// Net joint torque from the bladders and the stiffness (eq. 3.14), without hysteresis.

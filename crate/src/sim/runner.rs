@@ -225,14 +225,7 @@ impl Simulation {
             return 0.0;
         }
         match self.s.noise_kind {
-            NoiseKind::Gaussian => {
-                // Box–Muller with libm (rand_distr's ziggurat uses the platform's exp/ln).
-                let u1: f64 = 1.0 - self.rng.random::<f64>(); // (0, 1]
-                let u2: f64 = self.rng.random::<f64>();
-                let z = f64::sqrt(-2.0 * crate::math::ln(u1))
-                    * crate::math::cos(2.0 * std::f64::consts::PI * u2);
-                self.s.noise * z
-            }
+            NoiseKind::Gaussian => self.s.noise * crate::math::standard_normal(&mut self.rng),
             NoiseKind::Uniform => self.s.noise * self.rng.random_range(-1.0..=1.0),
         }
     }
