@@ -111,6 +111,38 @@ pub struct Metrics {
     /// Tip tracking, for plants with forward kinematics (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<TipMetrics>,
+    /// The controller's named signals' sizes over the run ([`signal_metrics`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<SignalMetrics>,
+}
+
+/// One controller signal's size over the run (paper 4's pressure-sum error while the
+/// stiffness pressure moves, section 4.3).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SignalMetrics {
+    pub name: String,
+    /// Mean |s| over the control steps.
+    pub mean_abs: f64,
+    /// Largest |s|.
+    pub max_abs: f64,
+}
+
+/// [`SignalMetrics`] of every named signal column of `trace`.
+pub fn signal_metrics(trace: &Trace, names: &[&str]) -> Vec<SignalMetrics> {
+    trace
+        .signals
+        .iter()
+        .zip(names)
+        .map(|(c, n)| SignalMetrics {
+            name: n.to_string(),
+            mean_abs: if c.is_empty() {
+                0.0
+            } else {
+                c.iter().map(|v| v.abs()).sum::<f64>() / c.len() as f64
+            },
+            max_abs: c.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+        })
+        .collect()
 }
 
 /// How much one actuator torque contributed (paper 1, Fig. 8a).
@@ -274,13 +306,11 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
         let mine: Vec<&StepEvent> = steps.iter().filter(|e| e.output == o).collect();
         let mut sm = Vec::new();
         for (j, ev) in mine.iter().enumerate() {
-            let Some(i0) = closest_index(&trace.t, ev.time) else {
+            let Some(i0) = first_at(&trace.t, ev.time) else {
                 continue;
             };
             let i_end = match mine.get(j + 1) {
-                Some(next) => {
-                    closest_index(&trace.t, next.time).map_or(n - 1, |i| i.saturating_sub(1))
-                }
+                Some(next) => first_at(&trace.t, next.time).map_or(n - 1, |i| i.saturating_sub(1)),
                 None => n - 1,
             };
             // A step the run did not reach (diverged or shorter) is not measured.
@@ -367,17 +397,37 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
         cost,
         solve_time: solve_time_stats(trace, ts),
         tip: None,
+        signals: vec![],
     }
 }
 
 /// Index of the sample closest to time `t` (eq. 6.1).
-fn closest_index(times: &[f64], t: f64) -> Option<usize> {
-    (0..times.len()).min_by(|&a, &b| (times[a] - t).abs().total_cmp(&(times[b] - t).abs()))
+/// The first sample at or after `t` (to the scenarios' 1e-9 s tolerance): the first whose
+/// reference holds a step's new level. (The nearest sample can precede a step that falls
+/// between samples, and would measure the step against its old level.)
+fn first_at(times: &[f64], t: f64) -> Option<usize> {
+    let i = times.partition_point(|&x| x + 1e-9 < t);
+    (i < times.len()).then_some(i)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A step between two samples is measured from the first sample that has its new level.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[test]
+    fn a_step_between_samples_is_measured_against_its_new_level() {
+        let r = crate::report::run(
+            crate::config::RunConfig::new("soft-joint", "pid", "step")
+                .with("scenario.time", &(0.5 + 0.4 / 300.0).to_string())
+                .with("sim.duration", "4"),
+        )
+        .unwrap();
+        let st = &r.metrics.outputs[0].steps[0];
+        assert!(st.steady_state_error < 0.05, "{st:?}");
+        assert!(st.rise_time > 0.05 && st.overshoot_pct < 30.0, "{st:?}");
+    }
 
     /// Unit step response of ω²/(s² + 2ζωs + ω²) and its rate.
     fn second_order(t: f64, z: f64, w: f64) -> (f64, f64) {

@@ -52,6 +52,7 @@ impl RunResult {
         let (trace, status) = sim.into_trace();
         let mut metrics = metrics::compute(&trace, &info, &steps, &s);
         metrics.tip = tip;
+        metrics.signals = metrics::signal_metrics(&trace, &signals);
         Self {
             config,
             params,

@@ -17,6 +17,7 @@
 //! | `cost` | the run's accumulated cost (`sim.cost_*_weight`) |
 //! | `running_cost` | Σ of the controller's own stage cost over the run (paper 1's eq. (12a) accumulated, Fig. 3b) |
 //! | `torque_mean_abs`, `torque_share` | per actuator torque (`tau_p`, `tau_m`): mean \|τ\|, and its share of all actuators' ∫\|τ\| (paper 1, Fig. 8a); summed without `@` |
+//! | `signal_mean_abs@NAME`, `signal_max_abs@NAME` | mean / largest \|s\| of a controller signal over the run (paper 4's `P_sum_error`) |
 //! | `tip_max_error`, `tip_rms_error` | a planar arm's tip distance to the reference tip (m) |
 //! | `solve_time.mean_us`, `.p50_us`, `.p99_us`, `.max_us`, `.deadline_misses` | solve-time statistics |
 //!
@@ -53,6 +54,8 @@ enum Quantity {
     TorqueMeanAbs,
     TorqueShare,
     RunningCost,
+    SignalMeanAbs,
+    SignalMaxAbs,
 }
 
 const NAMES: &[(&str, Quantity)] = &[
@@ -81,6 +84,8 @@ const NAMES: &[(&str, Quantity)] = &[
     ("solve_time.deadline_misses", Quantity::DeadlineMisses),
     ("torque_mean_abs", Quantity::TorqueMeanAbs),
     ("torque_share", Quantity::TorqueShare),
+    ("signal_mean_abs", Quantity::SignalMeanAbs),
+    ("signal_max_abs", Quantity::SignalMaxAbs),
     ("running_cost", Quantity::RunningCost),
 ];
 
@@ -197,6 +202,18 @@ impl Selector {
                     })
                     .sum()
             }
+            Quantity::SignalMeanAbs | Quantity::SignalMaxAbs => {
+                if self.which == Which::All {
+                    return Err(format!("{}: name the signal after '@'", self.text));
+                }
+                let idx = pick(m.signals.len(), &|i| m.signals[i].name.clone())?;
+                let s = &m.signals[idx[0]];
+                if self.q == Quantity::SignalMeanAbs {
+                    s.mean_abs
+                } else {
+                    s.max_abs
+                }
+            }
             Quantity::TipMax | Quantity::TipRms => {
                 let t = m.tip.as_ref().ok_or_else(|| {
                     format!("{}: the plant has no tip (forward kinematics)", self.text)
@@ -275,6 +292,8 @@ impl Quantity {
                 | Quantity::SteadyInput
                 | Quantity::TorqueMeanAbs
                 | Quantity::TorqueShare
+                | Quantity::SignalMeanAbs
+                | Quantity::SignalMaxAbs
         )
     }
     fn per_step(self) -> bool {
@@ -364,6 +383,7 @@ mod tests {
             ],
             running_cost: None,
             tip: None,
+            signals: vec![],
         }
     }
 

@@ -142,3 +142,108 @@ fn every_model_closes_the_loop_on_the_step_sequence() {
         assert_eq!(j["params"]["controller"]["identified"]["kind"], kind);
     }
 }
+
+fn thesis_step(model: &str, extra: &[(&str, &str)]) -> control_playground::report::RunResult {
+    let mut cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
+        .with("controller.cost", "thesis")
+        .with("controller.slew_max", "0.5")
+        .with("controller.ki", "0")
+        .with("controller.model", model)
+        .with("scenario.size", "0.5235987755982988")
+        .with("sim.duration", "3");
+    for (k, v) in extra {
+        cfg = cfg.with(k, v);
+    }
+    run(cfg).unwrap()
+}
+
+fn overshoot(r: &control_playground::report::RunResult) -> f64 {
+    r.metrics.outputs[0]
+        .mean_step
+        .as_ref()
+        .unwrap()
+        .overshoot_pct
+}
+
+/// The Table 4.1 claim and why it fails on our joint. Eq. (3.9) puts the commanded pressure
+/// into the angular acceleration at once; our joint's torque follows the bladder pressure,
+/// 1/a = 125 ms behind — longer than the 67 ms horizon. With the lag well inside the horizon
+/// (a = b = 80 /s, 12.5 ms; the bench identifies the new a) the planar model's overshoot on a
+/// 30° step falls several-fold; at the default it is far above the 2-state model's, the
+/// opposite of the thesis's claim. The torque model, whose torque follows P, tracks.
+#[test]
+fn planar_model_overshoot_is_set_by_the_pressure_lag() {
+    let slow = overshoot(&thesis_step("impedance4", &[]));
+    let fast = overshoot(&thesis_step(
+        "impedance4",
+        &[("plant.a", "80"), ("plant.b", "80")],
+    ));
+    let two = overshoot(&thesis_step("impedance2", &[]));
+    let torque = thesis_step(
+        "torque",
+        &[("controller.ki", "5"), ("controller.kes", "0.02")],
+    );
+    assert!(
+        fast < 0.4 * slow,
+        "planar: {fast} % with a fast pressure vs {slow} %"
+    );
+    assert!(
+        slow > 2.0 * two,
+        "planar {slow} % vs 2-state {two} %: the claim would hold"
+    );
+    let tm = torque.metrics.outputs[0].mean_step.as_ref().unwrap();
+    assert!(
+        tm.overshoot_pct < 40.0 && tm.settling_time < 1.5,
+        "torque model: {} %, settles in {} s",
+        tm.overshoot_pct,
+        tm.settling_time
+    );
+}
+
+/// Section 4.3: while P_S follows its sinusoid and θ steps ±30°, the bladders' pressure sum
+/// follows the targets' sum (2 P_S + M|θ_goal|) and the angle settles within the thesis's 2°.
+#[test]
+fn stiffness_pressure_follows_its_reference_while_the_angle_steps() {
+    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step-sequence")
+        .with("controller.cost", "thesis")
+        .with("controller.slew_max", "0.5")
+        .with("controller.ki", "0")
+        .with("controller.model", "torque")
+        .with("scenario.from", "-0.5235987755982988")
+        .with("scenario.to", "0.5235987755982988")
+        .with("scenario.increment", "1.0471975511965976")
+        .with("scenario.dwell", "2.5")
+        .with("scenario.round_trip", "true")
+        .with("scenario.repeat", "2")
+        .with("sim.duration", "10")
+        .with("controller.p_s_amplitude", "2.5")
+        .with("controller.p_s_frequency", "0.13");
+    let r = run(cfg).unwrap();
+    let sig = |n: &str| {
+        r.metrics
+            .signals
+            .iter()
+            .find(|s| s.name == n)
+            .unwrap()
+            .clone()
+    };
+    let e = sig("P_sum_error");
+    let ps = sig("P_S");
+    // P_S really moved (10 ± 2.5 psi), and the sum followed within a fraction of that swing.
+    assert!(ps.max_abs > 12.0, "{ps:?}");
+    assert!(
+        e.mean_abs < 1.0,
+        "pressure sum off its reference by {} psi on average",
+        e.mean_abs
+    );
+    let sse = r.metrics.outputs[0]
+        .mean_step
+        .as_ref()
+        .unwrap()
+        .steady_state_error;
+    assert!(
+        sse.abs().to_degrees() < 2.5,
+        "steady-state error {}°",
+        sse.to_degrees()
+    );
+}

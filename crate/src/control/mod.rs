@@ -8,6 +8,7 @@ pub mod h2;
 pub mod hinf_smc;
 pub mod ilqg_mpc;
 pub mod lqr;
+pub mod mpc_cost;
 pub mod mpc_linear;
 pub mod nmpc_sl;
 pub mod pi_zn;

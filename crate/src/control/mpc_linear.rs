@@ -12,11 +12,15 @@
 //! step (~0.1–0.6 ms) and removes the fixed model's steady-state offset without integral
 //! action. The terminal weight stays the operating point's (see `Design::new` for why).
 //!
-//! Cost (paper 4 eq. 4.1 in spirit: output error Q, input R, input rate S):
+//! Cost (`controller.cost`, see [`super::mpc_cost`]): `tracking` —
 //! Σ_{k=1..N} q‖y_k − r_k‖² + Σ_{k=0..N−1} r‖u_k − u_s(r_k)‖² + s‖u_k − u_{k−1}‖² plus
 //! ‖x_N − x_s(r_N)‖²_P, where (x_s, u_s) is the steady state that holds the reference
 //! (as in [`super::lqr`]) and P solves the DARE, so the horizon's tail is priced as the LQR
-//! would finish it. The reference is previewed over the horizon.
+//! would finish it, the reference previewed over the horizon; or `thesis` — paper 4's
+//! eq. (4.1) on the angle, the joint rate and the bladder pressures' distance from the
+//! targets (4.3), no terminal weight, the goal held over the horizon. Both are weighted
+//! cost rows C_z x of the predicted state plus weighted inputs; the condensing below does
+//! not know which.
 //!
 //! Constraints: input bounds, input-rate bounds |u_k − u_{k−1}| ≤ Δu_max (paper 4's
 //! |ΔP_D| ≤ ΔP_max, paper 5's ΔU), and per-output bounds |y_k| ≤ y_max made soft by one
@@ -28,6 +32,7 @@
 //! set) shifted by one stage. Solver: the dual active-set method of
 //! [`crate::solve::qp_active_set`] by default, ADMM ([`crate::solve::qp`]) as the option.
 
+use super::mpc_cost::{integrator_increment, CostKind, RowTarget, StageCost};
 use super::soft_models::{self, ModelKind, SoftModel};
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
@@ -108,12 +113,32 @@ crate::params! {
         /// Control horizon N_u ≤ N: the input moves N_u times, then is held (0 = N, a move at
         /// every stage). Fewer moves, a smaller QP.
         control_horizon: usize = 0, "moves", [0, 200];
-        /// Weight on output tracking error (paper 4's hand-tuned Q = 6.5).
+        /// The cost: `tracking` (output error Q, input deviation from the holding input R,
+        /// input rate S, the DARE's terminal weight; every plant) or `thesis` (paper 4's
+        /// eq. (4.1): Q on the angle error, R on the joint rate, S on each bladder pressure's
+        /// distance from its target (4.3); antagonistic joints; see control::mpc_cost).
+        cost: CostKind = CostKind::Tracking, "", [0.0, 0.0];
+        /// Q: weight on the output (angle) error (paper 4's hand-tuned Q = 6.5).
         q: f64 = 6.5, "1/rad²", [0.0, 1e9];
-        /// Weight on input deviation from the steady state (paper 4's R = 0.01).
+        /// R: weight on the input's deviation from the holding input (`tracking`) or on the
+        /// joint rate (`thesis`) (paper 4's hand-tuned R = 0.01).
         r: f64 = 0.01, "1/input²", [1e-12, 1e9];
-        /// Weight on input rate (paper 4's S = 0.0005).
+        /// S: weight on the input rate (`tracking`) or on the pressures' distance from their
+        /// targets (`thesis`) (paper 4's hand-tuned S = 0.0005).
         s: f64 = 0.0005, "1/input²", [0.0, 1e9];
+        /// P_S of eq. (4.3), the base (stiffness) pressure of the targets (`thesis`). 10 psig:
+        /// the thesis's stiffness runs operate around 10 psig (section 4.3).
+        p_s: f64 = 10.0, "psi", [0.0, 1000.0];
+        /// M of eq. (4.3): target pressure per radian of goal angle (`thesis`; the thesis gives
+        /// no value). 12 psi/rad: near the rig's pressure-to-angle ratio in the linear range
+        /// (K_s/β ≈ 1.2/0.09 = 13 psi/rad), and M·60° + P_S = 22.6 psi stays inside the
+        /// 25 psig valve range.
+        p_m: f64 = 12.0, "psi/rad", [0.0, 1e4];
+        /// Amplitude of a sinusoid on P_S (section 4.3's variable stiffness, Figs. 4.6–4.8:
+        /// 5 psi or 2.5 psi about 10 psig); 0 = a constant P_S.
+        p_s_amplitude: f64 = 0.0, "psi", [0.0, 1000.0];
+        /// Frequency of the P_S sinusoid (Fig. 4.6: 0.2 Hz).
+        p_s_frequency: f64 = 0.2, "Hz", [0.0, 100.0];
         /// Input-rate bound per control step (one value = all inputs; 0 = none).
         slew_max: Vec<f64> = vec![0.0], "input/step", [0.0, 1e9];
         /// Output bound |y| ≤ y_max per output (soft; one value = all outputs; 0 = no bound
@@ -137,10 +162,14 @@ crate::params! {
         max_iter: usize = 4000, "", [1, 1000000];
         /// ADMM tolerance (absolute and relative); the active set solves to rounding.
         eps: f64 = 1e-6, "", [1e-12, 1e-1];
-        /// Integral action (paper 4 eq. 4.4–4.6 in spirit): the previewed reference is shifted
-        /// by k_i ∫(r − y) dt, frozen while an input saturates (anti-windup). Removes the
-        /// offset the linear model's mismatch leaves. 0 = off.
+        /// Integral action (paper 4 eq. 4.4–4.6): the reference is shifted by θ_int, which
+        /// grows by k_i Δt E e^{−K_es|E|/Δt} per step (E = r − y; the thesis's K_i = k_i Δt),
+        /// frozen while an input saturates (anti-windup). Removes the offset the linear
+        /// model's mismatch leaves. 0 = off.
         ki: f64 = 0.0, "1/s", [0.0, 1e4];
+        /// K_es of eq. (4.6): the gate that stops θ_int building while the error is large
+        /// (0 = no gate; see control::mpc_cost::integrator_increment).
+        kes: f64 = 0.0, "s/rad", [0.0, 1e6];
         /// The model: `plant` (the Jacobian of the controller's copy of the plant) or one of
         /// paper 4's identified joint models — `impedance2`, `impedance4`, `torque` (see
         /// control::soft_models; identified on a simulated bench at build time).
@@ -208,6 +237,14 @@ pub struct MpcLinear {
     xm: Vec<f64>,
     /// What the identification found (for the run's controller info).
     identified: Option<serde_json::Value>,
+    /// The stage cost, and this step's pressure targets (eq. 4.3; `thesis` only).
+    cost: StageCost,
+    pt: Vec<f64>,
+    /// `thesis`: the plant's bladder-pressure states of the first joint (for the pressure
+    /// sum's distance from its targets' sum, section 4.3), that distance and this step's P_S.
+    psum: Option<(usize, usize)>,
+    psum_err: f64,
+    p_s_now: f64,
 }
 
 /// The condensed QP's variables and constraint rows — the one description that the matrix
@@ -296,13 +333,18 @@ struct Design {
     x_lin: DVector<f64>,
     u_lin: DVector<f64>,
     y_lin: DVector<f64>,
+    /// The cost rows z = C_z x at the linearisation point, and how many there are per stage
+    /// (the first ny are the outputs).
+    z_lin: DVector<f64>,
+    zr: usize,
     /// Hessian (½ zᵀ H z form) and constraint matrix of the QP.
     h: DMatrix<f64>,
     am: DMatrix<f64>,
-    /// [CΦ₁; …; CΦ_N] (N·ny × nx) and the outputs' response to the drift [CD₁; …; CD_N].
+    /// [C_zΦ₁; …; C_zΦ_N] (N·zr × nx) and the cost rows' response to the drift
+    /// [C_zD₁; …; C_zD_N].
     cphi: DMatrix<f64>,
     cdrift: DVector<f64>,
-    /// [CΓ₁; …; CΓ_N]ᵀ (N_u·nu × N·ny), Γ over the moves (the held tail folded in).
+    /// [C_zΓ₁; …; C_zΓ_N]ᵀ (N_u·nu × N·zr), Γ over the moves (the held tail folded in).
     cgt: DMatrix<f64>,
     /// Γ_Nᵀ P, Γ_Nᵀ P Φ_N and the drift's share of the terminal state D_N.
     gnpf: DMatrix<f64>,
@@ -370,10 +412,12 @@ impl Design {
     /// A 20% off under its first corrective torques and P ~10⁵) tips the loop over within
     /// 0.3 s. The steady-state target comes from the local model (a Newton step towards the
     /// true one, exact as the plant settles: that is what removes the fixed model's offset).
+    #[allow(clippy::too_many_arguments)]
     fn new(
         model: &dyn Plant,
         p: &MpcLinearParams,
         layout: &Layout,
+        cost: &StageCost,
         period: f64,
         x_lin: &[f64],
         u_lin: &[f64],
@@ -419,8 +463,10 @@ impl Design {
                 blk += &powers[k - j] * &b;
             }
         }
-        // Terminal weight from the DARE of the output-weighted problem.
+        // Terminal weight from the DARE of the output-weighted problem (none for the thesis's
+        // cost, whose sum ends at the horizon's last stage).
         let pf = match anchor {
+            _ if !cost.terminal => DMatrix::zeros(nx, nx),
             Some(op) => op.pf.clone(),
             None => {
                 let qx = c.transpose() * &c * p.q + DMatrix::identity(nx, nx) * 1e-6;
@@ -429,20 +475,22 @@ impl Design {
             }
         };
         let (tx, tu, sx, su) = Self::target(model, &ac, &bc, &c, &fbar, u_lin, anchor.is_some())?;
-        let h = Self::hessian(layout, p, &c, &gamma, &pf, nx);
-        let mut cphi = DMatrix::zeros(n * ny, nx);
-        let mut cg = DMatrix::zeros(n * ny, nc * nu);
-        let mut cdrift = DVector::zeros(n * ny);
+        let cz = &cost.cz;
+        let zr = cz.nrows();
+        let h = Self::hessian(layout, cost, p.soft_weight, &gamma, &pf, nx);
+        let mut cphi = DMatrix::zeros(n * zr, nx);
+        let mut cg = DMatrix::zeros(n * zr, nc * nu);
+        let mut cdrift = DVector::zeros(n * zr);
         for k in 0..n {
-            cphi.view_mut((k * ny, 0), (ny, nx))
-                .copy_from(&(&c * phi.rows(k * nx, nx)));
-            cg.view_mut((k * ny, 0), (ny, nc * nu))
-                .copy_from(&(&c * gamma.rows(k * nx, nx)));
+            cphi.view_mut((k * zr, 0), (zr, nx))
+                .copy_from(&(cz * phi.rows(k * nx, nx)));
+            cg.view_mut((k * zr, 0), (zr, nc * nu))
+                .copy_from(&(cz * gamma.rows(k * nx, nx)));
             cdrift
-                .rows_mut(k * ny, ny)
-                .copy_from(&(&c * dk.view((k * nx, 0), (nx, 1))));
+                .rows_mut(k * zr, zr)
+                .copy_from(&(cz * dk.view((k * nx, 0), (nx, 1))));
         }
-        let am = Self::constraint_matrix(layout, &cg);
+        let am = Self::constraint_matrix(layout, &cg, zr);
         let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
         let gnpf = g_n.transpose() * &pf;
         Ok(Design {
@@ -451,6 +499,8 @@ impl Design {
             x_lin: DVector::from_column_slice(x_lin),
             u_lin: DVector::from_column_slice(u_lin),
             y_lin,
+            z_lin: cz * DVector::from_column_slice(x_lin),
+            zr,
             h,
             am,
             gnpf_phi: &gnpf * phi.rows((n - 1) * nx, nx),
@@ -508,13 +558,16 @@ impl Design {
         ))
     }
 
-    /// The Hessian (½ zᵀ H z) over the moves and the slack: output tracking through Γ, R on
-    /// every stage's input (a move counts once per stage that uses it), S on the moves'
-    /// rates (the held tail does not move; δu_{−1} is a constant, in q), the terminal weight.
+    /// The Hessian (½ zᵀ H z) over the moves and the slack: the weighted cost rows through
+    /// Γ, the input weights on every stage's input (a move counts once per stage that uses
+    /// it), the rate weight on the moves' rates (the held tail does not move; δu_{−1} is a
+    /// constant, in q), the terminal weight. A cost that leaves a direction of the moves
+    /// unpriced (the thesis's with S = 0: co-contraction is free) gets 10⁻⁹ of the largest
+    /// diagonal entry on every move, so the QP stays strictly convex.
     fn hessian(
         layout: &Layout,
-        p: &MpcLinearParams,
-        c: &DMatrix<f64>,
+        cost: &StageCost,
+        soft_weight: f64,
         gamma: &DMatrix<f64>,
         pf: &DMatrix<f64>,
         nx: usize,
@@ -523,45 +576,53 @@ impl Design {
         let nm = nc * nu;
         let mut h = DMatrix::zeros(layout.nz(), layout.nz());
         let mut hu = DMatrix::zeros(nm, nm);
+        let w = DMatrix::from_diagonal(&DVector::from_column_slice(&cost.wz));
         for k in 1..=n {
-            let g = c * gamma.rows((k - 1) * nx, nx);
-            hu += g.transpose() * &g * p.q;
+            let g = &cost.cz * gamma.rows((k - 1) * nx, nx);
+            hu += g.transpose() * &w * &g;
         }
         for k in 0..n {
             let mv = layout.move_of(k);
             for j in 0..nu {
-                hu[(mv * nu + j, mv * nu + j)] += p.r;
+                hu[(mv * nu + j, mv * nu + j)] += cost.wu[j];
             }
         }
+        let s = cost.rate;
         for k in 0..nc {
             for j in 0..nu {
                 let i = k * nu + j;
-                hu[(i, i)] += p.s;
+                hu[(i, i)] += s;
                 if k > 0 {
                     let im = (k - 1) * nu + j;
-                    hu[(im, im)] += p.s;
-                    hu[(i, im)] -= p.s;
-                    hu[(im, i)] -= p.s;
+                    hu[(im, im)] += s;
+                    hu[(i, im)] -= s;
+                    hu[(im, i)] -= s;
                 }
             }
         }
         let g_n = gamma.rows((n - 1) * nx, nx).into_owned();
         hu += g_n.transpose() * pf * &g_n;
+        if !cost.terminal {
+            let reg = 1e-9 * hu.diagonal().max().max(1e-300);
+            for i in 0..nm {
+                hu[(i, i)] += reg;
+            }
+        }
         // Exactly symmetric, whatever the rounding of the products.
         let hu = (&hu + hu.transpose()) * 0.5;
         h.view_mut((0, 0), (nm, nm)).copy_from(&(hu * 2.0));
         let es = layout.slack();
         h[(es, es)] = if layout.outputs {
-            2.0 * p.soft_weight
+            2.0 * soft_weight
         } else {
             1.0
         };
         h
     }
 
-    /// The constraint matrix, row by row as the layout places them (`cg`: the outputs'
-    /// response to the moves, stage by stage).
-    fn constraint_matrix(layout: &Layout, cg: &DMatrix<f64>) -> DMatrix<f64> {
+    /// The constraint matrix, row by row as the layout places them (`cg`: the cost rows'
+    /// response to the moves, `zr` rows per stage, the outputs first).
+    fn constraint_matrix(layout: &Layout, cg: &DMatrix<f64>, zr: usize) -> DMatrix<f64> {
         let (n, nc, nu, ny) = (layout.n, layout.nc, layout.nu, layout.ny);
         let es = layout.slack();
         let mut am = DMatrix::zeros(layout.rows(), layout.nz());
@@ -582,8 +643,8 @@ impl Design {
                 for o in 0..ny {
                     let (up, lo) = layout.output_rows(k, o);
                     for jj in 0..nc * nu {
-                        am[(up, jj)] = cg[(k * ny + o, jj)];
-                        am[(lo, jj)] = cg[(k * ny + o, jj)];
+                        am[(up, jj)] = cg[(k * zr + o, jj)];
+                        am[(lo, jj)] = cg[(k * zr + o, jj)];
                     }
                     am[(up, es)] = -1.0;
                     am[(lo, es)] = 1.0;
@@ -647,34 +708,71 @@ impl MpcLinear {
         let lay = &d.layout;
         let nc = lay.nc;
         let dx0 = DVector::from_column_slice(m.x) - &d.x_lin;
-        // References at stages 0..=N (shifted by the integral action), as offsets from ȳ.
+        let cost = &self.cost;
+        let thesis = cost.kind == CostKind::Thesis;
+        // References at stages 0..=N (shifted by the integral action), as offsets from ȳ:
+        // previewed for the tracking cost, held at the present one for the thesis's.
         let mut roff = DVector::zeros((n + 1) * ny);
         for k in 0..=n {
-            refs.sample(m.t + k as f64 * period, &mut self.r);
+            if k == 0 || !thesis {
+                refs.sample(m.t + k as f64 * period, &mut self.r);
+            }
             for o in 0..ny {
                 roff[k * ny + o] = self.r.y[o] + self.integ[o] - d.y_lin[o];
             }
         }
-        // Free response of the outputs (offsets from ȳ) at stages 1..=N.
-        let yfree = &d.cphi * &dx0 + &d.cdrift;
+        if thesis {
+            // Eq. (4.3) at the present goal and P_S, held over the horizon.
+            refs.sample(m.t, &mut self.r);
+            let p_s = self.p.p_s
+                + self.p.p_s_amplitude
+                    * (2.0 * std::f64::consts::PI * self.p.p_s_frequency * m.t).sin();
+            cost.pressure_targets(&self.r.y, p_s, self.p.p_m, &mut self.pt);
+            self.p_s_now = p_s;
+        }
+        // Free response of the cost rows (offsets from z̄) at stages 1..=N, and its weighted
+        // distance from the rows' targets.
+        let zr = d.zr;
+        let zfree = &d.cphi * &dx0 + &d.cdrift;
+        let mut e = zfree.clone();
+        for k in 0..n {
+            for (i, t) in cost.targets.iter().enumerate() {
+                let target = match *t {
+                    RowTarget::Output(o) => roff[(k + 1) * ny + o] + d.y_lin[o],
+                    RowTarget::Zero => 0.0,
+                    RowTarget::Pressure(j) => self.pt[j],
+                };
+                let row = k * zr + i;
+                e[row] = cost.wz[i] * (e[row] - (target - d.z_lin[i]));
+            }
+        }
         let nz = lay.nz();
         let mut q = DVector::zeros(nz);
         {
-            let e = &yfree - roff.rows(ny, n * ny);
             let mut qu = q.rows_mut(0, nc * nu);
-            qu.gemv(2.0 * self.p.q, &d.cgt, &e, 0.0);
-            // Every stage's input is pulled towards its steady state, through its move.
+            qu.gemv(2.0, &d.cgt, &e, 0.0);
+            // Every stage's input is pulled towards its target (the steady input holding the
+            // reference, or a pressure target), through its move.
             for k in 0..n {
                 let us = &d.tu * roff.rows(k * ny, ny) + &d.su;
                 let mv = lay.move_of(k);
-                qu.rows_mut(mv * nu, nu).axpy(-2.0 * self.p.r, &us, 1.0);
+                for j in 0..nu {
+                    let target = if cost.u_pressure[j] {
+                        self.pt[j] - d.u_lin[j]
+                    } else {
+                        us[j]
+                    };
+                    qu[mv * nu + j] -= 2.0 * cost.wu[j] * target;
+                }
             }
             let du_prev = &self.u_prev - &d.u_lin;
-            qu.rows_mut(0, nu).axpy(-2.0 * self.p.s, &du_prev, 1.0);
-            // Terminal: 2 Γ_Nᵀ P (Φ_N δx₀ + D_N − δx_s).
-            let xs = &d.tx * roff.rows(n * ny, ny) + &d.sx;
-            qu.gemv(2.0, &d.gnpf_phi, &dx0, 1.0);
-            qu.gemv(2.0, &d.gnpf, &(&d.dn - xs), 1.0);
+            qu.rows_mut(0, nu).axpy(-2.0 * cost.rate, &du_prev, 1.0);
+            if cost.terminal {
+                // Terminal: 2 Γ_Nᵀ P (Φ_N δx₀ + D_N − δx_s).
+                let xs = &d.tx * roff.rows(n * ny, ny) + &d.sx;
+                qu.gemv(2.0, &d.gnpf_phi, &dx0, 1.0);
+                qu.gemv(2.0, &d.gnpf, &(&d.dn - xs), 1.0);
+            }
         }
         q[lay.slack()] = if lay.outputs { self.p.soft_weight } else { 0.0 };
 
@@ -704,10 +802,10 @@ impl MpcLinear {
         if lay.outputs {
             for k in 0..n {
                 for o in 0..ny {
-                    // y = ȳ + yfree + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free;
+                    // y = ȳ + y_free + CΓU: C Γ_k U − ε ≤ y_max − y_free, … + ε ≥ −y_max − y_free;
                     // an output without a bound keeps both rows open.
                     if self.y_max[o] > 0.0 {
-                        let yf = d.y_lin[o] + yfree[k * ny + o];
+                        let yf = d.y_lin[o] + zfree[k * zr + o];
                         let (up, lo) = lay.output_rows(k, o);
                         u[up] = self.y_max[o] - yf;
                         l[lo] = -self.y_max[o] - yf;
@@ -789,6 +887,7 @@ impl MpcLinear {
                 self.model.as_ref(),
                 &self.p,
                 &self.op.layout,
+                &self.cost,
                 period,
                 m.x,
                 &u_lin,
@@ -857,7 +956,8 @@ impl MpcLinear {
             if !saturated {
                 r.sample(m.t, &mut self.r);
                 for o in 0..self.ny {
-                    self.integ[o] += period * self.p.ki * (self.r.y[o] - m.y[o]);
+                    let e = self.r.y[o] - m.y[o];
+                    self.integ[o] += integrator_increment(e, period, self.p.ki, self.p.kes);
                 }
             }
         }
@@ -890,20 +990,27 @@ impl Controller for MpcLinear {
 
     fn compute(&mut self, m: &Measurement, r: &dyn Reference, u: &mut [f64]) -> SolveStats {
         // An identified model sees its own states of the measurement.
-        let Some(map) = &self.state_map else {
-            return self.compute_on(m, r, u);
+        let st = match &self.state_map {
+            None => self.compute_on(m, r, u),
+            Some(map) => {
+                let mut xm = std::mem::take(&mut self.xm);
+                for (k, &i) in map.iter().enumerate() {
+                    xm[k] = m.x[i];
+                }
+                let mm = Measurement {
+                    t: m.t,
+                    x: &xm,
+                    y: m.y,
+                };
+                let st = self.compute_on(&mm, r, u);
+                self.xm = xm;
+                st
+            }
         };
-        let mut xm = std::mem::take(&mut self.xm);
-        for (k, &i) in map.iter().enumerate() {
-            xm[k] = m.x[i];
+        if let (Some((i0, i1)), Some(&(a, b))) = (self.psum, self.cost.pairs.first()) {
+            // The measured pressures against the targets this step's solve used.
+            self.psum_err = m.x[i0] + m.x[i1] - (self.pt[a] + self.pt[b]);
         }
-        let mm = Measurement {
-            t: m.t,
-            x: &xm,
-            y: m.y,
-        };
-        let st = self.compute_on(&mm, r, u);
-        self.xm = xm;
         st
     }
 
@@ -933,8 +1040,21 @@ impl Controller for MpcLinear {
     /// 1 when the QP did not solve and the last command was kept; `clamped`: how far the
     /// final clamp to the input and rate bounds moved the QP's first move (its constraint
     /// violation, in input units).
+    ///
+    /// With the thesis's cost also `theta_int` (the integrator's shift of the first output's
+    /// reference, eq. 4.6), `P_S`, `P_T0`, `P_T1` (the first joint's targets of eq. 4.3, in
+    /// the plant's input order) and `P_sum_error` (the first joint's measured bladder
+    /// pressures' sum minus its targets' sum: how well the stiffness pressure is followed,
+    /// section 4.3).
     fn signal_names(&self) -> Vec<&'static str> {
-        vec!["qp_objective", "active_constraints", "held", "clamped"]
+        let mut v = vec!["qp_objective", "active_constraints", "held", "clamped"];
+        if self.cost.kind == CostKind::Thesis {
+            v.extend(["theta_int", "P_S", "P_T0", "P_T1"]);
+            if self.psum.is_some() {
+                v.push("P_sum_error");
+            }
+        }
+        v
     }
 
     fn signals(&self, out: &mut [f64]) {
@@ -944,6 +1064,15 @@ impl Controller for MpcLinear {
         }
         out[2] = self.held as u8 as f64;
         out[3] = self.clamped;
+        if let Some(&(a, b)) = self.cost.pairs.first() {
+            out[4] = self.integ[0];
+            out[5] = self.p_s_now;
+            out[6] = self.pt[a.min(b)];
+            out[7] = self.pt[a.max(b)];
+            if self.psum.is_some() {
+                out[8] = self.psum_err;
+            }
+        }
     }
 }
 
@@ -952,6 +1081,7 @@ pub fn build(
     o: &[(String, String)],
 ) -> Result<Box<dyn Controller>, ConfigError> {
     let p = MpcLinearParams::from_overrides("controller", o)?;
+    let plant_info = &ctx.model.info().clone();
     // Paper 4's identified models: the bench experiments run on the controller's copy of the
     // plant, and the MPC works on the model's own states of the measurement.
     let (model, state_map, identified): (Box<dyn Plant>, _, _) = if p.model == ModelKind::Plant {
@@ -981,9 +1111,25 @@ pub fn build(
         p.control_horizon
     };
     let layout = Layout::new(n, nc, nu, ny, &slew, &y_max);
+    let cost = StageCost::new(
+        p.cost,
+        info,
+        &model.effort_map(),
+        &output_matrix(info),
+        (p.q, p.r, p.s),
+    )?;
     let (x_op, u_op) = model.operating_point();
-    let d = Design::new(model.as_ref(), &p, &layout, ctx.period, &x_op, &u_op, None)
-        .map_err(|e| ConfigError::new("controller", e))?;
+    let d = Design::new(
+        model.as_ref(),
+        &p,
+        &layout,
+        &cost,
+        ctx.period,
+        &x_op,
+        &u_op,
+        None,
+    )
+    .map_err(|e| ConfigError::new("controller", e))?;
     let solver = MpcLinear::backend(&p, &d)
         .map_err(|e| ConfigError::new("controller", format!("QP setup failed: {e}")))?;
     let (lo, hi) = model.input_limits();
@@ -1007,6 +1153,18 @@ pub fn build(
         clamped: 0.0,
         op: d.clone(),
         d,
+        psum: match cost.pairs.first() {
+            Some(&(a, b)) => {
+                let pi = plant_info;
+                let st = |j: usize| super::mpc_cost::pressure_state(pi, pi.inputs[j].name);
+                st(a).zip(st(b))
+            }
+            None => None,
+        },
+        psum_err: 0.0,
+        p_s_now: p.p_s,
+        cost,
+        pt: vec![0.0; nu],
         xm: vec![0.0; model.info().nx()],
         model,
         state_map,
@@ -1146,6 +1304,122 @@ mod tests {
         assert_eq!(e.field, "controller.control_horizon");
     }
 
+    /// The thesis's cost as the QP prices it is eq. (4.1) written out here on the model's own
+    /// discrete prediction: for random moves U, ½UᵀHU + qᵀU equals J(U) − J(0) with
+    /// J = Σ_{k=1..N} Q(θ_goal − θ_k)² + R θ̇_k² + S Σ_i (P_{i,k} − P_{T,i})² (a model without
+    /// pressure states: S on the commanded P_D over k = 0..N−1), P_T by eq. (4.3), on both
+    /// sides of the joint and for a model with and without pressure states.
+    #[test]
+    fn thesis_cost_is_eq_4_1_on_the_models_prediction() {
+        let (p_s, m_t, qw, rw, sw) = (9.0, 11.0, 6.5, 0.01, 0.0005);
+        for (model, scenario) in [
+            ("impedance2", "step"),
+            ("impedance4", "step-sequence"),
+            ("plant", "step"),
+            ("torque", "step-sequence"),
+        ] {
+            let cfg = RunConfig::new("soft-joint", "mpc-linear", scenario)
+                .with("controller.cost", "thesis")
+                .with("controller.model", model)
+                .with("controller.ki", "0")
+                .with("controller.p_s", &p_s.to_string())
+                .with("controller.p_m", &m_t.to_string());
+            let mut sim = cfg.build().unwrap();
+            let x = [0.2, -0.5, 14.0, 9.0, 0.01];
+            let t = 1.0;
+            let (c, scen) = sim.controller_and_reference();
+            c.reset(&x, &[12.0, 11.0]);
+            let mut u = [0.0; 2];
+            c.compute(
+                &Measurement {
+                    t,
+                    x: &x,
+                    y: &x[..1],
+                },
+                scen,
+                &mut u,
+            );
+            let mut rs = RefSample::new(1);
+            scen.sample(t, &mut rs);
+            let goal = rs.y[0];
+            let pt = if goal >= 0.0 {
+                [m_t * goal.abs() + p_s, p_s]
+            } else {
+                [p_s, m_t * goal.abs() + p_s]
+            };
+            let mpc = MpcLinear::of(c).unwrap();
+            let e = mpc.export().unwrap();
+            let d = &mpc.d;
+            let md = mpc.model.as_ref();
+            let (nx, nu, n) = (md.info().nx(), 2, mpc.n);
+            let xm: Vec<f64> = match &mpc.state_map {
+                Some(map) => map.iter().map(|&i| x[i]).collect(),
+                None => x.to_vec(),
+            };
+            let (ac, bc) = super::super::linearization_at(
+                md,
+                d.x_lin.as_slice(),
+                d.u_lin.as_slice(),
+                mpc.p.friction_rate,
+            );
+            let mut f = vec![0.0; nx];
+            md.f(
+                d.x_lin.as_slice(),
+                d.u_lin.as_slice(),
+                &vec![0.0; md.info().nd()],
+                &mut f,
+            );
+            let mut baug = DMatrix::zeros(nx, nu + 1);
+            baug.columns_mut(0, nu).copy_from(&bc);
+            baug.set_column(nu, &DVector::from_vec(f));
+            let (a, bd, _) = discretize(mpc.p.model, &ac, &baug, mpc.period_s).unwrap();
+            let names: Vec<&str> = md.info().states.iter().map(|s| s.name).collect();
+            let idx = |n: &str| names.iter().position(|s| *s == n);
+            let (ip0, ip1) = (idx("P0"), idx("P1"));
+            // Eq. (4.1) along the prediction from the measured state with moves dU.
+            let cost = |du: &[f64]| -> f64 {
+                let mut dx = DVector::from_fn(nx, |i, _| xm[i] - d.x_lin[i]);
+                let mut j = 0.0;
+                for k in 0..n {
+                    let uk: Vec<f64> = (0..nu).map(|i| d.u_lin[i] + du[k * nu + i]).collect();
+                    if ip0.is_none() {
+                        j += sw * ((uk[0] - pt[0]).powi(2) + (uk[1] - pt[1]).powi(2));
+                    }
+                    let mut ua = DVector::from_element(nu + 1, 1.0);
+                    for i in 0..nu {
+                        ua[i] = du[k * nu + i];
+                    }
+                    dx = &a * &dx + &bd * ua;
+                    let xk = &dx + &d.x_lin;
+                    j += qw * (goal - xk[0]).powi(2) + rw * xk[1].powi(2);
+                    if let (Some(i0), Some(i1)) = (ip0, ip1) {
+                        j += sw * ((xk[i0] - pt[0]).powi(2) + (xk[i1] - pt[1]).powi(2));
+                    }
+                }
+                j
+            };
+            let nz = e.q.len();
+            let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(7);
+            let j0 = cost(&vec![0.0; n * nu]);
+            for _ in 0..5 {
+                let mut z = vec![0.0; nz];
+                for v in z.iter_mut().take(n * nu) {
+                    *v = rand::Rng::random_range(&mut rng, -3.0..3.0);
+                }
+                let qp: f64 = (0..nz)
+                    .map(|i| {
+                        e.q[i] * z[i] + 0.5 * z[i] * (0..nz).map(|j| e.p[i][j] * z[j]).sum::<f64>()
+                    })
+                    .sum();
+                let dj = cost(&z[..n * nu]) - j0;
+                assert!(
+                    (qp - dj).abs() <= 1e-6 * dj.abs().max(1e-3),
+                    "{model}: QP prices {qp}, eq. (4.1) {dj} (goal {goal})"
+                );
+            }
+        }
+    }
+
     #[test]
     fn relinearised_design_at_the_operating_point_is_the_fixed_design() {
         // At (x_op, u_op) with the operating point as anchor, every matrix is the same.
@@ -1157,6 +1431,7 @@ mod tests {
             m.model.as_ref(),
             &m.p,
             &m.op.layout,
+            &m.cost,
             m.period_s,
             &x,
             &u,

@@ -23,12 +23,11 @@
 //! holds the pressure dependence); the torque model keeps the rig's K_sm, as the thesis's
 //! did — so it carries the rig's stiffness error, which its integrator (`ki`) removes.
 //!
-//! Not yet here (paper 4's issue continues): the thesis's own MPC cost (4.1) — Q on the angle
-//! error with the integrator (4.4)–(4.6), R on θ̇, S on the bladder pressures' distance from
-//! the targets (4.3) — which `mpc-linear`'s output/input/rate cost only resembles. The planar
-//! model needs those targets: its θ enters no derivative (eq. 3.11), so its steady states are
-//! a family (any angle at any balanced pressures) and nothing else picks the pressures that
-//! hold a reference.
+//! The thesis's own MPC cost (4.1) with the pressure targets (4.3) and the integrator
+//! (4.4)–(4.6) is `controller.cost = thesis` (see [`super::mpc_cost`]). The planar model needs
+//! those targets: its θ enters no derivative (eq. 3.11), so its steady states are a family
+//! (any angle at any balanced pressures) and nothing else picks the pressures that hold a
+//! reference.
 
 use crate::identify::{
     self, link::LinkModel, pressure::PressureModel, steady_map::SmoothMap, torque::TorqueModel,

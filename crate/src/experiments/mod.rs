@@ -144,6 +144,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper2::PSO,
     paper3::LINE,
     paper4::PID_VS_MPC,
+    paper4::MODELS,
+    paper4::DRIFT,
+    paper4::STIFFNESS,
     paper5::PI_VS_CTC,
     paper5::PI_VS_MPC,
 ];

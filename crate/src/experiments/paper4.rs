@@ -47,3 +47,160 @@ expected; the thesis's text calls its rise time a 90 % rise time, its chapter 6 
     ],
     tuning: None,
 };
+
+/// The thesis's MPC (section 4.1) as every paper-4 experiment below runs it: cost (4.1) with
+/// the hand-tuned Q = 6.5, R = 0.01, S = 0.0005 (read in rad, rad/s and psi — the thesis names
+/// no units; see control::mpc_cost), horizon 20 at 300 Hz, targets (4.3) with P_S = 10 psig,
+/// |ΔP_D| ≤ 0.5 psi per step (150 psi/s, near the valve's own rate: the thesis's slew bound
+/// only stops chattering; at the tracking MPC's 0.05 psi per step this short-sighted cost
+/// limit-cycles), no integrator unless a variant sets one.
+const THESIS_MPC: &[(&str, &str)] = &[
+    ("controller.cost", "thesis"),
+    ("controller.slew_max", "0.5"),
+    ("controller.ki", "0"),
+];
+
+const STEP_COLUMNS: &[Column] = &[
+    Column { key: "rise", label: "avg. rise time", value: "rise_time", unit: "s", scale: 1.0 },
+    Column { key: "settling", label: "avg. settling time", value: "settling_time", unit: "s", scale: 1.0 },
+    Column { key: "overshoot", label: "avg. overshoot", value: "overshoot_pct", unit: "%", scale: 1.0 },
+    Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG },
+    Column { key: "oscillations", label: "avg. oscillations", value: "oscillations", unit: "", scale: 1.0 },
+];
+
+const fn pv(variant: &'static str, column: &'static str, value: f64, source: &'static str) -> PaperValue {
+    PaperValue { variant, column, value, text: "", source, note: "the thesis's MPC on the hardware Grub" }
+}
+
+/// Tables 4.1, 4.2, 4.4: one MPC, four models of the joint, the step sequence.
+pub const MODELS: Experiment = Experiment {
+    id: "paper4-models",
+    title: "Soft joint: the thesis's MPC on each identified model",
+    paper: "Paper 4 — antagonistic pneumatic soft joint (thesis, chapters 3–4)",
+    reproduces: "Tables 4.1, 4.2 and 4.4: 30° steps from −60° to 60° every 10 s at 300 Hz",
+    explanation: "Each model is identified on a simulated bench with seeded sensor noise (drain/fill map, pressure \
+steps, load cell, driven link: control::soft_models), never read from the joint's parameters, and drives the same \
+MPC (cost 4.1, targets 4.3). The torque model runs with the integrator of eqs. (4.4)–(4.6) (k_i = 5 /s, K_es = 0.02: \
+chosen from a handful of runs, as the thesis tuned its own to minimise overshoot); the impedance models without, as \
+in the thesis. 'simulated-joint Jacobian' is a yardstick the thesis did not have: the same MPC on the exact \
+linearisation of the joint it controls. The thesis's claim that the 4-state models overshoot far less than the \
+2-state one does not hold here for the planar model, and we know why: eq. (3.9) puts the commanded pressure P_D \
+straight into the angular acceleration (K_s α (P_D − P)), while in the joint torque follows the bladder pressure, \
+which lags P_D by 1/a = 125 ms — longer than the 67 ms horizon. The planar model therefore believes it can stop \
+the link at once by reversing P_D; its plans are bang-bang and the joint cycles. Its steady state is also a family \
+(θ enters no derivative), held only by the low-weight targets. The torque model, whose torque follows P, tracks. \
+The 'learned' variant (section 3.4) is not built yet.",
+    set: THESIS_MPC,
+    variants: &[
+        Variant { label: "2-state", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "impedance2")], seeds: &[] },
+        Variant { label: "4-state planar", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "impedance4")], seeds: &[] },
+        Variant { label: "torque", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "torque"), ("controller.ki", "5"), ("controller.kes", "0.02")], seeds: &[] },
+        Variant { label: "simulated-joint Jacobian", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "plant")], seeds: &[] },
+    ],
+    columns: STEP_COLUMNS,
+    paper_values: &[
+        pv("2-state", "rise", 1.191, "Table 4.1"),
+        pv("2-state", "settling", 3.3156, "Table 4.1"),
+        pv("2-state", "overshoot", 24.106, "Table 4.1"),
+        pv("4-state planar", "rise", 0.4552, "Table 4.1"),
+        pv("4-state planar", "settling", 1.7785, "Table 4.1"),
+        pv("4-state planar", "overshoot", 3.711, "Table 4.1"),
+        pv("torque", "rise", 1.320, "Table 4.2"),
+        pv("torque", "settling", 2.284, "Table 4.2"),
+        pv("torque", "overshoot", 2.610, "Table 4.2"),
+    ],
+    charts: &[ChartKind::Signals],
+    bars: &[Bars { column: "overshoot", line: None }, Bars { column: "settling", line: None }],
+    tuning: None,
+};
+
+/// Table 4.3: the same controllers on a joint whose parameters moved.
+pub const DRIFT: Experiment = Experiment {
+    id: "paper4-drift",
+    title: "Soft joint: the same MPC four months later (performance drift)",
+    paper: "Paper 4 — antagonistic pneumatic soft joint (thesis, section 4.2.3)",
+    reproduces: "Table 4.3: the 4-state planar MPC on the Grub as tuned and four months later",
+    explanation: "The thesis blames reseated bladders and a shifted structure, without numbers. We move what reseating \
+plausibly changes on the true joint only (true.*), keeping every model identified on the nominal bench: damping \
+−30 % (true.k_d = 0.056) and bladder torque +10 % (true.beta0 = true.beta1 = 0.099). The thesis saw a faster rise \
+and more overshoot; a less damped, stronger joint does the same to our torque-model MPC. Our planar-model MPC \
+cycles on the nominal joint already (see paper4-models), so its drift is shown but means little.",
+    set: THESIS_MPC,
+    variants: &[
+        Variant { label: "4-state planar", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "impedance4")], seeds: &[] },
+        Variant { label: "4-state planar, 4 months later", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "impedance4"), ("true.k_d", "0.056"), ("true.beta0", "0.099"), ("true.beta1", "0.099")], seeds: &[] },
+        Variant { label: "torque", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "torque"), ("controller.ki", "5"), ("controller.kes", "0.02")], seeds: &[] },
+        Variant { label: "torque, 4 months later", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "torque"), ("controller.ki", "5"), ("controller.kes", "0.02"),
+                   ("true.k_d", "0.056"), ("true.beta0", "0.099"), ("true.beta1", "0.099")], seeds: &[] },
+    ],
+    columns: STEP_COLUMNS,
+    paper_values: &[
+        pv("4-state planar", "rise", 0.4552, "Table 4.3"),
+        pv("4-state planar", "settling", 1.7785, "Table 4.3"),
+        pv("4-state planar", "overshoot", 3.711, "Table 4.3"),
+        pv("4-state planar, 4 months later", "rise", 0.3642, "Table 4.3"),
+        pv("4-state planar, 4 months later", "settling", 1.0288, "Table 4.3"),
+        pv("4-state planar, 4 months later", "overshoot", 17.638, "Table 4.3"),
+    ],
+    charts: &[],
+    bars: &[Bars { column: "overshoot", line: None }, Bars { column: "rise", line: None }],
+    tuning: None,
+};
+
+/// Section 4.3: the stiffness pressure P_S moves while the angle is held or stepped.
+pub const STIFFNESS: Experiment = Experiment {
+    id: "paper4-stiffness",
+    title: "Soft joint: variable stiffness — P_S follows a sinusoid while θ is controlled",
+    paper: "Paper 4 — antagonistic pneumatic soft joint (thesis, section 4.3)",
+    reproduces: "Figs. 4.6–4.8: P_S sinusoid about 10 psig while θ is held (Fig. 4.6) or stepped ±30° (Figs. 4.7, 4.8)",
+    explanation: "The targets of eq. (4.3) move with P_S, so both bladders rise and fall together and the joint \
+stiffens and softens (a pneumatic spring's stiffness grows with pressure, eq. 4.7; ours by 0.016 N·m/rad per psi \
+of total pressure) while the angle is controlled. The thesis used its planar model; we run the torque model, \
+which tracks on our joint (the planar one cycles, see paper4-models), and show the planar one on Fig. 4.6. \
+P_sum_error is the measured P0 + P1 minus the targets' sum; the thesis reports the angle within 1° (Fig. 4.6) and \
+within 2° once a step has settled (Figs. 4.7, 4.8). The hold is at 15° after a step at 0.5 s (holding 0° would be \
+trivial for a symmetric joint: balanced pressures hold it at any P_S).",
+    set: THESIS_MPC,
+    variants: &[
+        Variant { label: "Fig. 4.6: hold 15°, P_S 10 ± 5 psi at 0.2 Hz", plant: "soft-joint", controller: "mpc-linear", scenario: "step",
+            set: &[("controller.model", "torque"), ("scenario.size", "0.2617993877991494"), ("sim.duration", "20"),
+                   ("controller.p_s_amplitude", "5"), ("controller.p_s_frequency", "0.2")], seeds: &[] },
+        Variant { label: "Fig. 4.6, planar model", plant: "soft-joint", controller: "mpc-linear", scenario: "step",
+            set: &[("controller.model", "impedance4"), ("scenario.size", "0.2617993877991494"), ("sim.duration", "20"),
+                   ("controller.p_s_amplitude", "5"), ("controller.p_s_frequency", "0.2")], seeds: &[] },
+        Variant { label: "Fig. 4.7: ±30° at 0.2 Hz, P_S ± 2.5 psi at 0.13 Hz", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "torque"), ("scenario.from", "-0.5235987755982988"), ("scenario.to", "0.5235987755982988"),
+                   ("scenario.increment", "1.0471975511965976"), ("scenario.dwell", "2.5"), ("scenario.round_trip", "true"),
+                   ("scenario.repeat", "6"), ("sim.duration", "30"),
+                   ("controller.p_s_amplitude", "2.5"), ("controller.p_s_frequency", "0.13")], seeds: &[] },
+        Variant { label: "Fig. 4.8: ±30° at 0.13 Hz, P_S ± 2.5 psi at 0.2 Hz", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "torque"), ("scenario.from", "-0.5235987755982988"), ("scenario.to", "0.5235987755982988"),
+                   ("scenario.increment", "1.0471975511965976"), ("scenario.dwell", "3.8461538461538463"), ("scenario.round_trip", "true"),
+                   ("scenario.repeat", "4"), ("sim.duration", "30"),
+                   ("controller.p_s_amplitude", "2.5"), ("controller.p_s_frequency", "0.2")], seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG },
+        Column { key: "psum_mean", label: "mean |P0 + P1 − target sum|", value: "signal_mean_abs@P_sum_error", unit: "psi", scale: 1.0 },
+        Column { key: "psum_max", label: "max |P0 + P1 − target sum|", value: "signal_max_abs@P_sum_error", unit: "psi", scale: 1.0 },
+    ],
+    paper_values: &[
+        PaperValue { variant: "Fig. 4.6: hold 15°, P_S 10 ± 5 psi at 0.2 Hz", column: "ss_error", value: 1.0, text: "< 1",
+            source: "Fig. 4.6", note: "the thesis's planar-model MPC on the hardware Grub" },
+        PaperValue { variant: "Fig. 4.7: ±30° at 0.2 Hz, P_S ± 2.5 psi at 0.13 Hz", column: "ss_error", value: 2.0, text: "< 2",
+            source: "Fig. 4.7", note: "non-transient tracking error, the thesis's planar-model MPC" },
+        PaperValue { variant: "Fig. 4.8: ±30° at 0.13 Hz, P_S ± 2.5 psi at 0.2 Hz", column: "ss_error", value: 2.0, text: "< 2",
+            source: "Fig. 4.8", note: "non-transient tracking error, the thesis's planar-model MPC" },
+    ],
+    charts: &[ChartKind::Signals],
+    bars: &[Bars { column: "psum_mean", line: None }, Bars { column: "ss_error", line: None }],
+    tuning: None,
+};

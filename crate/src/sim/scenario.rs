@@ -187,6 +187,9 @@ crate::params! {
         dwell: f64 = 10.0, "s", [1e-3, 3600.0];
         /// Come back down to `from` after reaching `to`.
         round_trip: bool = false, "", [0, 0];
+        /// Times the sequence runs (with `round_trip` and one increment from `from` to `to`, a
+        /// square wave: the thesis's ±30° at 0.2 Hz, Figs. 4.7–4.8).
+        repeat: usize = 1, "", [1, 1000];
         /// Output that steps: 0 = all, k = output k only.
         joint: usize = 0, "", [0, 16];
     }
@@ -429,6 +432,17 @@ fn build_step_sequence(
     if p.round_trip {
         let back: Vec<f64> = vals.iter().rev().skip(1).copied().collect();
         vals.extend(back);
+    }
+    if vals.len() * p.repeat > 10_000 {
+        return Err(ConfigError::new(
+            "scenario.repeat",
+            "gives more than 10000 levels",
+        ));
+    }
+    // A round trip ends where it began, so the next run continues from its second level.
+    let once: Vec<f64> = vals.iter().skip(p.round_trip as usize).copied().collect();
+    for _ in 1..p.repeat {
+        vals.extend(&once);
     }
     let levels = y0
         .iter()
