@@ -122,10 +122,6 @@ impl StageCost {
         })
     }
 
-    pub fn rows(&self) -> usize {
-        self.wz.len()
-    }
-
     /// Eq. (4.3)'s targets for every input at the goals `goal` (one per output).
     pub fn pressure_targets(&self, goal: &[f64], p_s: f64, m: f64, out: &mut [f64]) {
         for (o, &(pos, neg)) in self.pairs.iter().enumerate() {
