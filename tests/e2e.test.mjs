@@ -576,8 +576,43 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   assert.equal(rep.tuning.best.cost, cliPso.tuning.best.cost);
   assert.deepEqual(rep.tuning.best.set, cliPso.tuning.best.set);
   assert.deepEqual(rep.summary.rows, cliPso.summary.rows);
-  assert.ok(await colorPixels(page, 'chart-exp-convergence', '#1f77b4') > 50, 'convergence drawn');
-  assert.match(await page.textContent('#exp-tune-paper'), /1488\.76/);
+  assert.ok(await colorPixels(page, 'chart-exp-convergence-0', '#1f77b4') > 50, 'convergence drawn');
+  assert.match(await page.textContent('#exp-tune-paper-0'), /1488\.76/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('paper 4 tuning from a link: two Nelder–Mead searches streamed, each optimum applied to its variant (= CLI)', async () => {
+  // Bounded: 20 s of the sequence, 2 iterations per search (the full searches: CLI, bench).
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper4-tuning&search.iterations=2&sim.duration=20&autorun=1');
+  const r = await waitEnd(page, 180000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const rep = await page.evaluate(() => window.__app.experiment);
+  const cli = cliJson(['experiment', 'run', 'paper4-tuning', '--set', 'search.iterations=2', '--set', 'sim.duration=20']);
+  assert.equal(rep.tunings.length, 2);
+  for (const i of [0, 1]) {
+    assert.equal(rep.tunings[i].label, cli.tunings[i].label);
+    assert.equal(rep.tunings[i].best.cost, cli.tunings[i].best.cost);
+    assert.deepEqual(rep.tunings[i].best.set, cli.tunings[i].best.set);
+    assert.ok(await colorPixels(page, `chart-exp-convergence-${i}`, '#1f77b4') > 50, `convergence ${i} drawn`);
+    assert.match(await page.textContent(`#exp-tune-status-${i}`), /NELDER-MEAD iteration limit: best cost/);
+  }
+  assert.deepEqual(rep.tuning, rep.tunings[0]);
+  assert.deepEqual(rep.summary.rows, cli.summary.rows);
+  // Set 1's optimum is in its tuned variant only; the thesis's figures stand beside ours.
+  const q = (label) => rep.variants.find((v) => v.label === label).values.q;
+  assert.equal(q('set 1, tuned'), rep.tunings[0].best.params['controller.q']);
+  assert.equal(q('set 1, hand-tuned'), 6.5);
+  assert.match(await page.textContent('#exp-summary'), /59\.55/);
+  // A malformed search override in a link is an error naming it; an unknown run key names
+  // the variant it does not fit.
+  for (const [q, field, msg] of [['search.iterations=0', 'search.iterations', /integer in \[1, 1000000\]/], ['controller.nope=1', 'controller.nope', /unknown parameter \(variant '/]]) {
+    await page.goto(base + `/?experiment=paper4-tuning&${q}&autorun=1`);
+    const bad = await waitEnd(page);
+    assert.equal(bad.error && bad.error.field, field, JSON.stringify(bad));
+    assert.match(bad.error.message, msg);
+  }
   assert.deepEqual(page.errors, []);
   await page.close();
 });

@@ -70,7 +70,9 @@ function buildForm() {
   form.build(sel, urlOverrides);
   const pe = byId(CAT.plants, sel.plant);
   $('paper').textContent = `${pe.paper} — ${pe.equations}`;
-  app.urlErrors.push(...form.unknown);
+  // An experiment's overrides (and its `search.` ones) are checked against its own variants
+  // when it runs (experiment_jobs names the variant a key does not fit), not against this form.
+  if (!experimentId) app.urlErrors.push(...form.unknown);
   fillExtraKinds();
   buildTunePanel();
 }
@@ -560,38 +562,53 @@ async function searchOnPool(tuner, objective, stopped, onTold) {
 
 let expStop = false;
 
-// An experiment's search (paper 2's PSO over η): Table 2's swarm on the pool, the convergence
-// chart streamed. Returns the tuner's report, or null if stopped.
-async function runExperimentSearch(e, treq) {
+// One of an experiment's searches (paper 2's PSO over η, paper 4's Nelder–Mead over W on each
+// disturbed model): run on the pool, its convergence chart streamed into its own section.
+// Returns the tuner's report with the search's label, or null if stopped.
+function searchSection(i, t) {
+  const sec = Object.assign(document.createElement('section'), { className: 'search' });
+  const h = Object.assign(document.createElement('h4'), { textContent: t.label });
+  const status = Object.assign(document.createElement('p'), { id: `exp-tune-status-${i}`, className: 'hint' });
+  const paper = Object.assign(document.createElement('p'), { id: `exp-tune-paper-${i}`, className: 'paper', textContent: `Paper: ${t.paper}` });
+  const canvas = Object.assign(document.createElement('canvas'), { id: `chart-exp-convergence-${i}`, className: 'chart' });
+  canvas.setAttribute('aria-label', `search convergence, ${t.label} (best and mean cost per iteration)`);
+  sec.append(h, status, paper, canvas);
+  $('exp-searches').append(sec);
+  sizeCanvas(canvas);
+  return { status, canvas };
+}
+
+async function runExperimentSearch(e, i, treq) {
+  const t = e.tuning[i];
   const tuner = new WebTuner(treq);
-  const box = $('exp-tuning');
-  box.hidden = false;
-  $('exp-tune-paper').textContent = `Paper: ${e.tuning.paper}`;
-  sizeCanvas($('chart-exp-convergence'));
-  const conv = new ConvergenceChart('chart-exp-convergence');
+  $('exp-tuning').hidden = false;
+  const { status } = searchSection(i, t);
+  const conv = new ConvergenceChart(`chart-exp-convergence-${i}`);
   const objective = tuner.objective().spec;
   let rep = tuner.report();
   const total = rep.settings.iterations;
   const t0 = performance.now();
+  const of = e.tuning.length > 1 ? ` (search ${i + 1} of ${e.tuning.length})` : '';
   let lastDrawn = -Infinity;
   await searchOnPool(tuner, objective, () => expStop, (rep) => {
     const now = performance.now();
-    app.expTuneStats = { evaluations: rep.evaluations, seconds: (now - t0) / 1000, workers: pool.size };
+    app.expTuneStats = { search: i, evaluations: rep.evaluations, seconds: (now - t0) / 1000, workers: pool.size };
     if (rep.history.length && now - lastDrawn > 200) {
       lastDrawn = now;
       conv.draw(rep.history, total);
       const last = rep.history[rep.history.length - 1];
-      $('exp-tune-status').textContent = `${e.tuning.method.toUpperCase()} iteration ${last.iteration} of ${total} · ${rep.evaluations} runs in ${((now - t0) / 1000).toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)} at ${Object.entries(last.best_params).map(([k, v]) => `${k} = ${num(v, 5)}`).join(', ')}`;
-      $('progress-fill').style.width = `${Math.min(100, (100 * last.iteration) / total).toFixed(1)}%`;
+      status.textContent = `${t.method.toUpperCase()} iteration ${last.iteration} of ${total}${of} · ${rep.evaluations} runs in ${((now - t0) / 1000).toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)} at ${Object.entries(last.best_params).map(([k, v]) => `${k} = ${num(v, 5)}`).join(', ')}`;
+      $('progress-fill').style.width = `${Math.min(100, (100 * (i + last.iteration / total)) / e.tuning.length).toFixed(1)}%`;
     }
   });
   if (expStop) return null;
   rep = tuner.report();
   const secs = (performance.now() - t0) / 1000;
-  app.expTuneStats = { evaluations: rep.evaluations, seconds: secs, workers: pool.size };
+  app.expTuneStats = { search: i, evaluations: rep.evaluations, seconds: secs, workers: pool.size };
   if (rep.history.length) conv.draw(rep.history, total);
   const reached = rep.history.find((h) => h.best_cost === rep.best.cost);
-  $('exp-tune-status').textContent = `${e.tuning.method.toUpperCase()} ${rep.status}: best cost ${num(rep.best.cost, 6)} (reached at iteration ${reached ? reached.iteration : '?'}) at ${Object.entries(rep.best.params).map(([k, v]) => `${k} = ${num(v, 6)}`).join(', ')} · ${rep.evaluations} runs in ${secs.toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''}`;
+  status.textContent = `${t.method.toUpperCase()} ${rep.status}: best cost ${num(rep.best.cost, 6)} (reached at iteration ${reached ? reached.iteration : '?'}) at ${Object.entries(rep.best.params).map(([k, v]) => `${k} = ${num(v, 6)}`).join(', ')} · ${rep.evaluations} runs in ${secs.toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''}`;
+  rep.label = t.label;
   return rep;
 }
 
@@ -599,8 +616,8 @@ async function runExperiment() {
   const e = byId(EXPS, experimentId);
   const { set, errors } = expOverrides();
   if (errors.length) { showError(errors[0]); return; }
-  let jobs, treq = null;
-  try { treq = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { showError(errorOf(err)); return; }
+  let jobs, treqs = [];
+  try { treqs = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { showError(errorOf(err)); return; }
   busyUi('experiment');
   expStop = false;
   pool.resize(POOL_SIZE);
@@ -611,18 +628,24 @@ async function runExperiment() {
   $('results').hidden = true;
   $('exp-results').hidden = false;
   $('exp-tuning').hidden = true;
+  $('exp-searches').replaceChildren();
   $('exp-summary').replaceChildren();
   $('exp-bars').replaceChildren();
   $('exp-notes').replaceChildren();
   $('exp-progress').replaceChildren();
   let tuned = null, tuning = null;
-  if (treq) {
-    $('status').textContent = `Searching (${e.tuning.method}) on ${POOL_SIZE} workers…`;
+  if (treqs.length) {
+    tuned = []; tuning = [];
     app.expPhase = 'search';
-    try { tuning = await runExperimentSearch(e, treq); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
+    for (const [i, treq] of treqs.entries()) {
+      $('status').textContent = `Searching (${e.tuning[i].method}${treqs.length > 1 ? `, ${i + 1} of ${treqs.length}` : ''}) on ${POOL_SIZE} workers…`;
+      let rep;
+      try { rep = await runExperimentSearch(e, i, treq); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
+      if (!rep) { app.expPhase = null; $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
+      tuned.push(rep.best.set);
+      tuning.push(rep);
+    }
     app.expPhase = null;
-    if (!tuning) { $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
-    tuned = tuning.best.set;
     app.expTuning = tuning;
     try { jobs = experiment_jobs(e.id, set, tuned); } catch (err) { showError(errorOf(err)); setIdle(); return; }
   }

@@ -38,6 +38,7 @@ fn main() {
                     objective: objective.into(),
                     iterations: Some(10),
                     agents: Some(10),
+                    initial_step: None,
                     seed: 1,
                 })
                 .expect("valid tuning request");
@@ -64,6 +65,7 @@ fn main() {
     }
 
     paper2_pso();
+    paper4_tuning();
 }
 
 /// Paper 2's whole PSO (`paper2-pso`: Table 2's 10 agents × 100 iterations = 1 010 runs of
@@ -75,9 +77,9 @@ fn paper2_pso() {
     let mut secs = Vec::new();
     let mut best = Vec::new();
     for threads in [1usize, 2] {
-        let req = control_playground::experiments::tune_request(exp, &[])
+        let req = control_playground::experiments::tune_requests(exp, &[])
             .expect("valid")
-            .expect("paper2-pso searches");
+            .remove(0);
         let mut tuner = Tuner::new(req).expect("valid tuning request");
         let obj = tuner.objective().clone();
         let t0 = Instant::now();
@@ -103,4 +105,36 @@ fn paper2_pso() {
         secs[0] / secs[1],
         best[0]
     );
+}
+
+/// Paper 4's two Nelder–Mead searches over W (`paper4-tuning`, section 6.3) in full, on 2
+/// threads: eq. (6.7) at the hand-tuned W and at the optimum, runs and time per search.
+fn paper4_tuning() {
+    let exp = control_playground::experiments::find("paper4-tuning").expect("registered");
+    println!("paper 4's automatic tuning (paper4-tuning: Nelder–Mead over W = [Q, R, S] on eq. 6.7, 50 s step sequence per run), native, 2 threads");
+    for (t, req) in exp
+        .tuning
+        .iter()
+        .zip(control_playground::experiments::tune_requests(exp, &[]).expect("valid"))
+    {
+        let base = req.config.clone();
+        let mut tuner = Tuner::new(req).expect("valid tuning request");
+        let obj = tuner.objective().clone();
+        let start = evaluate(&base, &obj).cost;
+        let t0 = Instant::now();
+        tuner.run_with(|c| parallel::map(c, 2, |c| evaluate(c, &obj)));
+        let secs = t0.elapsed().as_secs_f64();
+        let rep = tuner.report();
+        let reached = rep["history"]
+            .as_array()
+            .and_then(|h| h.iter().find(|e| e["best_cost"] == rep["best"]["cost"]))
+            .map_or(serde_json::Value::Null, |e| e["iteration"].clone());
+        println!(
+            "  {}: eq. (6.7) {start:.2} at the hand-tuned W → {:.2} (reached at iteration {reached}) at {}; {} runs in {secs:.1} s",
+            t.label,
+            rep["best"]["cost"].as_f64().unwrap_or(f64::NAN),
+            rep["best"]["params"],
+            tuner.evaluations()
+        );
+    }
 }

@@ -606,6 +606,7 @@ fn pso_finds_no_worse_than_the_papers_eta() {
         objective: "paper2-eq49".into(),
         iterations: Some(4),
         agents: Some(5),
+        initial_step: None,
         seed: 1,
     })
     .unwrap();
@@ -623,12 +624,14 @@ fn pso_finds_no_worse_than_the_papers_eta() {
 #[test]
 fn the_pso_experiment_applies_its_optimum_to_the_tuned_variant_only() {
     let exp = experiments::find("paper2-pso").unwrap();
-    let req = experiments::tune_request(exp, &[]).unwrap().unwrap();
+    let reqs = experiments::tune_requests(exp, &[]).unwrap();
+    assert_eq!(reqs.len(), 1);
+    let req = &reqs[0];
     assert_eq!(req.params.len(), 2);
     assert_eq!(req.iterations, Some(100));
     assert_eq!(req.agents, Some(10));
     let tuned = vec![("controller.eta".to_string(), "111,222".to_string())];
-    let jobs = experiments::jobs_tuned(exp, &[], &tuned).unwrap();
+    let jobs = experiments::jobs_tuned(exp, &[], &[tuned]).unwrap();
     let eta = |i: usize| {
         jobs[i]
             .config
@@ -675,6 +678,7 @@ fn the_h2_weights_are_21_tunable_dimensions() {
         objective: "paper2-eq49".into(),
         iterations: Some(1),
         agents: Some(3),
+        initial_step: None,
         seed: 2,
     })
     .unwrap();

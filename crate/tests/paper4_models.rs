@@ -5,7 +5,9 @@
 
 use control_playground::config::RunConfig;
 use control_playground::control::mpc_linear::{discretize, Discretization};
-use control_playground::control::soft_models::{identify_joint, state_map, ModelKind, SoftModel};
+use control_playground::control::soft_models::{
+    identify_joint, state_map, Disturbance, ModelKind, SoftModel,
+};
 use control_playground::control::{design_linearization, linearization_at};
 use control_playground::plant::{self, Plant};
 use control_playground::report::run;
@@ -14,7 +16,7 @@ fn model(kind: ModelKind) -> SoftModel {
     let joint = plant::build("soft-joint", &[]).unwrap();
     let (lo, hi) = joint.input_limits();
     let id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
-    SoftModel::new(kind, id, lo, hi).unwrap()
+    SoftModel::new(kind, id, lo, hi, Disturbance::default()).unwrap()
 }
 
 #[test]
@@ -246,4 +248,57 @@ fn stiffness_pressure_follows_its_reference_while_the_angle_steps() {
         "steady-state error {}°",
         sse.to_degrees()
     );
+}
+
+/// Section 4.3's point, measured: while θ is held at 15°, the joint stiffness follows P_S
+/// (the pneumatic spring of eq. 4.7 stiffens with the pressure sum). `K_joint` is checked
+/// against central differences of the joint's actuator torque at the recorded states, an
+/// independent derivative of the dual-number one the controller reports.
+#[test]
+fn joint_stiffness_follows_the_stiffness_pressure() {
+    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
+        .with("controller.cost", "thesis")
+        .with("controller.slew_max", "0.5")
+        .with("controller.ki", "0")
+        .with("controller.model", "torque")
+        .with("scenario.size", "0.2617993877991494")
+        .with("sim.duration", "10")
+        .with("controller.p_s_amplitude", "5")
+        .with("controller.p_s_frequency", "0.2");
+    let r = run(cfg).unwrap();
+    let col = |n: &str| r.names.signals.iter().position(|s| *s == n).unwrap();
+    let (kc, pc) = (col("K_joint"), col("P_S"));
+    // The trace is column-major: one column per signal, per state, per input.
+    let (k, ps) = (r.trace.signals[kc].clone(), r.trace.signals[pc].clone());
+    let joint = plant::build("soft-joint", &[]).unwrap();
+    let h = 1e-6;
+    for i in (0..k.len()).step_by(97) {
+        let x: Vec<f64> = r.trace.state.iter().map(|c| c[i]).collect();
+        let u: Vec<f64> = r.trace.input.iter().map(|c| c[i]).collect();
+        let tau = |dth: f64| {
+            let mut xs = x.clone();
+            xs[0] += dth;
+            let mut out = [0.0];
+            joint.torques(&xs, &u, &mut out);
+            out[0]
+        };
+        let fd = -(tau(h) - tau(-h)) / (2.0 * h);
+        assert!(
+            (k[i] - fd).abs() < 1e-5,
+            "step {i}: K_joint {} vs {fd}",
+            k[i]
+        );
+    }
+    // After the step has settled (t > 2 s): the stiffness swings with P_S, in phase.
+    let from = k.len() / 5;
+    let (k, ps) = (&k[from..], &ps[from..]);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mk, mp) = (mean(k), mean(ps));
+    let cov: f64 = k.iter().zip(ps).map(|(a, b)| (a - mk) * (b - mp)).sum();
+    let var = |v: &[f64], m: f64| v.iter().map(|a| (a - m) * (a - m)).sum::<f64>();
+    let corr = cov / (var(k, mk) * var(ps, mp)).sqrt();
+    let swing =
+        k.iter().cloned().fold(f64::MIN, f64::max) - k.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(corr > 0.9, "K_joint against P_S: correlation {corr}");
+    assert!(swing > 0.2, "K_joint swings by {swing} N·m/rad");
 }

@@ -148,11 +148,21 @@ fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
     // paper2-pso searches first: its request builds a WebTuner whose first batch is Table 2's
     // 10 agents; its optimum goes only to the tuned variant's job.
     use control_playground::web::experiments::experiment_tuning;
-    assert!(experiment_tuning("paper5-pi-vs-ctc", JsValue::NULL).unwrap().is_null());
-    let req = experiment_tuning("paper2-pso", JsValue::NULL).unwrap();
-    let mut t = WebTuner::new(req).unwrap();
+    assert_eq!(js_sys::Array::from(&experiment_tuning("paper5-pi-vs-ctc", JsValue::NULL).unwrap()).length(), 0);
+    let reqs = js_sys::Array::from(&experiment_tuning("paper2-pso", JsValue::NULL).unwrap());
+    assert_eq!(reqs.length(), 1);
+    let mut t = WebTuner::new(reqs.get(0)).unwrap();
     assert_eq!(js_sys::Array::from(&t.ask().unwrap()).length(), 10);
-    let tuned = serde_wasm_bindgen::to_value(&vec![("controller.eta", "150,300")]).unwrap();
+    // paper4-tuning's two searches: Nelder–Mead's first simplex (4 vertices for W), with its
+    // 20 % initial step carried across; a malformed optimum list is a named error.
+    let reqs = js_sys::Array::from(&experiment_tuning("paper4-tuning", JsValue::NULL).unwrap());
+    assert_eq!(reqs.length(), 2);
+    assert_eq!(js_field(&reqs.get(1), "initial_step").as_f64(), Some(0.2));
+    let mut t4 = WebTuner::new(reqs.get(1)).unwrap();
+    assert_eq!(js_sys::Array::from(&t4.ask().unwrap()).length(), 4);
+    let flat = serde_wasm_bindgen::to_value(&vec![("controller.q", "1")]).unwrap();
+    assert_eq!(field(&experiment_jobs("paper4-tuning", JsValue::NULL, flat).err().unwrap()), "tuned");
+    let tuned = serde_wasm_bindgen::to_value(&vec![vec![("controller.eta", "150,300")]]).unwrap();
     let jobs = js_sys::Array::from(&experiment_jobs("paper2-pso", JsValue::NULL, tuned).unwrap());
     let set_of = |i: u32| {
         let cfg = js_field(&jobs.get(i), "config");

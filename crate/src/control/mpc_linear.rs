@@ -33,7 +33,7 @@
 //! [`crate::solve::qp_active_set`] by default, ADMM ([`crate::solve::qp`]) as the option.
 
 use super::mpc_cost::{integrator_increment, CostKind, RowTarget, StageCost};
-use super::soft_models::{self, ModelKind, SoftModel};
+use super::soft_models::{self, Disturbance, ModelKind, SoftModel};
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
@@ -180,6 +180,14 @@ crate::params! {
         id_noise: f64 = 1.0, "", [0.0, 100.0];
         /// Points per axis of the steady-state map's drain/fill grid (paper 4, Fig. 3.1).
         map_grid: usize = 11, "", [4, 41];
+        /// Factor on the identified model's inertia I (paper 4 section 6.3's disturbed
+        /// models: 1.5 in set 1). Identified models only.
+        model_inertia: f64 = 1.0, "", [1e-3, 1e3];
+        /// Factor on the identified model's damping K_d (section 6.3: 1.5 in set 1, 0.5 in
+        /// set 2).
+        model_k_d: f64 = 1.0, "", [1e-3, 1e3];
+        /// Factor on the identified model's stiffness K_s (section 6.3: 1.5 in set 2).
+        model_k_s: f64 = 1.0, "", [1e-3, 1e3];
     }
 }
 
@@ -245,6 +253,25 @@ pub struct MpcLinear {
     psum: Option<(usize, usize)>,
     psum_err: f64,
     p_s_now: f64,
+    /// `thesis`: the controller's copy of the joint when the MPC runs on an identified model
+    /// (None: `model` is that copy), for the joint stiffness signal, and that stiffness.
+    joint_copy: Option<Box<dyn Plant>>,
+    k_joint: f64,
+}
+
+/// The stiffness of a plant's first joint, K = −∂τ/∂θ of its actuator torque at (x, u) (exact,
+/// by dual numbers): for the soft joint K_s(θ) of eq. (3.15) plus the pneumatic spring's
+/// pressure-borne part (eq. 4.7), which is what P_S moves in section 4.3.
+pub fn joint_stiffness(plant: &dyn Plant, x: &[f64], u: &[f64]) -> f64 {
+    use num_dual::Dual2_64;
+    let info = plant.info();
+    let pos = info.joints[0].pos;
+    let mut xd: Vec<Dual2_64> = x.iter().map(|&v| Dual2_64::from(v)).collect();
+    xd[pos].v1 = 1.0;
+    let ud: Vec<Dual2_64> = u.iter().map(|&v| Dual2_64::from(v)).collect();
+    let mut tau = vec![Dual2_64::from(0.0); info.torques.len()];
+    plant.torques_dual2(&xd, &ud, &mut tau);
+    -tau[0].v1
 }
 
 /// The condensed QP's variables and constraint rows — the one description that the matrix
@@ -1010,6 +1037,8 @@ impl Controller for MpcLinear {
         if let (Some((i0, i1)), Some(&(a, b))) = (self.psum, self.cost.pairs.first()) {
             // The measured pressures against the targets this step's solve used.
             self.psum_err = m.x[i0] + m.x[i1] - (self.pt[a] + self.pt[b]);
+            let joint = self.joint_copy.as_deref().unwrap_or(self.model.as_ref());
+            self.k_joint = joint_stiffness(joint, m.x, u);
         }
         st
     }
@@ -1045,13 +1074,15 @@ impl Controller for MpcLinear {
     /// reference, eq. 4.6), `P_S`, `P_T0`, `P_T1` (the first joint's targets of eq. 4.3, in
     /// the plant's input order) and `P_sum_error` (the first joint's measured bladder
     /// pressures' sum minus its targets' sum: how well the stiffness pressure is followed,
-    /// section 4.3).
+    /// section 4.3) and `K_joint` (the first joint's stiffness −∂τ/∂θ, N·m/rad, of the
+    /// controller's copy of the joint at the measured state and this command — what the
+    /// pressure sum sets; see [`joint_stiffness`]).
     fn signal_names(&self) -> Vec<&'static str> {
         let mut v = vec!["qp_objective", "active_constraints", "held", "clamped"];
         if self.cost.kind == CostKind::Thesis {
             v.extend(["theta_int", "P_S", "P_T0", "P_T1"]);
             if self.psum.is_some() {
-                v.push("P_sum_error");
+                v.extend(["P_sum_error", "K_joint"]);
             }
         }
         v
@@ -1071,6 +1102,7 @@ impl Controller for MpcLinear {
             out[7] = self.pt[a.max(b)];
             if self.psum.is_some() {
                 out[8] = self.psum_err;
+                out[9] = self.k_joint;
             }
         }
     }
@@ -1084,16 +1116,34 @@ pub fn build(
     let plant_info = &ctx.model.info().clone();
     // Paper 4's identified models: the bench experiments run on the controller's copy of the
     // plant, and the MPC works on the model's own states of the measurement.
-    let (model, state_map, identified): (Box<dyn Plant>, _, _) = if p.model == ModelKind::Plant {
-        (ctx.model, None, None)
+    let (model, state_map, identified, joint_copy): (Box<dyn Plant>, _, _, _) = if p.model
+        == ModelKind::Plant
+    {
+        let factors = [
+            ("controller.model_inertia", p.model_inertia),
+            ("controller.model_k_d", p.model_k_d),
+            ("controller.model_k_s", p.model_k_s),
+        ];
+        if let Some((k, _)) = factors.iter().find(|(_, v)| *v != 1.0) {
+            return Err(ConfigError::new(
+                *k,
+                "disturbs an identified model; set controller.model to impedance2, impedance4 or torque",
+            ));
+        }
+        (ctx.model, None, None, None)
     } else {
         let (lo, hi) = ctx.model.input_limits();
         let id =
             soft_models::identify_joint(ctx.model.as_ref(), p.map_grid, p.id_noise, p.id_seed)?;
-        let sm = SoftModel::new(p.model, id, lo, hi)?;
+        let dist = Disturbance {
+            inertia: p.model_inertia,
+            k_d: p.model_k_d,
+            k_s: p.model_k_s,
+        };
+        let sm = SoftModel::new(p.model, id, lo, hi, dist)?;
         let map = soft_models::state_map(sm.info(), ctx.model.info())?;
         let json = sm.to_json();
-        (Box::new(sm), Some(map), Some(json))
+        (Box::new(sm), Some(map), Some(json), Some(ctx.model))
     };
     let info = model.info();
     let (nu, ny, n) = (info.nu(), info.ny(), p.horizon);
@@ -1163,6 +1213,8 @@ pub fn build(
         },
         psum_err: 0.0,
         p_s_now: p.p_s,
+        joint_copy,
+        k_joint: 0.0,
         cost,
         pt: vec![0.0; nu],
         xm: vec![0.0; model.info().nx()],

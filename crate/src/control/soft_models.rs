@@ -94,6 +94,27 @@ pub fn identify_joint(
     })
 }
 
+/// Factors on an identified model's inertia I, damping K_d and stiffness K_s: paper 4
+/// section 6.3 disturbs the MPC's model this way (set 1: I and K_d ×1.5; set 2: K_s ×1.5,
+/// K_d ×0.5) to show what automatic tuning recovers. The torque model's K_s(θ) of eq. (3.15)
+/// is scaled whole (K_sm and m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance {
+    pub inertia: f64,
+    pub k_d: f64,
+    pub k_s: f64,
+}
+
+impl Default for Disturbance {
+    fn default() -> Self {
+        Self {
+            inertia: 1.0,
+            k_d: 1.0,
+            k_s: 1.0,
+        }
+    }
+}
+
 /// One identified model of the joint, as a plant.
 pub struct SoftModel {
     kind: ModelKind,
@@ -105,16 +126,24 @@ pub struct SoftModel {
     k_s: f64,
     x_op: Vec<f64>,
     u_op: Vec<f64>,
+    disturbance: Disturbance,
 }
 
 impl SoftModel {
-    /// The model `kind` identified on `bench`, with the valve limits `lo`, `hi`.
+    /// The model `kind` identified as `id`, with the valve limits `lo`, `hi`, its I, K_d and
+    /// K_s multiplied by `dist`.
     pub fn new(
         kind: ModelKind,
-        id: Identification,
+        mut id: Identification,
         lo: &[f64],
         hi: &[f64],
+        dist: Disturbance,
     ) -> Result<Self, ConfigError> {
+        id.link.inertia *= dist.inertia;
+        id.link.k_d *= dist.k_d;
+        id.torque.k_sm *= dist.k_s;
+        id.torque.m *= dist.k_s;
+        id.link.stiffness_correction *= dist.k_s;
         let states = match kind {
             ModelKind::Impedance2 => vec![angle("theta"), rate("theta_dot")],
             ModelKind::Impedance4 | ModelKind::Torque => {
@@ -169,6 +198,7 @@ impl SoftModel {
             k_s,
             x_op,
             u_op: vec![mid, mid],
+            disturbance: dist,
         })
     }
 
@@ -220,6 +250,7 @@ impl SoftModel {
             "torque": {"beta0": t.beta0, "beta1": t.beta1, "k_sm": t.k_sm, "m": t.m},
             "link": {"inertia": l.inertia, "k_d": l.k_d, "stiffness_correction": l.stiffness_correction},
             "k_s_mid": self.k_s,
+            "disturbance": {"inertia": self.disturbance.inertia, "k_d": self.disturbance.k_d, "k_s": self.disturbance.k_s},
             "operating_point": {"x": self.x_op, "u": self.u_op},
         })
     }

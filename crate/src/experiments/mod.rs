@@ -90,12 +90,14 @@ pub struct Bars {
 }
 
 /// A tuning problem an experiment solves before its variants run (paper 2's PSO over η,
-/// paper 4's Nelder–Mead over the MPC weights): the search starts from the `base` variant's
-/// configuration, and the variants in `apply_to` run at the optimum found (its assignments
-/// appended to their overrides). The report carries the tuner's report (convergence history,
-/// best) under `tuning`.
+/// paper 4's Nelder–Mead over the MPC weights, once per disturbed model): the search starts
+/// from the `base` variant's configuration, and the variants in `apply_to` run at the optimum
+/// found (its assignments appended to their overrides). The report carries each tuner's
+/// report (convergence history, best) under `tunings`, in order, and the first under `tuning`.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Tuning {
+    /// Which search this is, shown above its convergence chart (an experiment may run several).
+    pub label: &'static str,
     /// Label of the variant whose configuration is searched.
     pub base: &'static str,
     /// `pso` or `nelder-mead`.
@@ -106,6 +108,8 @@ pub struct Tuning {
     pub iterations: usize,
     /// Swarm size (PSO).
     pub agents: usize,
+    /// Nelder–Mead's initial simplex step, a fraction of each range (0: the default).
+    pub initial_step: f64,
     /// The optimiser's seed.
     pub seed: u64,
     /// Labels of the variants that run at the optimum.
@@ -131,8 +135,8 @@ pub struct Experiment {
     pub paper_values: &'static [PaperValue],
     pub charts: &'static [ChartKind],
     pub bars: &'static [Bars],
-    /// A search to run first, or `None`.
-    pub tuning: Option<Tuning>,
+    /// Searches to run first, in order (usually none).
+    pub tuning: &'static [Tuning],
 }
 
 /// Every registered experiment.
@@ -147,6 +151,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper4::MODELS,
     paper4::DRIFT,
     paper4::STIFFNESS,
+    paper4::TUNING,
     paper5::PI_VS_CTC,
     paper5::PI_VS_MPC,
 ];
@@ -178,43 +183,92 @@ fn for_variant(v: &Variant) -> impl Fn(ConfigError) -> ConfigError + '_ {
     move |e| ConfigError::new(e.field, format!("{} (variant '{}')", e.message, v.label))
 }
 
-/// A variant's configuration: the experiment's overrides, the variant's, then `extra`.
+/// Overrides of an experiment's searches rather than of its runs: `search.iterations=N` caps
+/// every search at N iterations (a shorter look at paper 4's two 60-iteration searches).
+const SEARCH_PREFIX: &str = "search.";
+
+/// `search.iterations` from `extra`, checked (`None` if not given); any other `search.` key is
+/// an error naming it, as is a search override on an experiment without a search.
+fn search_iterations(
+    exp: &Experiment,
+    extra: &[(String, String)],
+) -> Result<Option<usize>, ConfigError> {
+    let mut out = None;
+    for (k, v) in extra.iter().filter(|(k, _)| k.starts_with(SEARCH_PREFIX)) {
+        if k != "search.iterations" {
+            return Err(ConfigError::new(
+                k.as_str(),
+                "unknown search override (known: search.iterations)",
+            ));
+        }
+        if exp.tuning.is_empty() {
+            return Err(ConfigError::new(
+                k.as_str(),
+                format!("experiment '{}' runs no search", exp.id),
+            ));
+        }
+        out = Some(match v.trim().parse::<usize>() {
+            Ok(n) if (1..=1_000_000).contains(&n) => n,
+            _ => {
+                return Err(ConfigError::new(
+                    k.as_str(),
+                    format!("expected an integer in [1, 1000000], got '{v}'"),
+                ))
+            }
+        });
+    }
+    Ok(out)
+}
+
+/// A variant's configuration: the experiment's overrides, the variant's, then `extra` (without
+/// the search overrides).
 fn variant_config(exp: &Experiment, v: &Variant, extra: &[(String, String)]) -> RunConfig {
     let mut c = RunConfig::new(v.plant, v.controller, v.scenario);
     for (k, val) in exp.set.iter().chain(v.set) {
         c = c.with(k, val);
     }
-    c.set.extend(extra.iter().cloned());
+    c.set.extend(
+        extra
+            .iter()
+            .filter(|(k, _)| !k.starts_with(SEARCH_PREFIX))
+            .cloned(),
+    );
     c
 }
 
-/// The experiment's search as a tuner request (base variant with `extra` applied), or
-/// `None` if it has none.
-pub fn tune_request(
+/// The experiment's searches as tuner requests (each from its base variant with `extra`
+/// applied, `search.iterations` capping its iterations), in order; empty if it has none.
+pub fn tune_requests(
     exp: &Experiment,
     extra: &[(String, String)],
-) -> Result<Option<crate::tune::TuneRequest>, ConfigError> {
-    let Some(t) = &exp.tuning else {
-        return Ok(None);
-    };
-    let v = exp
-        .variants
+) -> Result<Vec<crate::tune::TuneRequest>, ConfigError> {
+    let cap = search_iterations(exp, extra)?;
+    exp.tuning
         .iter()
-        .find(|v| v.label == t.base)
-        .ok_or_else(|| ConfigError::new("experiment", format!("no base variant '{}'", t.base)))?;
-    let config = variant_config(exp, v, extra);
-    config.resolve().map_err(for_variant(v))?;
-    let method = <crate::tune::Method as crate::params::ParamValue>::parse(t.method)
-        .map_err(|m| ConfigError::new("tune.method", m))?;
-    Ok(Some(crate::tune::TuneRequest {
-        config,
-        method,
-        params: t.params.iter().map(|s| s.to_string()).collect(),
-        objective: t.objective.to_string(),
-        iterations: Some(t.iterations),
-        agents: (t.agents > 0).then_some(t.agents),
-        seed: t.seed,
-    }))
+        .map(|t| {
+            let v = exp
+                .variants
+                .iter()
+                .find(|v| v.label == t.base)
+                .ok_or_else(|| {
+                    ConfigError::new("experiment", format!("no base variant '{}'", t.base))
+                })?;
+            let config = variant_config(exp, v, extra);
+            config.resolve().map_err(for_variant(v))?;
+            let method = <crate::tune::Method as crate::params::ParamValue>::parse(t.method)
+                .map_err(|m| ConfigError::new("tune.method", m))?;
+            Ok(crate::tune::TuneRequest {
+                config,
+                method,
+                params: t.params.iter().map(|s| s.to_string()).collect(),
+                objective: t.objective.to_string(),
+                iterations: Some(cap.unwrap_or(t.iterations)),
+                agents: (t.agents > 0).then_some(t.agents),
+                initial_step: (t.initial_step > 0.0).then_some(t.initial_step),
+                seed: t.seed,
+            })
+        })
+        .collect()
 }
 
 /// The runs of an experiment with `extra` overrides applied to every variant (after the
@@ -224,18 +278,22 @@ pub fn jobs(exp: &Experiment, extra: &[(String, String)]) -> Result<Vec<Job>, Co
     jobs_tuned(exp, extra, &[])
 }
 
-/// [`jobs`] with the optimum `tuned` of the experiment's search appended to the overrides of
-/// the variants it applies to.
+/// [`jobs`] with the optimum `tuned[i]` of the experiment's i-th search appended to the
+/// overrides of the variants it applies to (a search without an entry in `tuned` leaves its
+/// variants untuned).
 pub fn jobs_tuned(
     exp: &Experiment,
     extra: &[(String, String)],
-    tuned: &[(String, String)],
+    tuned: &[Vec<(String, String)>],
 ) -> Result<Vec<Job>, ConfigError> {
+    search_iterations(exp, extra)?;
     let mut out = Vec::new();
     for (i, v) in exp.variants.iter().enumerate() {
         let mut c = variant_config(exp, v, extra);
-        if exp.tuning.is_some_and(|t| t.apply_to.contains(&v.label)) {
-            c.set.extend(tuned.iter().cloned());
+        for (t, best) in exp.tuning.iter().zip(tuned) {
+            if t.apply_to.contains(&v.label) {
+                c.set.extend(best.iter().cloned());
+            }
         }
         c.resolve().map_err(for_variant(v))?;
         if v.seeds.is_empty() {
@@ -264,7 +322,7 @@ pub fn run_job(exp: &Experiment, job: &Job) -> Result<RunResult, ConfigError> {
 
 /// Every job of `exp` (with `extra` overrides) run in turn on this thread and summarised —
 /// the report `experiment run` prints, without traces, for callers without threads (tests).
-/// The experiment's search, if it has one, is not run: its tuned variants run untuned.
+/// The experiment's searches, if it has any, are not run: their tuned variants run untuned.
 pub fn run_serial(exp: &Experiment, extra: &[(String, String)]) -> Result<Value, ConfigError> {
     let js = jobs(exp, extra)?;
     let outs = js
@@ -508,6 +566,16 @@ pub fn summarise(exp: &Experiment, jobs: &[Job], outcomes: &[Outcome]) -> Value 
     })
 }
 
+/// Put the searches' reports (each a tuner's report with its search's `label`) into the
+/// experiment's report: all under `tunings`, the first also under `tuning` (paper 2's single
+/// search, which scripts read as `tuning.best`).
+pub fn attach_tunings(report: &mut Value, tunings: Vec<Value>) {
+    if let Some(first) = tunings.first() {
+        report["tuning"] = first.clone();
+        report["tunings"] = Value::Array(tunings);
+    }
+}
+
 /// The summary table as CSV (header: labels with units).
 pub fn summary_csv(report: &Value) -> String {
     let cols = report["summary"]["columns"]
@@ -590,8 +658,7 @@ mod tests {
                     Selector::parse(c.value).unwrap();
                 }
             }
-            if let Some(t) = &e.tuning {
-                let req = tune_request(e, &[]).unwrap().unwrap();
+            for (t, req) in e.tuning.iter().zip(tune_requests(e, &[]).unwrap()) {
                 crate::tune::Tuner::new(req).unwrap_or_else(|err| panic!("{}: {err}", e.id));
                 for l in t.apply_to {
                     assert!(e.variants.iter().any(|v| v.label == *l), "{}: {l}", e.id);
@@ -709,7 +776,7 @@ mod tests {
         }],
         charts: &[],
         bars: &[],
-        tuning: None,
+        tuning: &[],
     };
 
     #[test]

@@ -155,7 +155,7 @@ longer, or its hardware far more delay-sensitive, for the fine strategies to fai
         Bars { column: "solve_max", line: Some(("control period (4 ms)", "params.sim.control_period", 1e6)) },
         Bars { column: "cost", line: None },
     ],
-    tuning: None,
+    tuning: &[],
 };
 
 /// Fig. 4: the voltage weight w_v at 1 Hz.
@@ -206,7 +206,7 @@ emulation on; sim.slowdown and sim.timing as in paper1-fig3.",
     ],
     charts: &[],
     bars: &[Bars { column: "cost", line: None }],
-    tuning: None,
+    tuning: &[],
 };
 
 /// Fig. 8: torque split, and PAM-only against the hybrid two-stage control.
@@ -243,5 +243,5 @@ emulation on.",
     ],
     charts: &[],
     bars: &[Bars { column: "rms", line: None }, Bars { column: "share_m", line: None }],
-    tuning: None,
+    tuning: &[],
 };

@@ -168,7 +168,7 @@ SMC's equivalent control, computed from the nominal model, carries the mismatch 
         Bars { column: "startup1", line: None },
         Bars { column: "mean_err", line: None },
     ],
-    tuning: None,
+    tuning: &[],
 };
 
 /// Section 4's PSO over η (Table 2, Fig. 7) on the nominal case.
@@ -207,15 +207,17 @@ switching's chattering energy grows with η: the optimum sits at the lower bound
     ],
     charts: &[ChartKind::Signals, ChartKind::Phase],
     bars: &[Bars { column: "eq49", line: None }],
-    tuning: Some(Tuning {
+    tuning: &[Tuning {
+        label: "PSO over η (Table 2)",
         base: "PSO optimum (ours)",
         method: "pso",
         params: &["controller.eta[0]=100:2000", "controller.eta[1]=100:2000"],
         objective: "paper2-eq49",
         iterations: 100,
         agents: 10,
+        initial_step: 0.0,
         seed: 1,
         apply_to: &["PSO optimum (ours)"],
         paper: "PSO converged at iteration 59 to J_O = 1488.76 with η = (168.4755, 1017.3) (section 5, Fig. 7); mostly within 16 iterations (section 6)",
-    }),
+    }],
 };

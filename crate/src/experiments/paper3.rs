@@ -42,5 +42,5 @@ the line and that the force needs larger torques; the XY chart shows the paths."
     ],
     charts: &[ChartKind::Xy],
     bars: &[],
-    tuning: None,
+    tuning: &[],
 };

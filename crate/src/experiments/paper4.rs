@@ -1,6 +1,6 @@
 //! Paper 4 (thesis): the soft pneumatic joint's experiments.
 
-use super::{Bars, ChartKind, Column, Experiment, PaperValue, Variant};
+use super::{Bars, ChartKind, Column, Experiment, PaperValue, Tuning, Variant};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -23,11 +23,7 @@ expected; the thesis's text calls its rise time a 90 % rise time, its chapter 6 
         Variant { label: "Linear MPC", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence", set: &[], seeds: &[] },
     ],
     columns: &[
-        Column { key: "rise", label: "avg. rise time", value: "rise_time", unit: "s", scale: 1.0 },
-        Column { key: "settling", label: "avg. settling time", value: "settling_time", unit: "s", scale: 1.0 },
-        Column { key: "overshoot", label: "avg. overshoot", value: "overshoot_pct", unit: "%", scale: 1.0 },
-        Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG },
-        Column { key: "oscillations", label: "avg. oscillations", value: "oscillations", unit: "", scale: 1.0 },
+        RISE, SETTLING, OVERSHOOT, SS_ERROR, OSCILLATIONS,
         Column { key: "ise", label: "ISE", value: "ise", unit: "deg²·s", scale: DEG * DEG },
         Column { key: "solve_p99", label: "solve time p99", value: "solve_time.p99_us", unit: "µs", scale: 1.0 },
         Column { key: "solve_max", label: "solve time max", value: "solve_time.max_us", unit: "µs", scale: 1.0 },
@@ -45,7 +41,7 @@ expected; the thesis's text calls its rise time a 90 % rise time, its chapter 6 
         Bars { column: "overshoot", line: None },
         Bars { column: "solve_max", line: Some(("control period (300 Hz)", "params.sim.control_period", 1e6)) },
     ],
-    tuning: None,
+    tuning: &[],
 };
 
 /// The thesis's MPC (section 4.1) as every paper-4 experiment below runs it: cost (4.1) with
@@ -60,16 +56,20 @@ const THESIS_MPC: &[(&str, &str)] = &[
     ("controller.ki", "0"),
 ];
 
-const STEP_COLUMNS: &[Column] = &[
-    Column { key: "rise", label: "avg. rise time", value: "rise_time", unit: "s", scale: 1.0 },
-    Column { key: "settling", label: "avg. settling time", value: "settling_time", unit: "s", scale: 1.0 },
-    Column { key: "overshoot", label: "avg. overshoot", value: "overshoot_pct", unit: "%", scale: 1.0 },
-    Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG },
-    Column { key: "oscillations", label: "avg. oscillations", value: "oscillations", unit: "", scale: 1.0 },
-];
+const RISE: Column = Column { key: "rise", label: "avg. rise time", value: "rise_time", unit: "s", scale: 1.0 };
+const SETTLING: Column = Column { key: "settling", label: "avg. settling time", value: "settling_time", unit: "s", scale: 1.0 };
+const OVERSHOOT: Column = Column { key: "overshoot", label: "avg. overshoot", value: "overshoot_pct", unit: "%", scale: 1.0 };
+const SS_ERROR: Column = Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG };
+const OSCILLATIONS: Column = Column { key: "oscillations", label: "avg. oscillations", value: "oscillations", unit: "", scale: 1.0 };
+/// Section 6.1's step metrics.
+const STEP_COLUMNS: &[Column] = &[RISE, SETTLING, OVERSHOOT, SS_ERROR, OSCILLATIONS];
 
 const fn pv(variant: &'static str, column: &'static str, value: f64, source: &'static str) -> PaperValue {
-    PaperValue { variant, column, value, text: "", source, note: "the thesis's MPC on the hardware Grub" }
+    pv_of(variant, column, value, source, "the thesis's MPC on the hardware Grub")
+}
+
+const fn pv_of(variant: &'static str, column: &'static str, value: f64, source: &'static str, note: &'static str) -> PaperValue {
+    PaperValue { variant, column, value, text: "", source, note }
 }
 
 /// Tables 4.1, 4.2, 4.4: one MPC, four models of the joint, the step sequence.
@@ -115,7 +115,7 @@ The 'learned' variant (section 3.4) is not built yet.",
     ],
     charts: &[ChartKind::Signals],
     bars: &[Bars { column: "overshoot", line: None }, Bars { column: "settling", line: None }],
-    tuning: None,
+    tuning: &[],
 };
 
 /// Table 4.3: the same controllers on a joint whose parameters moved.
@@ -152,7 +152,7 @@ cycles on the nominal joint already (see paper4-models), so its drift is shown b
     ],
     charts: &[],
     bars: &[Bars { column: "overshoot", line: None }, Bars { column: "rise", line: None }],
-    tuning: None,
+    tuning: &[],
 };
 
 /// Section 4.3: the stiffness pressure P_S moves while the angle is held or stepped.
@@ -165,7 +165,9 @@ pub const STIFFNESS: Experiment = Experiment {
 stiffens and softens (a pneumatic spring's stiffness grows with pressure, eq. 4.7; ours by 0.016 N·m/rad per psi \
 of total pressure) while the angle is controlled. The thesis used its planar model; we run the torque model, \
 which tracks on our joint (the planar one cycles, see paper4-models), and show the planar one on Fig. 4.6. \
-P_sum_error is the measured P0 + P1 minus the targets' sum; the thesis reports the angle within 1° (Fig. 4.6) and \
+P_sum_error is the measured P0 + P1 minus the targets' sum, and K_joint the joint's stiffness −∂τ/∂θ at the \
+measured state (the signals chart plots both: while θ is held, K_joint swings with P_S, 1.13–1.45 N·m/rad; \
+on the ±30° steps the stiffening of eq. 3.15 beyond 15° dominates, up to 2.6 N·m/rad). The thesis reports the angle within 1° (Fig. 4.6) and \
 within 2° once a step has settled (Figs. 4.7, 4.8). The hold is at 15° after a step at 0.5 s (holding 0° would be \
 trivial for a symmetric joint: balanced pressures hold it at any P_S).",
     set: THESIS_MPC,
@@ -191,6 +193,8 @@ trivial for a symmetric joint: balanced pressures hold it at any P_S).",
         Column { key: "ss_error", label: "avg. steady-state error", value: "steady_state_error", unit: "deg", scale: DEG },
         Column { key: "psum_mean", label: "mean |P0 + P1 − target sum|", value: "signal_mean_abs@P_sum_error", unit: "psi", scale: 1.0 },
         Column { key: "psum_max", label: "max |P0 + P1 − target sum|", value: "signal_max_abs@P_sum_error", unit: "psi", scale: 1.0 },
+        Column { key: "k_mean", label: "mean joint stiffness", value: "signal_mean_abs@K_joint", unit: "N·m/rad", scale: 1.0 },
+        Column { key: "k_max", label: "max joint stiffness", value: "signal_max_abs@K_joint", unit: "N·m/rad", scale: 1.0 },
     ],
     paper_values: &[
         PaperValue { variant: "Fig. 4.6: hold 15°, P_S 10 ± 5 psi at 0.2 Hz", column: "ss_error", value: 1.0, text: "< 1",
@@ -202,5 +206,103 @@ trivial for a symmetric joint: balanced pressures hold it at any P_S).",
     ],
     charts: &[ChartKind::Signals],
     bars: &[Bars { column: "psum_mean", line: None }, Bars { column: "ss_error", line: None }],
-    tuning: None,
+    tuning: &[],
+};
+
+/// W = [Q, R, S] searched in log ranges of five decades each around the hand-tuned
+/// 6.5 / 0.01 / 0.0005: positive by construction (the thesis's fminsearch tried negative S).
+const W_RANGES: &[&str] = &[
+    "controller.q=0.01:1000:log",
+    "controller.r=1e-5:10:log",
+    "controller.s=1e-7:1:log",
+];
+
+const SET1: &[(&str, &str)] = &[
+    ("controller.model", "impedance4"),
+    ("controller.model_inertia", "1.5"),
+    ("controller.model_k_d", "1.5"),
+];
+const SET2: &[(&str, &str)] = &[
+    ("controller.model", "impedance4"),
+    ("controller.model_k_s", "1.5"),
+    ("controller.model_k_d", "0.5"),
+];
+
+const fn tuning_pv(variant: &'static str, column: &'static str, value: f64, source: &'static str) -> PaperValue {
+    pv_of(variant, column, value, source, "the thesis's 4-state planar MPC with a disturbed model, on the hardware Grub")
+}
+
+/// Section 6.3: Nelder–Mead over the MPC weights on two disturbed models (Figs. 6.4–6.7).
+pub const TUNING: Experiment = Experiment {
+    id: "paper4-tuning",
+    title: "Soft joint: automatic tuning of the MPC weights W = [Q, R, S] by Nelder–Mead",
+    paper: "Paper 4 — antagonistic pneumatic soft joint (thesis, chapter 6)",
+    reproduces: "Section 6.3, Figs. 6.4–6.7: the 4-state planar MPC with two disturbed models, hand-tuned and tuned on eq. (6.7)",
+    explanation: "The thesis disturbs the MPC's model, not the joint: set 1 multiplies the model's I and K_d by 1.5, \
+set 2 its K_s by 1.5 and K_d by 0.5 (controller.model_inertia, _k_d, _k_s on the identified planar model). Starting \
+from the hand-tuned W = (6.5, 0.01, 0.0005), Nelder–Mead (fminsearch's coefficients) minimises eq. (6.7) with \
+D = E = F = G = H = 1 (the thesis leaves them to the user) over the whole step sequence, one closed-loop run per \
+candidate; W lives in log ranges of five decades, so a negative weight cannot be proposed. The thesis's fminsearch \
+steps 5 % of each weight; on our joint the hand-tuned W sits in a limit cycle whose basin a 5 % simplex does not \
+leave (40 iterations: eq. 6.7 from 218 to 202), so the first simplex steps 20 % of each log range. The thesis's \
+claims hold in direction: tuning removes set 1's overshoot and oscillations and cuts set 2's steady-state error. \
+But on our joint the hand-tuned W fails on the undisturbed model too (the 'hand-tuned' row: the planar model's \
+pressure-lag limit cycle, see paper4-models), which the thesis's did not, so what the search repairs here is mostly \
+that limit cycle rather than the disturbance; and our tuned set 2 does not oscillate, where the thesis's did \
+(5 per step). search.iterations=N caps both searches (60 iterations each by default).",
+    set: THESIS_MPC,
+    variants: &[
+        Variant { label: "hand-tuned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "impedance4")], seeds: &[] },
+        Variant { label: "set 1, hand-tuned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence", set: SET1, seeds: &[] },
+        Variant { label: "set 1, tuned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence", set: SET1, seeds: &[] },
+        Variant { label: "set 2, hand-tuned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence", set: SET2, seeds: &[] },
+        Variant { label: "set 2, tuned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence", set: SET2, seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "eq6_7", label: "eq. (6.7)", value: "objective:paper4-eq6.7", unit: "", scale: 1.0 },
+        RISE, SETTLING, OVERSHOOT, SS_ERROR, OSCILLATIONS,
+        Column { key: "q", label: "Q", value: "params.controller.q", unit: "", scale: 1.0 },
+        Column { key: "r", label: "R", value: "params.controller.r", unit: "", scale: 1.0 },
+        Column { key: "s", label: "S", value: "params.controller.s", unit: "", scale: 1.0 },
+    ],
+    paper_values: &[
+        tuning_pv("set 1, hand-tuned", "overshoot", 59.55, "section 6.3"),
+        tuning_pv("set 1, hand-tuned", "oscillations", 4.0, "section 6.3"),
+        tuning_pv("set 1, tuned", "overshoot", 2.38, "section 6.3"),
+        tuning_pv("set 1, tuned", "oscillations", 0.125, "section 6.3"),
+        tuning_pv("set 2, hand-tuned", "ss_error", 13.5, "section 6.3"),
+        tuning_pv("set 2, tuned", "ss_error", 1.03, "section 6.3"),
+        tuning_pv("set 2, tuned", "oscillations", 5.0, "section 6.3"),
+    ],
+    charts: &[],
+    bars: &[Bars { column: "eq6_7", line: None }, Bars { column: "overshoot", line: None }, Bars { column: "ss_error", line: None }],
+    tuning: &[
+        Tuning {
+            label: "set 1: the model's I and K_d +50 %",
+            base: "set 1, tuned",
+            method: "nelder-mead",
+            params: W_RANGES,
+            objective: "paper4-eq6.7",
+            iterations: 60,
+            agents: 0,
+            initial_step: 0.2,
+            seed: 1,
+            apply_to: &["set 1, tuned"],
+            paper: "fminsearch from W = (6.5, 0.01, 0.0005): eq. (6.7) down by over 60 % within 10 iterations, stopped by hand after 97 (Fig. 6.5)",
+        },
+        Tuning {
+            label: "set 2: the model's K_s +50 %, K_d −50 %",
+            base: "set 2, tuned",
+            method: "nelder-mead",
+            params: W_RANGES,
+            objective: "paper4-eq6.7",
+            iterations: 60,
+            agents: 0,
+            initial_step: 0.2,
+            seed: 1,
+            apply_to: &["set 2, tuned"],
+            paper: "fminsearch from W = (6.5, 0.01, 0.0005): it tried negative S several times, each an instability (the spikes of Fig. 6.6)",
+        },
+    ],
 };

@@ -59,7 +59,7 @@ limited to eq. (5)'s ±225.4 and ±36.2 N·m in every run.",
     ],
     charts: &[ChartKind::Phase],
     bars: &[],
-    tuning: None,
+    tuning: &[],
 };
 
 const UNLIMITED: &[(&str, &str)] = &[("plant.torque_limits", "false")];
@@ -114,5 +114,5 @@ cycle instead of settling.",
     ],
     charts: &[ChartKind::Phase],
     bars: &[Bars { column: "ise_q1", line: None }, Bars { column: "ise_q2", line: None }],
-    tuning: None,
+    tuning: &[],
 };

@@ -47,7 +47,7 @@ pub const PENALTY_UNMEASURABLE: f64 = 2.5e9;
 /// Scale of the penalty of a diverged run: 10⁹·(2 − t/T).
 pub const PENALTY_DIVERGED: f64 = 1e9;
 
-/// The first step of Nelder–Mead's initial simplex, as a fraction of each unit range
+/// The default first step of Nelder–Mead's initial simplex, as a fraction of each unit range
 /// (fminsearch steps 5 % of the starting value; here the user gives a range, so 5 % of it).
 pub const NM_INITIAL_STEP: f64 = 0.05;
 
@@ -63,6 +63,10 @@ pub struct TuneRequest {
     pub iterations: Option<usize>,
     /// PSO swarm size (default 10).
     pub agents: Option<usize>,
+    /// Nelder–Mead's initial simplex step as a fraction of each range, (0, 0.5] (default
+    /// [`NM_INITIAL_STEP`]). A rugged objective (a limit cycle that some weights break and
+    /// others do not) needs a wider first simplex to see past the basin it starts in.
+    pub initial_step: Option<f64>,
     /// PSO's random seed (the runs keep the configuration's own `sim.seed`).
     pub seed: u64,
 }
@@ -199,6 +203,12 @@ impl Tuner {
         };
         let (opt, settings) = match req.method {
             Method::Pso => {
+                if req.initial_step.is_some() {
+                    return Err(ConfigError::new(
+                        "--initial-step",
+                        "the swarm has no simplex; --initial-step is for nelder-mead",
+                    ));
+                }
                 let s = PsoSettings {
                     agents: check("--agents", req.agents.unwrap_or(10), 1, 10_000)?,
                     iterations: check("--iterations", req.iterations.unwrap_or(100), 1, 100_000)?,
@@ -228,20 +238,30 @@ impl Tuner {
                     )?,
                     ..Default::default()
                 };
+                let step = match req.initial_step {
+                    None => NM_INITIAL_STEP,
+                    Some(h) if h > 0.0 && h <= 0.5 => h,
+                    Some(h) => {
+                        return Err(ConfigError::new(
+                            "--initial-step",
+                            format!("{h} is outside the valid range (0, 0.5] (a fraction of each parameter's range)"),
+                        ))
+                    }
+                };
                 let u0: Vec<f64> = space.dims.iter().map(|d| d.unit(d.start)).collect();
                 let mut simplex = vec![u0.iter().map(|&u| z_of(u)).collect::<Vec<f64>>()];
                 for i in 0..n {
                     let mut u = u0.clone();
-                    u[i] = if u[i] + NM_INITIAL_STEP <= 1.0 {
-                        u[i] + NM_INITIAL_STEP
+                    u[i] = if u[i] + step <= 1.0 {
+                        u[i] + step
                     } else {
-                        u[i] - NM_INITIAL_STEP
+                        u[i] - step
                     };
                     simplex.push(u.iter().map(|&u| z_of(u)).collect());
                 }
                 let j = json!({"iterations": s.max_iterations, "alpha": s.alpha, "gamma": s.gamma,
                     "rho": s.rho, "sigma": s.sigma, "tol_x": s.tol_x, "tol_f": s.tol_f,
-                    "initial_step": NM_INITIAL_STEP,
+                    "initial_step": step,
                     "coordinates": "z with u = (sin z + 1)/2, u the position in each range (log10 for log scales)",
                     "start": "the base configuration's values", "params": params, "base": base});
                 (Opt::Nm(Box::new(NelderMead::new(simplex, s))), j)
@@ -428,6 +448,7 @@ mod tests {
             objective: objective.into(),
             iterations: Some(iterations),
             agents: (method == Method::Pso).then_some(4),
+            initial_step: None,
             seed: 7,
         }
     }
@@ -484,6 +505,7 @@ mod tests {
             objective: "itae".into(),
             iterations: Some(2),
             agents: Some(3),
+            initial_step: None,
             seed: 3,
         })
         .unwrap();
@@ -529,6 +551,12 @@ mod tests {
         let mut r = req(Method::NelderMead, &["controller.kp=1:10"], "ise", 2);
         r.agents = Some(3);
         assert_eq!(Tuner::new(r).err().unwrap().field, "--agents");
+        let mut r = req(Method::NelderMead, &["controller.kp=1:10"], "ise", 2);
+        r.initial_step = Some(0.6);
+        assert_eq!(Tuner::new(r).err().unwrap().field, "--initial-step");
+        let mut r = req(Method::Pso, &["controller.kp=1:10"], "ise", 2);
+        r.initial_step = Some(0.1);
+        assert_eq!(Tuner::new(r).err().unwrap().field, "--initial-step");
         let r = req(Method::Pso, &[], "ise", 2);
         assert_eq!(Tuner::new(r).err().unwrap().field, "--param");
         let r = req(Method::Pso, &["controller.kp=1:10"], "ise", 0);

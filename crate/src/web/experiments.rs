@@ -22,35 +22,54 @@ fn extra(set: JsValue) -> Result<Vec<(String, String)>, JsValue> {
         .map_err(|e| plain_err("set", format!("expected [[key, value], …]: {e}")))
 }
 
-/// The search experiment `id` runs before its variants, as a `WebTuner` request (`{plant,
-/// controller, scenario, set, method, params, objective, iterations, agents, seed}`), or
-/// `null` if it has none.
+/// The searches experiment `id` runs before its variants, in order, as `WebTuner` requests
+/// (`[{label, plant, controller, scenario, set, method, params, objective, iterations,
+/// agents, initial_step, seed}]`; empty if it has none).
 #[wasm_bindgen]
 pub fn experiment_tuning(id: &str, set: JsValue) -> Result<JsValue, JsValue> {
     let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
-    match experiments::tune_request(exp, &extra(set)?).map_err(|e| to_js_err(&e))? {
-        None => Ok(JsValue::NULL),
-        Some(r) => ser(&serde_json::json!({
-            "plant": r.config.plant, "controller": r.config.controller, "scenario": r.config.scenario,
-            "set": r.config.set, "method": r.method.as_str(), "params": r.params,
-            "objective": r.objective, "iterations": r.iterations, "agents": r.agents, "seed": r.seed,
-        })),
-    }
+    let reqs = experiments::tune_requests(exp, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    ser(&exp
+        .tuning
+        .iter()
+        .zip(reqs)
+        .map(|(t, r)| {
+            serde_json::json!({
+                "label": t.label, "plant": r.config.plant, "controller": r.config.controller,
+                "scenario": r.config.scenario, "set": r.config.set, "method": r.method.as_str(),
+                "params": r.params, "objective": r.objective, "iterations": r.iterations,
+                "agents": r.agents, "initial_step": r.initial_step, "seed": r.seed,
+            })
+        })
+        .collect::<Vec<_>>())
 }
 
-/// The runs of experiment `id` with overrides `set` for every variant and the optimum
-/// `tuned` of its search (`[[key, value], …]`, or null) for the variants it applies to:
-/// `[{variant, seed, config}]`, or `{field, message}` naming the variant whose keys do not
-/// fit.
+/// The runs of experiment `id` with overrides `set` for every variant and the optima `tuned`
+/// of its searches (one `[[key, value], …]` per search, in order, or null) for the variants
+/// each applies to: `[{variant, seed, config}]`, or `{field, message}` naming the variant
+/// whose keys do not fit.
 #[wasm_bindgen]
 pub fn experiment_jobs(id: &str, set: JsValue, tuned: JsValue) -> Result<JsValue, JsValue> {
     let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
     let jobs =
-        experiments::jobs_tuned(exp, &extra(set)?, &extra(tuned)?).map_err(|e| to_js_err(&e))?;
+        experiments::jobs_tuned(exp, &extra(set)?, &optima(tuned)?).map_err(|e| to_js_err(&e))?;
     ser(&jobs
         .iter()
         .map(|j| serde_json::json!({"variant": j.variant, "seed": j.seed, "config": j.config}))
         .collect::<Vec<_>>())
+}
+
+/// The searches' optima: `[[[key, value], …], …]`, or null for none.
+fn optima(tuned: JsValue) -> Result<Vec<Vec<(String, String)>>, JsValue> {
+    if tuned.is_undefined() || tuned.is_null() {
+        return Ok(Vec::new());
+    }
+    serde_wasm_bindgen::from_value(tuned).map_err(|e| {
+        plain_err(
+            "tuned",
+            format!("expected one [[key, value], …] per search: {e}"),
+        )
+    })
 }
 
 #[derive(Deserialize)]
@@ -63,8 +82,8 @@ struct JsOutcome {
 
 /// The report (the CLI's `experiment run` JSON) from the jobs' results in job order, each
 /// the `{metrics, params, status, inputs}` of `WebRun.finish()`; `tuned` as for
-/// [`experiment_jobs`], and `tuning` the search's `WebTuner.report()` (or null), which the
-/// report carries under `tuning` as the CLI's does.
+/// [`experiment_jobs`], and `tuning` the searches' `WebTuner.report()`s with their labels
+/// (an array, or null), which the report carries as the CLI's does.
 #[wasm_bindgen]
 pub fn experiment_report(
     id: &str,
@@ -75,7 +94,7 @@ pub fn experiment_report(
 ) -> Result<JsValue, JsValue> {
     let exp = experiments::find(id).map_err(|e| to_js_err(&e))?;
     let jobs =
-        experiments::jobs_tuned(exp, &extra(set)?, &extra(tuned)?).map_err(|e| to_js_err(&e))?;
+        experiments::jobs_tuned(exp, &extra(set)?, &optima(tuned)?).map_err(|e| to_js_err(&e))?;
     let outs: Vec<JsOutcome> =
         serde_wasm_bindgen::from_value(outcomes).map_err(|e| plain_err("outcomes", e))?;
     if outs.len() != jobs.len() {
@@ -96,8 +115,9 @@ pub fn experiment_report(
         .collect();
     let mut rep = experiments::summarise(exp, &jobs, &outs);
     if !(tuning.is_undefined() || tuning.is_null()) {
-        rep["tuning"] = serde_wasm_bindgen::from_value(tuning)
-            .map_err(|e| plain_err("tuning", format!("malformed tuning report: {e}")))?;
+        let reps: Vec<serde_json::Value> = serde_wasm_bindgen::from_value(tuning)
+            .map_err(|e| plain_err("tuning", format!("malformed tuning reports: {e}")))?;
+        experiments::attach_tunings(&mut rep, reps);
     }
     ser(&rep)
 }

@@ -24,6 +24,8 @@ struct Request {
     #[serde(default)]
     agents: Option<usize>,
     #[serde(default)]
+    initial_step: Option<f64>,
+    #[serde(default)]
     seed: Option<u64>,
 }
 
@@ -42,7 +44,7 @@ pub struct WebTuner {
 #[wasm_bindgen]
 impl WebTuner {
     /// `{plant, controller, scenario, set, method, params: ["KEY=LO:HI[:log]", …], objective,
-    /// iterations?, agents?, seed?}`; errors as `{field, message}`.
+    /// iterations?, agents?, initial_step?, seed?}`; errors as `{field, message}`.
     #[wasm_bindgen(constructor)]
     pub fn new(request: JsValue) -> Result<WebTuner, JsValue> {
         let r: Request = serde_wasm_bindgen::from_value(request)
@@ -61,6 +63,7 @@ impl WebTuner {
             objective: r.objective,
             iterations: r.iterations,
             agents: r.agents,
+            initial_step: r.initial_step,
             seed: r.seed.unwrap_or(1),
         })
         .map_err(|e| to_js_err(&e))?;

@@ -19,6 +19,7 @@ pub struct Args {
     pub objective: Option<String>,
     pub iterations: Option<usize>,
     pub agents: Option<usize>,
+    pub initial_step: Option<f64>,
     pub seed: Option<String>,
     pub duration: Option<String>,
     /// Arguments that are not options (an experiment id).
@@ -75,6 +76,12 @@ pub fn parse(cmd: &str, args: &[String], allowed: &[&str]) -> Result<Args, Confi
             "--threads" => a.threads = Some(count(flag, &v, 1)?),
             "--iterations" => a.iterations = Some(count(flag, &v, 1)?),
             "--agents" => a.agents = Some(count(flag, &v, 1)?),
+            "--initial-step" => {
+                a.initial_step =
+                    Some(v.trim().parse::<f64>().map_err(|_| {
+                        ConfigError::new(flag, format!("expected a number, got '{v}'"))
+                    })?)
+            }
             "--seed" => a.seed = Some(v),
             "--duration" => a.duration = Some(v),
             "--method" => a.method = Some(v),

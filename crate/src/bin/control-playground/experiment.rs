@@ -48,16 +48,23 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             };
             let exp = experiments::find(id)?;
             let threads = a.threads.unwrap_or_else(parallel::available);
-            // An experiment with a search runs it first; its optimum goes to the variants it
-            // applies to, and its report (convergence history) into the experiment's.
-            let mut tuning = None;
+            // An experiment with searches runs them first, in order; each optimum goes to the
+            // variants its search applies to, and each report (convergence history) into the
+            // experiment's.
+            let mut tunings = Vec::new();
             let mut tuned = Vec::new();
-            if let Some(req) = experiments::tune_request(exp, &a.set)? {
+            for (t, req) in exp
+                .tuning
+                .iter()
+                .zip(experiments::tune_requests(exp, &a.set)?)
+            {
                 let mut tuner = Tuner::new(req)?;
                 let objective = tuner.objective().clone();
                 tuner.run_with(|cfgs| parallel::map(cfgs, threads, |c| evaluate(c, &objective)));
-                tuned = tuner.space().assignments(&tuner.best().0);
-                tuning = Some(tuner.report());
+                tuned.push(tuner.space().assignments(&tuner.best().0));
+                let mut rep = tuner.report();
+                rep["label"] = t.label.into();
+                tunings.push(rep);
             }
             let jobs = experiments::jobs_tuned(exp, &a.set, &tuned)?;
             let results = parallel::map(&jobs, threads, |j| {
@@ -65,9 +72,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             });
             let outcomes = results.into_iter().collect::<Result<Vec<_>, _>>()?;
             let mut report = experiments::summarise(exp, &jobs, &outcomes);
-            if let Some(t) = tuning {
-                report["tuning"] = t;
-            }
+            experiments::attach_tunings(&mut report, tunings);
             Ok(if a.format.as_deref() == Some("csv") {
                 experiments::summary_csv(&report).trim_end().to_string()
             } else {

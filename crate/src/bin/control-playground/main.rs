@@ -11,7 +11,7 @@
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
 //!                         --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N]
-//!                         [--seed S] [--threads N] [--set key=value]...
+//!                         [--initial-step F] [--seed S] [--threads N] [--set key=value]...
 //!
 //! Errors print one line naming the offending id, key or value and exit with status 2.
 
@@ -35,7 +35,7 @@ const USAGE: &str = "usage:
   control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
-  control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--seed S] [--threads N] [--set key=value]...";
+  control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--initial-step F] [--seed S] [--threads N] [--set key=value]...";
 
 const RUN_OPTS: &[&str] = &["--plant", "--controller", "--scenario", "--set"];
 

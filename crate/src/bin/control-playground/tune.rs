@@ -21,6 +21,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             "--objective",
             "--iterations",
             "--agents",
+            "--initial-step",
             "--seed",
             "--threads",
         ],
@@ -47,6 +48,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
         objective: need(&a.objective, "--objective")?,
         iterations: a.iterations,
         agents: a.agents,
+        initial_step: a.initial_step,
         seed,
     })?;
     let threads = a.threads.unwrap_or_else(parallel::available);
