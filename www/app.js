@@ -564,7 +564,7 @@ let expStop = false;
 
 // One of an experiment's searches (paper 2's PSO over η, paper 4's Nelder–Mead over W on each
 // disturbed model): run on the pool, its convergence chart streamed into its own section.
-// Returns the tuner's report with the search's label, or null if stopped.
+// Returns the tuner's report, or null if stopped.
 function searchSection(i, t) {
   const sec = Object.assign(document.createElement('section'), { className: 'search' });
   const h = Object.assign(document.createElement('h4'), { textContent: t.label });
@@ -608,7 +608,6 @@ async function runExperimentSearch(e, i, treq) {
   if (rep.history.length) conv.draw(rep.history, total);
   const reached = rep.history.find((h) => h.best_cost === rep.best.cost);
   status.textContent = `${t.method.toUpperCase()} ${rep.status}: best cost ${num(rep.best.cost, 6)} (reached at iteration ${reached ? reached.iteration : '?'}) at ${Object.entries(rep.best.params).map(([k, v]) => `${k} = ${num(v, 6)}`).join(', ')} · ${rep.evaluations} runs in ${secs.toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''}`;
-  rep.label = t.label;
   return rep;
 }
 

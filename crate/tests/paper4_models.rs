@@ -145,12 +145,18 @@ fn every_model_closes_the_loop_on_the_step_sequence() {
     }
 }
 
-fn thesis_step(model: &str, extra: &[(&str, &str)]) -> control_playground::report::RunResult {
-    let mut cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
+/// The thesis's MPC as the paper-4 experiments run it (cost 4.1, |ΔP_D| ≤ 0.5 psi per step,
+/// no integrator) on `model`, for `scenario`.
+fn thesis_mpc(model: &str, scenario: &str) -> RunConfig {
+    RunConfig::new("soft-joint", "mpc-linear", scenario)
         .with("controller.cost", "thesis")
         .with("controller.slew_max", "0.5")
         .with("controller.ki", "0")
         .with("controller.model", model)
+}
+
+fn thesis_step(model: &str, extra: &[(&str, &str)]) -> control_playground::report::RunResult {
+    let mut cfg = thesis_mpc(model, "step")
         .with("scenario.size", "0.5235987755982988")
         .with("sim.duration", "3");
     for (k, v) in extra {
@@ -206,11 +212,7 @@ fn planar_model_overshoot_is_set_by_the_pressure_lag() {
 /// follows the targets' sum (2 P_S + M|θ_goal|) and the angle settles within the thesis's 2°.
 #[test]
 fn stiffness_pressure_follows_its_reference_while_the_angle_steps() {
-    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step-sequence")
-        .with("controller.cost", "thesis")
-        .with("controller.slew_max", "0.5")
-        .with("controller.ki", "0")
-        .with("controller.model", "torque")
+    let cfg = thesis_mpc("torque", "step-sequence")
         .with("scenario.from", "-0.5235987755982988")
         .with("scenario.to", "0.5235987755982988")
         .with("scenario.increment", "1.0471975511965976")
@@ -256,11 +258,7 @@ fn stiffness_pressure_follows_its_reference_while_the_angle_steps() {
 /// independent derivative of the dual-number one the controller reports.
 #[test]
 fn joint_stiffness_follows_the_stiffness_pressure() {
-    let cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
-        .with("controller.cost", "thesis")
-        .with("controller.slew_max", "0.5")
-        .with("controller.ki", "0")
-        .with("controller.model", "torque")
+    let cfg = thesis_mpc("torque", "step")
         .with("scenario.size", "0.2617993877991494")
         .with("sim.duration", "10")
         .with("controller.p_s_amplitude", "5")

@@ -749,8 +749,8 @@ impl MpcLinear {
             }
         }
         if thesis {
-            // Eq. (4.3) at the present goal and P_S, held over the horizon.
-            refs.sample(m.t, &mut self.r);
+            // Eq. (4.3) at the present goal (the loop's only sample, k = 0) and P_S, held over
+            // the horizon.
             let p_s = self.p.p_s
                 + self.p.p_s_amplitude
                     * (2.0 * std::f64::consts::PI * self.p.p_s_frequency * m.t).sin();

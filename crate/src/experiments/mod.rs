@@ -566,10 +566,13 @@ pub fn summarise(exp: &Experiment, jobs: &[Job], outcomes: &[Outcome]) -> Value 
     })
 }
 
-/// Put the searches' reports (each a tuner's report with its search's `label`) into the
-/// experiment's report: all under `tunings`, the first also under `tuning` (paper 2's single
-/// search, which scripts read as `tuning.best`).
-pub fn attach_tunings(report: &mut Value, tunings: Vec<Value>) {
+/// Put the searches' reports (tuners' reports, in search order) into the experiment's
+/// report, each with its search's `label`: all under `tunings`, the first also under `tuning`
+/// (paper 2's single search, which scripts read as `tuning.best`).
+pub fn attach_tunings(report: &mut Value, exp: &Experiment, mut tunings: Vec<Value>) {
+    for (rep, t) in tunings.iter_mut().zip(exp.tuning) {
+        rep["label"] = t.label.into();
+    }
     if let Some(first) = tunings.first() {
         report["tuning"] = first.clone();
         report["tunings"] = Value::Array(tunings);

@@ -14,12 +14,28 @@ pub fn experiments() -> Result<JsValue, JsValue> {
     ser(&experiments::catalog())
 }
 
-fn extra(set: JsValue) -> Result<Vec<(String, String)>, JsValue> {
-    if set.is_undefined() || set.is_null() {
-        return Ok(Vec::new());
+/// A JavaScript value as `T`, null or undefined as `T`'s empty value; a malformed one is an
+/// error naming `field` with what was `expected`.
+fn or_empty<T: serde::de::DeserializeOwned + Default>(
+    v: JsValue,
+    field: &str,
+    expected: &str,
+) -> Result<T, JsValue> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(T::default());
     }
-    serde_wasm_bindgen::from_value(set)
-        .map_err(|e| plain_err("set", format!("expected [[key, value], …]: {e}")))
+    serde_wasm_bindgen::from_value(v)
+        .map_err(|e| plain_err(field, format!("expected {expected}: {e}")))
+}
+
+/// Overrides: `[[key, value], …]`, or null for none.
+fn extra(set: JsValue) -> Result<Vec<(String, String)>, JsValue> {
+    or_empty(set, "set", "[[key, value], …]")
+}
+
+/// The searches' optima: one `[[key, value], …]` per search, or null for none.
+fn optima(tuned: JsValue) -> Result<Vec<Vec<(String, String)>>, JsValue> {
+    or_empty(tuned, "tuned", "one [[key, value], …] per search")
 }
 
 /// The searches experiment `id` runs before its variants, in order, as `WebTuner` requests
@@ -59,19 +75,6 @@ pub fn experiment_jobs(id: &str, set: JsValue, tuned: JsValue) -> Result<JsValue
         .collect::<Vec<_>>())
 }
 
-/// The searches' optima: `[[[key, value], …], …]`, or null for none.
-fn optima(tuned: JsValue) -> Result<Vec<Vec<(String, String)>>, JsValue> {
-    if tuned.is_undefined() || tuned.is_null() {
-        return Ok(Vec::new());
-    }
-    serde_wasm_bindgen::from_value(tuned).map_err(|e| {
-        plain_err(
-            "tuned",
-            format!("expected one [[key, value], …] per search: {e}"),
-        )
-    })
-}
-
 #[derive(Deserialize)]
 struct JsOutcome {
     metrics: Metrics,
@@ -82,8 +85,8 @@ struct JsOutcome {
 
 /// The report (the CLI's `experiment run` JSON) from the jobs' results in job order, each
 /// the `{metrics, params, status, inputs}` of `WebRun.finish()`; `tuned` as for
-/// [`experiment_jobs`], and `tuning` the searches' `WebTuner.report()`s with their labels
-/// (an array, or null), which the report carries as the CLI's does.
+/// [`experiment_jobs`], and `tuning` the searches' `WebTuner.report()`s in order (an array,
+/// or null), which the report carries with their labels as the CLI's does.
 #[wasm_bindgen]
 pub fn experiment_report(
     id: &str,
@@ -114,11 +117,8 @@ pub fn experiment_report(
         })
         .collect();
     let mut rep = experiments::summarise(exp, &jobs, &outs);
-    if !(tuning.is_undefined() || tuning.is_null()) {
-        let reps: Vec<serde_json::Value> = serde_wasm_bindgen::from_value(tuning)
-            .map_err(|e| plain_err("tuning", format!("malformed tuning reports: {e}")))?;
-        experiments::attach_tunings(&mut rep, reps);
-    }
+    let reps: Vec<serde_json::Value> = or_empty(tuning, "tuning", "the searches' reports")?;
+    experiments::attach_tunings(&mut rep, exp, reps);
     ser(&rep)
 }
 

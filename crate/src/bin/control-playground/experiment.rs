@@ -53,18 +53,12 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             // experiment's.
             let mut tunings = Vec::new();
             let mut tuned = Vec::new();
-            for (t, req) in exp
-                .tuning
-                .iter()
-                .zip(experiments::tune_requests(exp, &a.set)?)
-            {
+            for req in experiments::tune_requests(exp, &a.set)? {
                 let mut tuner = Tuner::new(req)?;
                 let objective = tuner.objective().clone();
                 tuner.run_with(|cfgs| parallel::map(cfgs, threads, |c| evaluate(c, &objective)));
                 tuned.push(tuner.space().assignments(&tuner.best().0));
-                let mut rep = tuner.report();
-                rep["label"] = t.label.into();
-                tunings.push(rep);
+                tunings.push(tuner.report());
             }
             let jobs = experiments::jobs_tuned(exp, &a.set, &tuned)?;
             let results = parallel::map(&jobs, threads, |j| {
@@ -72,7 +66,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             });
             let outcomes = results.into_iter().collect::<Result<Vec<_>, _>>()?;
             let mut report = experiments::summarise(exp, &jobs, &outcomes);
-            experiments::attach_tunings(&mut report, tunings);
+            experiments::attach_tunings(&mut report, exp, tunings);
             Ok(if a.format.as_deref() == Some("csv") {
                 experiments::summary_csv(&report).trim_end().to_string()
             } else {
