@@ -24,6 +24,10 @@ pub struct RunConfig {
     /// Overrides as (key, value) strings, applied in order.
     #[serde(default)]
     pub set: Vec<(String, String)>,
+    /// Trained weights for paper 4's `learned` model (`controller.model=learned`), as the CLI's
+    /// `train` writes them; without them the controller trains its own network.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learned: Option<crate::identify::learned::LearnedModel>,
 }
 
 /// Overrides sorted into namespaces (keys without prefix).
@@ -48,6 +52,7 @@ impl RunConfig {
             controller: controller.into(),
             scenario: scenario.into(),
             set: Vec::new(),
+            learned: None,
         }
     }
 
@@ -233,11 +238,21 @@ impl RunConfig {
         }))?;
         let spare = plant::build(&self.plant, &true_o)?;
         let scen = (scenario::entry(&self.scenario)?.build)(truth.as_ref(), spare, &r.scenario)?;
+        if let Some(net) = &self.learned {
+            net.check().map_err(|e| ConfigError::new("learned", e))?;
+            if self.controller != "mpc-linear" {
+                return Err(ConfigError::new(
+                    "learned",
+                    format!("weights for paper 4's learned model, which '{}' has no use for (only mpc-linear with controller.model=learned)", self.controller),
+                ));
+            }
+        }
         let ctx = ControlContext {
             model,
             period: sim.control_period,
             dt: sim.dt,
             model_overrides: model_o,
+            learned: self.learned.clone(),
         };
         let ctrl = control::build(&self.controller, ctx, &r.controller)?;
         Ok(Simulation::new(truth, ctrl, scen, sim))

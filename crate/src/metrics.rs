@@ -5,7 +5,8 @@
 //!   the excursion for upward steps; we take the excursion in the step's direction so downward
 //!   steps and negative angles are measured the same way;
 //! - rise time (eq. 6.3–6.4): T[id95%] − T[id5%], each the sample closest to θ0 + n% θ_step,
-//!   searched only up to the peak so later oscillations through 95 % are not caught;
+//!   id95% searched only up to the peak so later oscillations through 95 % are not caught,
+//!   id5% only up to id95% (a limit cycle's swing back through 5 % made it negative);
 //! - settling time (eq. 6.5): θ_ss is the mean of the last 50 samples before the next step;
 //!   walking back from there, the first sample outside θ_ss ± 2.5 % |θ_step| ends the search
 //!   and the next sample is id_ss; T_set = T[id_ss] − T[id_start];
@@ -217,13 +218,16 @@ pub fn step_metrics(
     } else {
         0.0
     };
-    let closest = |frac: f64| {
+    let closest = |frac: f64, last: usize| {
         let target = theta0 + frac * step;
-        (i0..=ipk)
+        (i0..=last)
             .min_by(|&a, &b| (y[a] - target).abs().total_cmp(&(y[b] - target).abs()))
             .unwrap()
     };
-    let rise_time = t[closest(0.95)] - t[closest(0.05)];
+    // The 5 % sample is sought before the 95 % one: a response that swings back through 5 %
+    // on its way to the peak would otherwise give a negative rise time.
+    let i95 = closest(0.95, ipk);
+    let rise_time = t[i95] - t[closest(0.05, i95)];
     let n_ss = 50.min(i_end - i0 + 1);
     let ss = y[i_end + 1 - n_ss..=i_end].iter().sum::<f64>() / n_ss as f64;
     let band = 0.025 * step.abs();
@@ -505,6 +509,30 @@ mod tests {
             m.rise_time
         );
         assert_eq!(m.oscillations, 0);
+    }
+
+    #[test]
+    fn a_swing_back_through_five_percent_does_not_make_the_rise_negative() {
+        // Up through 95 % (y = t + 0.0005, nearest samples 5·10⁻⁴ from 5 % and 95 %), a drop to
+        // 0.3 and a slow swing back through 5 % (a sample within 1.5·10⁻⁴ of it), then a jump
+        // to the 1.5 peak: over the whole rise the sample nearest 5 % is on the swing back,
+        // after the pass through 95 %. The rise is the first pass: 0.90 s.
+        let ts = 1e-3;
+        let t: Vec<f64> = (0..5000).map(|k| k as f64 * ts).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| match t {
+                0.0 => 0.0,
+                t if t < 1.0 => t + 0.0005,
+                t if t < 2.0 => 0.3 - 0.3 * (t - 1.0),
+                _ => 1.5,
+            })
+            .collect();
+        let rate = vec![0.0; t.len()];
+        let goal = vec![1.0; t.len()];
+        let m = step_metrics(&t, &y, &goal, &rate, 0, t.len() - 1, ts, 0.1).unwrap();
+        assert!((m.rise_time - 0.90).abs() < 2.0 * ts, "{}", m.rise_time);
+        assert!((m.overshoot_pct - 50.0).abs() < 0.1);
     }
 
     #[test]

@@ -44,7 +44,7 @@ fn without_solve_times(mut v: serde_json::Value) -> serde_json::Value {
 
 #[wasm_bindgen_test]
 fn runs_and_matches_the_native_build_bit_for_bit() {
-    // The native CLI's output for this run, written by crate/tests/cli.rs
+    // The native CLI's output for this run, written by crate/tests/native/cli.rs
     // (`native_reference_run_for_the_wasm_comparison`), which `cargo xtask test` runs first.
     let path = concat!(env!("CARGO_TARGET_TMPDIR"), "/../../tmp/native-pendulum-lqr.json");
     let native = read_file_sync(path, "utf8").unwrap_or_else(|_| {

@@ -22,6 +22,15 @@ fn root() -> PathBuf {
 fn cargo() -> Command {
     let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     c.current_dir(root());
+    // A checkout that has never built (CI's clean clone) has no incremental cache to reuse,
+    // and writing one costs: the library builds in 24.0 s without, 32.6 s with (test profile,
+    // this 2-core machine). A checkout that has built keeps its incremental builds; an
+    // explicit CARGO_INCREMENTAL wins.
+    if std::env::var_os("CARGO_INCREMENTAL").is_none()
+        && !root().join("target/debug/incremental").exists()
+    {
+        c.env("CARGO_INCREMENTAL", "0");
+    }
     c
 }
 
@@ -64,7 +73,7 @@ const FUZZ_FIGURES: [&str; 3] = [
     "target/wasm32-unknown-unknown/tmp/fuzz-wasm.json",
 ];
 
-/// The robustness suites' figures (crate/tests/fuzz.rs, crate/tests/wasm_node.rs write
+/// The robustness suites' figures (crate/tests/native/fuzz.rs, crate/tests/wasm_node.rs write
 /// them), one line each and their total, so a CI log shows how much was tried.
 fn print_fuzz() {
     let mut total = 0;
@@ -418,7 +427,10 @@ pub fn serve_dir(dir: &Path, addr: &str) {
         std::thread::spawn(move || {
             if let Err(e) = serve_connection(stream, &dir, log, t0) {
                 if log {
-                    eprintln!("serve {:>9.3} s connection error: {e}", t0.elapsed().as_secs_f64());
+                    eprintln!(
+                        "serve {:>9.3} s connection error: {e}",
+                        t0.elapsed().as_secs_f64()
+                    );
                 }
             }
         });
@@ -453,7 +465,10 @@ fn serve_connection(
     let mut first = text.lines().next().unwrap_or("").split_whitespace();
     let (method, target) = (first.next().unwrap_or(""), first.next().unwrap_or("/"));
     if log {
-        eprintln!("serve {:>9.3} s {method} {target}", t0.elapsed().as_secs_f64());
+        eprintln!(
+            "serve {:>9.3} s {method} {target}",
+            t0.elapsed().as_secs_f64()
+        );
     }
     let url = target.split('?').next().unwrap_or("/");
     let rel = url.trim_start_matches('/');

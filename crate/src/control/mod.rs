@@ -208,6 +208,9 @@ pub struct ControlContext {
     /// The overrides `model` was built from, for controllers that need another copy of it
     /// (the two stages of `two-stage-mpc` each own one).
     pub model_overrides: Vec<(String, String)>,
+    /// A trained network for paper 4's `learned` model (weights loaded by the user); without
+    /// one, a controller that needs it trains its own.
+    pub learned: Option<crate::identify::learned::LearnedModel>,
 }
 
 impl ControlContext {

@@ -35,6 +35,7 @@
 use super::mpc_cost::{integrator_increment, CostKind, RowTarget, StageCost};
 use super::soft_models::{self, Disturbance, ModelKind, SoftModel};
 use super::{ControlContext, Controller, Measurement, SolveStats};
+use crate::identify::learned::{EpochLoss, LearnedModel, TrainSettings, Trainer};
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
 use crate::sim::{RefSample, Reference};
@@ -188,6 +189,17 @@ crate::params! {
         model_k_d: f64 = 1.0, "", [1e-3, 1e3];
         /// Factor on the identified model's stiffness K_s (section 6.3: 1.5 in set 2).
         model_k_s: f64 = 1.0, "", [1e-3, 1e3];
+        /// The learned model's hidden layers (paper 4 section 3.4 used 4 of 200 nodes; 2 of
+        /// 16 train in about a second and fit this joint as well: identify::learned).
+        nn_layers: usize = 2, "", [1, 4];
+        /// Nodes per hidden layer of the learned model.
+        nn_hidden: usize = 16, "", [2, 64];
+        /// Most training epochs (Adam; training stops earlier once 25 epochs bring no better
+        /// validation error).
+        nn_epochs: usize = 300, "", [1, 5000];
+        /// Seconds of randomised pressure steps the learned model is trained on (3.6 s of
+        /// data per 100 network samples; 240 s gives ~7 000).
+        nn_data: f64 = 240.0, "s", [10.0, 3600.0];
     }
 }
 
@@ -1108,12 +1120,64 @@ impl Controller for MpcLinear {
     }
 }
 
+/// Section 3.4's network for the joint `bench`, trained as `p` says; `progress` sees every
+/// epoch and stops training by returning false.
+pub fn learned_model(
+    bench: &dyn Plant,
+    p: &MpcLinearParams,
+    mut progress: impl FnMut(&EpochLoss) -> bool,
+) -> Result<(LearnedModel, Vec<EpochLoss>), ConfigError> {
+    let mut t = learned_trainer(bench, p)?;
+    while !t.finished() {
+        if !progress(&t.epoch()) {
+            break;
+        }
+    }
+    Ok((t.model(), t.curve.clone()))
+}
+
+/// A trainer for section 3.4's network on `bench`'s data, for callers that step it themselves
+/// (the page's worker).
+pub fn learned_trainer(bench: &dyn Plant, p: &MpcLinearParams) -> Result<Trainer, ConfigError> {
+    let data = soft_models::learning_data(bench, p.nn_data, p.id_noise, p.id_seed)?;
+    let s = TrainSettings {
+        hidden: p.nn_hidden,
+        layers: p.nn_layers,
+        max_epochs: p.nn_epochs,
+        seed: p.id_seed,
+        ..TrainSettings::default()
+    };
+    Trainer::new(&data, s).map_err(|e| ConfigError::new("controller.nn_data", e))
+}
+
+/// The trainer [`build`] would use for `cfg`'s `learned` model: the bench is the controller's
+/// model of the plant (`plant.*` and `model.*` keys), the settings its `controller.nn_*` and
+/// `controller.id_*` keys. For the CLI's `train` and the page's training panel.
+pub fn learned_trainer_for(cfg: &crate::config::RunConfig) -> Result<Trainer, ConfigError> {
+    let cfg = crate::config::RunConfig {
+        controller: "mpc-linear".into(),
+        ..cfg.clone()
+    };
+    let r = cfg.resolve()?;
+    let model_o: Vec<_> = r.plant.iter().chain(&r.model).cloned().collect();
+    let bench = crate::plant::build(&cfg.plant, &model_o)?;
+    let p = MpcLinearParams::from_overrides("controller", &r.controller)?;
+    learned_trainer(bench.as_ref(), &p)
+}
+
 pub fn build(
-    ctx: ControlContext,
+    mut ctx: ControlContext,
     o: &[(String, String)],
 ) -> Result<Box<dyn Controller>, ConfigError> {
     let p = MpcLinearParams::from_overrides("controller", o)?;
     let plant_info = &ctx.model.info().clone();
+    if ctx.learned.is_some() && p.model != ModelKind::Learned {
+        return Err(ConfigError::new(
+            "controller.model",
+            "learned weights were given: set controller.model=learned to use them",
+        ));
+    }
+
     // Paper 4's identified models: the bench experiments run on the controller's copy of the
     // plant, and the MPC works on the model's own states of the measurement.
     let (model, state_map, identified, joint_copy): (Box<dyn Plant>, _, _, _) = if p.model
@@ -1127,14 +1191,20 @@ pub fn build(
         if let Some((k, _)) = factors.iter().find(|(_, v)| *v != 1.0) {
             return Err(ConfigError::new(
                 *k,
-                "disturbs an identified model; set controller.model to impedance2, impedance4 or torque",
+                "disturbs an identified model; set controller.model to impedance2, impedance4, torque or learned",
             ));
         }
         (ctx.model, None, None, None)
     } else {
         let (lo, hi) = ctx.model.input_limits();
-        let id =
+        let mut id =
             soft_models::identify_joint(ctx.model.as_ref(), p.map_grid, p.id_noise, p.id_seed)?;
+        if p.model == ModelKind::Learned {
+            id.learned = Some(match ctx.learned.take() {
+                Some(net) => net,
+                None => learned_model(ctx.model.as_ref(), &p, |_| true)?.0,
+            });
+        }
         let dist = Disturbance {
             inertia: p.model_inertia,
             k_d: p.model_k_d,

@@ -16,6 +16,12 @@
 //! - `torque` — eqs. (3.14)–(3.18): x = [θ, θ̇, P0, P1], I θ̈ + K_d θ̇ = β0 P0 − β1 P1 − K_s(θ) θ
 //!   with eq. (3.15)'s stiffening (its max rounded by a softplus over 1°, so it has a
 //!   derivative), Ṗ = −aP + bP_D.
+//! - `learned` — section 3.4, eqs. (3.28)–(3.30): the planar model with the map replaced by the
+//!   rest angle θ*(P0, P1) of a neural network of θ[k+1] trained on randomised pressure steps
+//!   (see [`crate::identify::learned`], which says why θ*'s slope and not the one-step
+//!   gradient of eq. (3.27) is what eq. (3.29) needs): I θ̈ + K_d θ̇ = K_s (θ*((b/a)P_D) −
+//!   θ*(P)), so its tangent plane at the operating point has the network's slopes, exact by
+//!   dual numbers.
 //!
 //! Identified quantities: a, b (pressure steps); the map (drain/fill grid); β0, β1, K_sm, m
 //! (load-cell rig); I, K_d and the stiffness at mid-range pressures K_sm + ΔK (driven link
@@ -30,7 +36,12 @@
 //! reference.
 
 use crate::identify::{
-    self, link::LinkModel, pressure::PressureModel, steady_map::SmoothMap, torque::TorqueModel,
+    self,
+    learned::{Dataset, LearnedModel},
+    link::LinkModel,
+    pressure::PressureModel,
+    steady_map::SmoothMap,
+    torque::TorqueModel,
     Noise, Rig,
 };
 use crate::params::ConfigError;
@@ -48,6 +59,8 @@ crate::choice! {
         Impedance4 = "impedance4",
         /// Paper 4's torque model, eqs. (3.14)–(3.18).
         Torque = "torque",
+        /// Paper 4's neural-network model, section 3.4 (the planar form with a learned map).
+        Learned = "learned",
     }
 }
 
@@ -58,6 +71,36 @@ pub struct Identification {
     pub map: SmoothMap,
     pub torque: TorqueModel,
     pub link: LinkModel,
+    /// Section 3.4's network (only for the `learned` model: training takes a second).
+    pub learned: Option<LearnedModel>,
+}
+
+/// The bench sensors' default noise × `scale`.
+fn scaled_noise(scale: f64) -> Noise {
+    let d = Noise::default();
+    Noise {
+        theta: d.theta * scale,
+        pressure: d.pressure * scale,
+        torque: d.torque * scale,
+    }
+}
+
+/// Section 3.4's training data: `secs` of randomised pressure steps on `bench` (a rig of its
+/// own, seeded from `seed`, with `noise_scale` × the default sensors).
+pub fn learning_data(
+    bench: &dyn Plant,
+    secs: f64,
+    noise_scale: f64,
+    seed: u64,
+) -> Result<Dataset, ConfigError> {
+    // Another stream than the identification rig's, so the two experiments' noise differs.
+    let mut rig = Rig::new(
+        bench,
+        1.0 / 300.0,
+        scaled_noise(noise_scale),
+        seed ^ 0x5EC3_4000,
+    )?;
+    Ok(identify::learned::collect(&mut rig, secs, seed))
 }
 
 /// Run the four bench experiments on `bench` (seeded; `noise_scale` × the default sensors).
@@ -67,13 +110,7 @@ pub fn identify_joint(
     noise_scale: f64,
     seed: u64,
 ) -> Result<Identification, ConfigError> {
-    let d = Noise::default();
-    let noise = Noise {
-        theta: d.theta * noise_scale,
-        pressure: d.pressure * noise_scale,
-        torque: d.torque * noise_scale,
-    };
-    let mut rig = Rig::new(bench, 1.0 / 300.0, noise, seed)?;
+    let mut rig = Rig::new(bench, 1.0 / 300.0, scaled_noise(noise_scale), seed)?;
     let fail =
         |what: &str| ConfigError::new("controller.model", format!("identification failed: {what}"));
     let pressure = identify::pressure::identify(&mut rig).ok_or_else(|| {
@@ -91,6 +128,7 @@ pub fn identify_joint(
         map,
         torque,
         link,
+        learned: None,
     })
 }
 
@@ -146,7 +184,7 @@ impl SoftModel {
         id.link.stiffness_correction *= dist.k_s;
         let states = match kind {
             ModelKind::Impedance2 => vec![angle("theta"), rate("theta_dot")],
-            ModelKind::Impedance4 | ModelKind::Torque => {
+            ModelKind::Impedance4 | ModelKind::Torque | ModelKind::Learned => {
                 vec![
                     angle("theta"),
                     rate("theta_dot"),
@@ -182,6 +220,19 @@ impl SoftModel {
         let p_ss = mid * id.pressure.b / id.pressure.a;
         let theta_op = match kind {
             ModelKind::Torque => (id.torque.beta0 - id.torque.beta1) * p_ss / id.torque.k_sm,
+            ModelKind::Learned => {
+                let net = id.learned.as_ref().ok_or_else(|| {
+                    ConfigError::new("controller.model", "the learned model has no network")
+                })?;
+                let s = net.steady_state(p_ss, p_ss, id.pressure.a / id.pressure.b);
+                if !s.found {
+                    return Err(ConfigError::new(
+                        "controller.model",
+                        format!("the learned network has no rest angle at mid-range pressures ({p_ss:.1} psi): retrain it (more data or epochs)"),
+                    ));
+                }
+                s.theta
+            }
             _ => id.map.eval(mid, mid),
         };
         let x_op = if nx == 2 {
@@ -217,6 +268,12 @@ impl SoftModel {
             ModelKind::Impedance4 => {
                 (self.id.map.eval(u[0], u[1]) - self.id.map.eval(x[2], x[3])) * self.k_s
             }
+            ModelKind::Learned => {
+                let net = self.id.learned.as_ref().expect("checked in new");
+                let r = self.id.pressure.a / self.id.pressure.b;
+                let held = net.steady_angle(u[0] / r, u[1] / r, r);
+                (held - net.steady_angle(x[2], x[3], r)) * self.k_s
+            }
             _ => {
                 x[2] * self.id.torque.beta0
                     - x[3] * self.id.torque.beta1
@@ -244,7 +301,19 @@ impl SoftModel {
     /// The model's JSON for the run's controller info: what was identified.
     pub fn to_json(&self) -> serde_json::Value {
         let (t, l, p) = (&self.id.torque, &self.id.link, &self.id.pressure);
+        let learned = self.id.learned.as_ref().map(|net| {
+            let (x, u) = (&self.x_op, &self.u_op);
+            let s = net.steady_state(x[2], x[3], p.a / p.b);
+            serde_json::json!({
+                "layers": net.net.sizes,
+                "period": net.period,
+                "rest_angle": s.theta,
+                "slope": s.gradient,
+                "one_step_gradient": net.one_step_gradient(&[0.0, x[0], x[2], x[3], u[0], u[1]]),
+            })
+        });
         serde_json::json!({
+            "learned": learned,
             "kind": self.kind.as_str(),
             "pressure": {"a": p.a, "b": p.b},
             "torque": {"beta0": t.beta0, "beta1": t.beta1, "k_sm": t.k_sm, "m": t.m},

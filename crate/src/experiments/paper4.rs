@@ -89,7 +89,12 @@ straight into the angular acceleration (K_s α (P_D − P)), while in the joint 
 which lags P_D by 1/a = 125 ms — longer than the 67 ms horizon. The planar model therefore believes it can stop \
 the link at once by reversing P_D; its plans are bang-bang and the joint cycles. Its steady state is also a family \
 (θ enters no derivative), held only by the low-weight targets. The torque model, whose torque follows P, tracks. \
-The 'learned' variant (section 3.4) is not built yet.",
+The 'learned' variant (section 3.4) trains a 6-16-16-1 sigmoid network of θ[k+1] on 240 s of randomised pressure \
+steps (identify::learned; about a second) and puts the slope of the network's own rest-angle map into the planar \
+form (3.28)–(3.30) — the slope, not the one-step gradient of eq. (3.27), which is ten to thousands of times smaller. \
+That slope matches the joint's within 10 %, yet the variant cycles like the planar one: it shares eq. (3.29)'s \
+structure, so the map was never the problem. With valves ten times faster (plant.a = plant.b = 80) it tracks \
+(19 % overshoot, 0.47 s settling — the thesis's DNN: 18.2 %, 1.19 s).",
     set: THESIS_MPC,
     variants: &[
         Variant { label: "2-state", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
@@ -98,6 +103,8 @@ The 'learned' variant (section 3.4) is not built yet.",
             set: &[("controller.model", "impedance4")], seeds: &[] },
         Variant { label: "torque", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
             set: &[("controller.model", "torque"), ("controller.ki", "5"), ("controller.kes", "0.02")], seeds: &[] },
+        Variant { label: "learned", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
+            set: &[("controller.model", "learned")], seeds: &[] },
         Variant { label: "simulated-joint Jacobian", plant: "soft-joint", controller: "mpc-linear", scenario: "step-sequence",
             set: &[("controller.model", "plant")], seeds: &[] },
     ],
@@ -112,6 +119,9 @@ The 'learned' variant (section 3.4) is not built yet.",
         pv("torque", "rise", 1.320, "Table 4.2"),
         pv("torque", "settling", 2.284, "Table 4.2"),
         pv("torque", "overshoot", 2.610, "Table 4.2"),
+        pv("learned", "rise", 0.376, "Table 4.4"),
+        pv("learned", "settling", 1.188, "Table 4.4"),
+        pv("learned", "overshoot", 18.174, "Table 4.4"),
     ],
     charts: &[ChartKind::Signals],
     bars: &[Bars { column: "overshoot", line: None }, Bars { column: "settling", line: None }],

@@ -13,13 +13,17 @@
 //! - [`torque`]: eq. (3.14)–(3.15)'s β0, β1, K_sm, m from the clamped-link load-cell rig
 //!   (Figs. 3.5–3.6);
 //! - [`link`]: the link's natural frequency and damping from a ring-down, hence I and K_d
-//!   given the identified stiffness (eq. 3.5).
+//!   given the identified stiffness (eq. 3.5);
+//! - [`learned`]: section 3.4's neural network of θ[k+1] from randomised pressure steps
+//!   (the network itself, and Adam, in [`mlp`]), and the steady-state map slope it implies.
 //!
 //! Sensors (ours; the thesis does not state its sensors' noise): angle ±[`Noise::theta`]
 //! (std), pressures ±[`Noise::pressure`], load cell ±[`Noise::torque`], each Gaussian from one
 //! seeded generator, so an identification is the same on every run and platform.
 
+pub mod learned;
 pub mod link;
+pub mod mlp;
 pub mod pressure;
 pub mod steady_map;
 pub mod torque;
@@ -193,11 +197,17 @@ impl<'a> Rig<'a> {
                 pd1: self.u[self.layout.pd1],
             };
             out.push(s);
-            self.rk
-                .step(self.plant, &mut self.x, &self.u, &self.d, self.h);
-            if let Some(th) = self.clamp {
-                self.x[self.layout.theta] = th;
-                self.x[self.layout.theta_dot] = 0.0;
+            // RK4 sub-steps of at most 1 ms, as the runner's default `sim.dt`: at the 3.3 ms
+            // sample period the joint's Dahl hysteresis state goes unstable once the link
+            // moves fast (10 rad/s with 80 /s valves).
+            let m = (self.h / 1e-3).ceil().max(1.0) as usize;
+            for _ in 0..m {
+                self.rk
+                    .step(self.plant, &mut self.x, &self.u, &self.d, self.h / m as f64);
+                if let Some(th) = self.clamp {
+                    self.x[self.layout.theta] = th;
+                    self.x[self.layout.theta_dot] = 0.0;
+                }
             }
             self.t += self.h;
         }

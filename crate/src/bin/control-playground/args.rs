@@ -22,6 +22,8 @@ pub struct Args {
     pub initial_step: Option<f64>,
     pub seed: Option<String>,
     pub duration: Option<String>,
+    /// A weights file for paper 4's learned model (`run --weights`).
+    pub weights: Option<String>,
     /// Arguments that are not options (an experiment id).
     pub positional: Vec<String>,
 }
@@ -84,6 +86,7 @@ pub fn parse(cmd: &str, args: &[String], allowed: &[&str]) -> Result<Args, Confi
             }
             "--seed" => a.seed = Some(v),
             "--duration" => a.duration = Some(v),
+            "--weights" => a.weights = Some(v),
             "--method" => a.method = Some(v),
             "--param" => a.params.push(v),
             "--objective" => a.objective = Some(v),

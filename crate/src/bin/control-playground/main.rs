@@ -2,13 +2,14 @@
 //!
 //! control-playground list
 //! control-playground run --plant ID --controller ID --scenario ID [--set key=value]...
-//!                        [--seed N] [--duration S] [--format json|csv]
+//!                        [--seed N] [--duration S] [--format json|csv] [--weights FILE]
 //! control-playground linearize --plant ID [--set key=value]... [--set x=.. --set u=..]
 //! control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
 //! control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
 //! control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
 //! control-playground experiment list
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
+//! control-playground train --plant soft-joint [--set key=value]...   (weights JSON on stdout)
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
 //!                         --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N]
 //!                         [--initial-step F] [--seed S] [--threads N] [--set key=value]...
@@ -28,13 +29,14 @@ use std::io::Write;
 
 const USAGE: &str = "usage:
   control-playground list
-  control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv]
+  control-playground run --plant ID --controller ID --scenario ID [--set key=value]... [--seed N] [--duration S] [--format json|csv] [--weights FILE]
   control-playground linearize --plant ID [--set key=value]... [--set x=v1,v2,.. --set u=v1,..]
   control-playground export-qp --plant ID --controller mpc-linear|nmpc-sl --scenario ID --step K [--set key=value]...
   control-playground export-ocp --plant ID --controller ilqg-mpc|two-stage-mpc --scenario ID --step K [--set key=value]...
   control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
+  control-playground train --plant soft-joint [--set key=value]... [--scenario ID]   (paper 4's learned model; weights JSON on stdout, progress on stderr)
   control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--initial-step F] [--seed S] [--threads N] [--set key=value]...";
 
 const RUN_OPTS: &[&str] = &["--plant", "--controller", "--scenario", "--set"];
@@ -49,12 +51,75 @@ fn run_config(a: &Args) -> Result<RunConfig, ConfigError> {
     if let Some(d) = &a.duration {
         set.push(("sim.duration".into(), d.clone()));
     }
+    let learned = match &a.weights {
+        Some(path) => Some(read_weights(path)?),
+        None => None,
+    };
     Ok(RunConfig {
         plant: need(&a.plant, "--plant")?,
         controller: need(&a.controller, "--controller")?,
         scenario: need(&a.scenario, "--scenario")?,
         set,
+        learned,
     })
+}
+
+/// The network in a weights file `train` wrote (its `learned` member).
+fn read_weights(
+    path: &str,
+) -> Result<control_playground::identify::learned::LearnedModel, ConfigError> {
+    let bad = |e: String| ConfigError::new("--weights", e);
+    let text =
+        std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read '{path}': {e}")))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad(format!("'{path}' is not JSON: {e}")))?;
+    let net = v.get("learned").cloned().unwrap_or(v);
+    let net: control_playground::identify::learned::LearnedModel = serde_json::from_value(net)
+        .map_err(|e| bad(format!("'{path}' holds no learned model ({e})")))?;
+    net.check().map_err(bad)?;
+    Ok(net)
+}
+
+/// `train`: section 3.4's network for the joint, as `mpc-linear` with
+/// `controller.model=learned` would train it; progress every 10 epochs on stderr.
+fn train(tail: &[String]) -> Result<String, ConfigError> {
+    let rest = parse("train", tail, &["--plant", "--set", "--scenario"])?;
+    no_positional(&rest, "train")?;
+    let cfg = RunConfig {
+        plant: need(&rest.plant, "--plant")?,
+        controller: "mpc-linear".into(),
+        scenario: rest.scenario.clone().unwrap_or_else(|| "regulate".into()),
+        set: rest.set.clone(),
+        learned: None,
+    };
+    let mut t = control_playground::control::mpc_linear::learned_trainer_for(&cfg)?;
+    let mut err = std::io::stderr().lock();
+    while !t.finished() {
+        let e = t.epoch();
+        if e.epoch % 10 == 0 || t.finished() {
+            let _ = writeln!(
+                err,
+                "epoch {}: training MSE {:.3e} rad², validation MSE {:.3e} rad²",
+                e.epoch, e.train_mse, e.validation_mse
+            );
+        }
+    }
+    let net = t.model();
+    let best = t
+        .curve
+        .iter()
+        .min_by(|a, b| a.validation_mse.total_cmp(&b.validation_mse))
+        .copied();
+    Ok(serde_json::json!({
+        "learned": net,
+        "training": {
+            "epochs": t.curve.len(),
+            "best_epoch": best.map(|b| b.epoch),
+            "validation_mse": best.map(|b| b.validation_mse),
+            "curve": t.curve,
+        },
+    })
+    .to_string())
 }
 
 fn no_positional(a: &Args, cmd: &str) -> Result<(), ConfigError> {
@@ -121,7 +186,11 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable"))
         }
         "run" => {
-            let rest = parse(cmd, tail, &opts(&["--seed", "--duration", "--format"]))?;
+            let rest = parse(
+                cmd,
+                tail,
+                &opts(&["--seed", "--duration", "--format", "--weights"]),
+            )?;
             no_positional(&rest, cmd)?;
             let cfg = run_config(&rest)?;
             let r = report::run(cfg)?;
@@ -229,6 +298,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
                 controller: need(&rest.controller, "--controller")?,
                 scenario: rest.scenario.clone().unwrap_or_else(|| "regulate".into()),
                 set: rest.set.clone(),
+                learned: None,
             };
             let sim = cfg.build()?;
             let d = sim.controller().design().ok_or_else(|| {
@@ -244,6 +314,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
         }
         "experiment" => experiment::command(tail),
         "tune" => tune::command(tail),
+        "train" => train(tail),
         "help" | "--help" | "-h" => Ok(USAGE.to_string()),
         other => Err(ConfigError::new(
             "command",

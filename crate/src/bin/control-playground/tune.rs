@@ -34,6 +34,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
         controller: need(&a.controller, "--controller")?,
         scenario: need(&a.scenario, "--scenario")?,
         set: a.set.clone(),
+        learned: None,
     };
     let method = Method::parse(&need(&a.method, "--method")?)
         .map_err(|m| ConfigError::new("--method", m))?;

@@ -4,18 +4,25 @@
 //! what was identified, and the closed loop on the step sequence.
 
 use control_playground::config::RunConfig;
-use control_playground::control::mpc_linear::{discretize, Discretization};
+use control_playground::control::mpc_linear::{
+    discretize, learned_model, Discretization, MpcLinearParams,
+};
 use control_playground::control::soft_models::{
     identify_joint, state_map, Disturbance, ModelKind, SoftModel,
 };
 use control_playground::control::{design_linearization, linearization_at};
+use control_playground::params::Params;
 use control_playground::plant::{self, Plant};
 use control_playground::report::run;
 
 fn model(kind: ModelKind) -> SoftModel {
     let joint = plant::build("soft-joint", &[]).unwrap();
     let (lo, hi) = joint.input_limits();
-    let id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
+    let mut id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
+    if kind == ModelKind::Learned {
+        let p = MpcLinearParams::from_overrides("controller", &[]).unwrap();
+        id.learned = Some(learned_model(joint.as_ref(), &p, |_| true).unwrap().0);
+    }
     SoftModel::new(kind, id, lo, hi, Disturbance::default()).unwrap()
 }
 
@@ -26,16 +33,18 @@ fn tustin_exactly_where_a_is_singular() {
         (ModelKind::Impedance2, Discretization::ZeroOrderHold),
         (ModelKind::Impedance4, Discretization::Bilinear),
         (ModelKind::Torque, Discretization::ZeroOrderHold),
+        (ModelKind::Learned, Discretization::Bilinear),
     ] {
         let m = model(kind);
         let (a, b) = design_linearization(&m, 0.0);
         let (ad, bd, how) = discretize(kind, &a, &b, t).unwrap();
         assert_eq!(how, want, "{kind:?}");
-        // Eq. (3.11)'s A has no θ column: the planar model's A is singular, the others not.
+        // Eq. (3.11)'s A has no θ column: the planar models' A (eqs. 3.11, 3.29) is
+        // singular, the others not.
         let theta_col = a.column(0).norm();
         assert_eq!(
             theta_col == 0.0,
-            kind == ModelKind::Impedance4,
+            matches!(kind, ModelKind::Impedance4 | ModelKind::Learned),
             "{kind:?}: A = {a}"
         );
         // And the result is the transform it claims: Tustin satisfies
@@ -205,6 +214,25 @@ fn planar_model_overshoot_is_set_by_the_pressure_lag() {
         "torque model: {} %, settles in {} s",
         tm.overshoot_pct,
         tm.settling_time
+    );
+}
+
+/// Section 3.4's learned model (Table 4.4): its map's slope matches the joint's
+/// (identify::learned's tests), yet it cycles like the planar model — it shares eq. (3.29)'s
+/// structure, P_D straight into θ̈ — and tracks once the valves are fast (a = b = 80 /s,
+/// the network retrained on that joint), as the planar model does.
+#[test]
+fn learned_model_shares_the_planar_structure_and_its_pressure_lag() {
+    let slow = overshoot(&thesis_step("learned", &[]));
+    let fast = thesis_step("learned", &[("plant.a", "80"), ("plant.b", "80")]);
+    let two = overshoot(&thesis_step("impedance2", &[]));
+    let fm = fast.metrics.outputs[0].mean_step.as_ref().unwrap();
+    assert!(slow > 2.0 * two, "learned {slow} % vs 2-state {two} %");
+    assert!(
+        fm.overshoot_pct < 0.4 * slow && fm.settling_time < 1.5,
+        "learned with fast valves: {} %, settles in {} s (slow valves {slow} %)",
+        fm.overshoot_pct,
+        fm.settling_time
     );
 }
 

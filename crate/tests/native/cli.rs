@@ -784,6 +784,111 @@ fn tune_errors_name_the_option() {
     }
 }
 
+/// Paper 4 section 3.4: `train` prints the network it trained (progress on stderr), and a run
+/// given those weights is the run that trains the same network itself, bit for bit.
+#[test]
+fn train_writes_weights_that_run_reads_back_exactly() {
+    let small = [
+        "--set",
+        "controller.nn_data=40",
+        "--set",
+        "controller.nn_epochs=6",
+    ];
+    let mut args = vec!["train", "--plant", "soft-joint"];
+    args.extend(small);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("epoch 6: training MSE"), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let curve = v["training"]["curve"].as_array().unwrap();
+    assert_eq!(curve.len(), 6);
+    // Adam lowers the validation error from the first epoch to the best.
+    let first = curve[0]["validation_mse"].as_f64().unwrap();
+    assert!(v["training"]["validation_mse"].as_f64().unwrap() < first);
+    assert_eq!(
+        v["learned"]["net"]["sizes"],
+        serde_json::json!([6, 16, 16, 1])
+    );
+    let dir = std::env::temp_dir().join(format!("cp-weights-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("w.json");
+    std::fs::write(&file, &out).unwrap();
+    let path = file.to_str().unwrap();
+    let base = [
+        "run",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "mpc-linear",
+        "--scenario",
+        "step",
+        "--duration",
+        "0.5",
+        "--set",
+        "controller.model=learned",
+    ];
+    let mut trained_here: Vec<&str> = base.to_vec();
+    trained_here.extend(small);
+    let (c1, own, e1) = cli(&trained_here);
+    let mut loaded: Vec<&str> = base.to_vec();
+    loaded.extend(["--weights", path]);
+    let (c2, given, e2) = cli(&loaded);
+    assert_eq!((c1, c2), (0, 0), "{e1}{e2}");
+    let (own, given): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&own).unwrap(),
+        serde_json::from_str(&given).unwrap(),
+    );
+    assert_same(
+        &without_solve_times(own["output"].clone()),
+        &without_solve_times(given["output"].clone()),
+        "output",
+    );
+    assert_same(
+        &own["params"]["controller"]["identified"],
+        &given["params"]["controller"]["identified"],
+        "identified",
+    );
+
+    // Errors name the option or the field.
+    let bad = dir.join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"learned": {"net": {"sizes": [6, 1], "params": [1.0]}}}"#,
+    )
+    .unwrap();
+    for (extra, field) in [
+        (vec!["--weights", "/nonexistent/w.json"], "--weights"),
+        (vec!["--weights", bad.to_str().unwrap()], "--weights"),
+        (
+            vec!["--weights", path, "--set", "controller.model=torque"],
+            "controller.model",
+        ),
+    ] {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend(extra);
+        let (code, _, err) = cli(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.starts_with(&format!("error: {field}:")), "{err}");
+    }
+    let (code, _, err) = cli(&[
+        "run",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "pid",
+        "--scenario",
+        "step",
+        "--weights",
+        path,
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.starts_with("error: learned:"), "{err}");
+    let (code, _, err) = cli(&["train", "--plant", "scara"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("antagonistic"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn export_qp_of_paper5s_nmpc_sl() {
     let (code, out, err) = cli(&[
@@ -833,16 +938,38 @@ fn export_qp_of_paper5s_nmpc_sl() {
 /// configuration. A renamed option or id in the code breaks this test, not a reader.
 #[test]
 fn every_readme_command_and_link_works_as_written() {
-    let readme = include_str!("../../README.md");
+    let readme = include_str!("../../../README.md");
     const PREFIX: &str = "cargo run --release -p control-playground -- ";
     let mut commands = 0;
+    // `> FILE` writes stdout to FILE (in a scratch directory), which later commands may read.
+    let dir = std::env::temp_dir().join(format!("cp-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut written: Vec<(String, String)> = Vec::new();
     for line in readme.lines().map(str::trim) {
         let Some(rest) = line.strip_prefix(PREFIX) else {
             continue;
         };
-        let args: Vec<&str> = rest.split_whitespace().collect();
+        let (rest, to) = match rest.split_once(" > ") {
+            Some((r, f)) => (r, Some(f.trim())),
+            None => (rest, None),
+        };
+        let args: Vec<String> = rest
+            .split_whitespace()
+            .map(|a| {
+                written
+                    .iter()
+                    .find(|(name, _)| name == a)
+                    .map_or(a.to_string(), |(_, path)| path.clone())
+            })
+            .collect();
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let (code, out, err) = cli(&args);
         assert_eq!(code, 0, "README: `{line}` failed: {err}");
+        if let Some(f) = to {
+            let path = dir.join(f).to_string_lossy().into_owned();
+            std::fs::write(&path, &out).unwrap();
+            written.push((f.to_string(), path));
+        }
         if args.contains(&"csv") {
             let header = out.lines().next().unwrap_or_default();
             assert!(
@@ -859,6 +986,11 @@ fn every_readme_command_and_link_works_as_written() {
         commands += 1;
     }
     assert!(commands >= 9, "found only {commands} README commands");
+    assert!(
+        !written.is_empty(),
+        "the README's `train … > weights.json` was not run"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 
     // Links: `?plant=…&controller=…&scenario=…&key=value…` as the page reads them (the page's
     // own flags dropped); the configuration they name must build.
