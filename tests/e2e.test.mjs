@@ -617,6 +617,91 @@ test('paper 4 tuning from a link: two Nelder–Mead searches streamed, each opti
   await page.close();
 });
 
+test('paper 4 from links: the models (the learned one trained in its variant), drift and stiffness experiments (= CLI)', async () => {
+  // Bounded: 10 s of each experiment (the full runs: CLI, README).
+  const page = await newPage();
+  for (const [id, variants, paper] of [
+    ['paper4-models', ['2-state', '4-state planar', 'torque', 'learned', 'simulated-joint Jacobian'], '18.174'],
+    ['paper4-drift', null, null],
+    ['paper4-stiffness', null, null],
+  ]) {
+    await page.goto(base + `/?experiment=${id}&sim.duration=10&autorun=1`);
+    const r = await waitEnd(page, 180000);
+    assert.equal(r.state, 'done', `${id}: ${JSON.stringify(r.error)}`);
+    const rep = await page.evaluate(() => window.__app.experiment);
+    const cli = cliJson(['experiment', 'run', id, '--set', 'sim.duration=10']);
+    if (variants) assert.deepEqual(rep.summary.rows.map((row) => row[0]), variants);
+    const keep = cli.summary.columns.map((c, i) => (c.key.startsWith('solve') ? -1 : i)).filter((i) => i >= 0);
+    const cells = (rows) => rows.map((row) => keep.map((i) => row[i]));
+    assert.deepEqual(cells(rep.summary.rows), cells(cli.summary.rows), id);
+    assert.ok(keep.length >= 3 && rep.summary.rows.length >= 2, `${id}: ${keep.length} columns`);
+    if (paper) assert.match(await page.textContent('#exp-summary'), new RegExp(paper.replace('.', '\\.')));
+    const k = await ink(page);
+    assert.ok(k[0] > 0.02, `${id}: blank angle chart`);
+  }
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('paper 4 learned model: trained in the worker with a loss curve (= CLI train bit for bit); Stop keeps the best; weights load back', async () => {
+  const page = await newPage();
+  const small = [['controller.nn_data', '40'], ['controller.nn_epochs', '12']];
+  const cfg = { plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step', set: [['controller.model', 'learned'], ...small, ['sim.duration', '1']] };
+  await page.goto(base + '/?' + qs(cfg, { autorun: '1' }));
+  const r = await waitEnd(page, 120000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  // The page's network is the CLI's `train` output, bit for bit (seeded data, initialisation
+  // and shuffles; the same arithmetic in wasm).
+  const weights = JSON.parse(await page.evaluate(() => __app.learned.weights));
+  const trainArgs = ['train', '--plant', 'soft-joint'];
+  for (const [k, v] of small) trainArgs.push('--set', `${k}=${v}`);
+  const ref = JSON.parse(execFileSync(CLI, trainArgs, { maxBuffer: 1 << 28, stdio: ['ignore', 'pipe', 'ignore'] }));
+  assert.deepEqual(weights, ref);
+  assert.equal(weights.training.curve.length, 12);
+  // The loss curve: training (blue) and validation (red) per epoch.
+  assert.ok(await page.isVisible('#chart-train'));
+  for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-train', hex) > 100, `loss curve ${hex}`);
+  assert.match(await page.textContent('#train-status'), /Network 6-16-16-1 trained in .* 12 epochs/);
+  // The run that used it is the CLI's run that trains the same network itself.
+  await checkAgainstCli(page, cfg);
+  const noTimes = (m) => Object.fromEntries(Object.entries(m).filter(([k]) => !k.startsWith('solve_time')));
+  const metrics = noTimes(await tableMetrics(page));
+
+  // Stop during a long training answers within 200 ms and keeps the best network so far;
+  // Run then uses it without training again.
+  await page.fill('input[data-key="controller.nn_data"]', '600');
+  await page.fill('input[data-key="controller.nn_epochs"]', '5000');
+  await page.click('#run');
+  await page.waitForFunction(() => __app.state === 'training' && (__app.trainEpochs || 0) >= 3, null, { timeout: 60000 });
+  const ms = await page.evaluate(() => new Promise((resolve) => {
+    const t0 = performance.now();
+    document.getElementById('stop').click();
+    const poll = () => (window.__app.state === 'stopped' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
+    poll();
+  }));
+  figures.train_stop_ms = ms;
+  assert.ok(ms < 200, `stop took ${ms} ms`);
+  const stopped = await page.evaluate(() => __app.learned);
+  assert.ok(stopped.stopped && stopped.epochs >= 3 && stopped.epochs < 5000, JSON.stringify({ ...stopped, weights: undefined }));
+  assert.match(await page.textContent('#train-status'), /stopped by you/);
+  await page.click('#run');
+  assert.equal((await waitEnd(page, 60000)).state, 'done');
+  assert.equal(await page.evaluate(() => __app.learned.epochs), stopped.epochs, 'Run trained again');
+
+  // Loading the first weights file: the run is the first run again, metric for metric.
+  await page.setInputFiles('#train-load', { name: 'w.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(ref)) });
+  await page.waitForFunction(() => /loaded from a file/.test(document.getElementById('train-status').textContent));
+  await page.click('#run');
+  assert.equal((await waitEnd(page, 60000)).state, 'done');
+  assert.deepEqual(noTimes(await tableMetrics(page)), metrics);
+  // A file that is not a weights file is refused, naming it.
+  await page.setInputFiles('#train-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"net": 3') });
+  await page.waitForFunction(() => window.__app.error && window.__app.error.field === 'weights');
+  assert.match(await page.textContent('#error'), /^weights: not a weights file/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('a worker that dies is reported with its configuration and replaced; a frozen, throttled tab does not corrupt a run', async () => {
   const page = await newPage();
   // debug_worker_die_at: the test hook that makes this run's worker throw an uncaught error

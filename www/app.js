@@ -65,7 +65,7 @@ for (const [k] of query.entries()) {
 }
 
 // ---------- form ----------
-const form = new Form(CAT, $('params'), () => updateUrl());
+const form = new Form(CAT, $('params'), () => { updateUrl(); syncTrainPanel(); });
 function buildForm() {
   form.build(sel, urlOverrides);
   const pe = byId(CAT.plants, sel.plant);
@@ -75,6 +75,7 @@ function buildForm() {
   if (!experimentId) app.urlErrors.push(...form.unknown);
   fillExtraKinds();
   buildTunePanel();
+  syncTrainPanel();
 }
 
 function config() {
@@ -361,6 +362,13 @@ function run() {
   const bad = form.firstInvalid();
   if (bad) { showError(bad); return; }
   const cfg = config();
+  if (needsNetwork()) {
+    // Paper 4's learned model: train its network in the worker first (with progress, and
+    // stoppable), unless one trained on these settings, or loaded, is at hand.
+    const key = trainKey(cfg);
+    if (!learned || (learned.key !== 'loaded' && learned.key !== key)) { train(cfg, key, true); return; }
+    cfg.learned = learned.net;
+  }
   const err = validate(cfg);
   if (err) { showError(err); return; }
   runConfig = cfg;
@@ -399,6 +407,92 @@ function keep() {
   charts.set_label(cur.id, cur.label);
   renderLegend();
   scheduleDraw();
+}
+
+// ---------- paper 4's learned model (section 3.4) ----------
+// The network a run with controller.model=learned uses: trained in the main worker on the
+// form's settings (its key: the plant and the plant.*, model.*, controller.nn_* and
+// controller.id_* overrides it was trained with) or loaded from a weights file (key 'loaded').
+let learned = null; // {key, weights: the file's text, net: its `learned` member, curve}
+const needsNetwork = () => sel.controller === 'mpc-linear' && form.value('controller.model') === 'learned';
+function trainKey(cfg) {
+  return JSON.stringify([cfg.plant, cfg.set.filter(([k]) => /^(plant|model)\.|^controller\.(nn_|id_)/.test(k))]);
+}
+function syncTrainPanel() {
+  $('train-results').hidden = !needsNetwork() || experimentId != null;
+}
+const rmsDeg = (mse) => (Math.sqrt(mse) * 180) / Math.PI;
+function drawTrainChart(curve, maxEpochs) {
+  sizeCanvas($('chart-train'));
+  const x = curve.map((e) => e.epoch);
+  const best = curve.reduce((b, e) => (!b || e.validation_mse < b.validation_mse ? e : b), null);
+  new LineChart('chart-train').draw({
+    title: `Training: RMS error of θ[k+1] per epoch (at most ${maxEpochs})`,
+    x_label: 'epoch', y_label: 'RMS error (°)',
+    series: [
+      { label: 'training', x, y: curve.map((e) => rmsDeg(e.train_mse)), color: 0 },
+      { label: 'validation', x, y: curve.map((e) => rmsDeg(e.validation_mse)), color: 1 },
+    ],
+    marks: best ? [[best.epoch, 'best (kept)']] : [],
+  });
+}
+function describeNetwork(file, how) {
+  const t = file.training || {};
+  const sizes = file.learned && file.learned.net ? file.learned.net.sizes.join('-') : '?';
+  const rms = typeof t.validation_mse === 'number' ? `, validation RMS ${rmsDeg(t.validation_mse).toFixed(3)}°` : '';
+  return `Network ${sizes} ${how}: ${t.epochs ?? '?'} epochs, best at ${t.best_epoch ?? '?'}${rms}.`;
+}
+function train(cfg, key, thenRun) {
+  showError(null);
+  busyUi('training');
+  $('train-results').hidden = false;
+  $('status').textContent = 'Training the network (collecting the bench data)…';
+  const curve = [];
+  let maxEpochs = 0;
+  app.trainEpochs = 0;
+  main.submit({ type: 'train', config: cfg }, (m) => {
+    if (m.type !== 'epochs' || !m.losses.length) return;
+    curve.push(...m.losses);
+    maxEpochs = m.maxEpochs;
+    const last = curve[curve.length - 1];
+    $('progress-fill').style.width = `${((100 * last.epoch) / maxEpochs).toFixed(1)}%`;
+    $('status').textContent = `Training the network: epoch ${last.epoch} (at most ${maxEpochs}) · validation RMS ${rmsDeg(last.validation_mse).toFixed(3)}°`;
+    app.trainEpochs = curve.length;
+    drawTrainChart(curve, maxEpochs);
+  }).then((m) => {
+    if (m.type === 'error') { showError(m.error); setIdle(); return; }
+    if (m.type === 'stopped' || !m.weights) {
+      $('status').textContent = 'Training stopped before the first epoch';
+      app.state = 'stopped';
+      setIdle(true);
+      return;
+    }
+    const file = JSON.parse(m.weights);
+    learned = { key, weights: m.weights, net: file.learned, curve: file.training.curve };
+    app.learned = { epochs: file.training.epochs, stopped: m.stopped, wall: m.wall, weights: m.weights };
+    drawTrainChart(learned.curve, maxEpochs);
+    $('train-status').textContent = describeNetwork(file, m.stopped ? 'stopped by you (the best so far is kept)' : `trained in ${m.wall.toFixed(1)} s`);
+    $('status').textContent = m.stopped ? 'Training stopped: Run uses the best network so far' : 'Network trained';
+    app.state = m.stopped ? 'stopped' : 'trained';
+    setIdle(true);
+    if (thenRun && !m.stopped) run();
+  });
+}
+function loadWeights(text) {
+  let file;
+  try {
+    file = JSON.parse(text);
+  } catch (e) {
+    showError({ field: 'weights', message: `not a weights file (not JSON: ${e.message})` });
+    return;
+  }
+  const net = file && file.learned ? file.learned : file;
+  if (!net || !net.net) { showError({ field: 'weights', message: "no network in the file (expected the JSON that Download weights or the CLI's train writes)" }); return; }
+  learned = { key: 'loaded', weights: text, net, curve: (file.training && file.training.curve) || [] };
+  if (learned.curve.length) drawTrainChart(learned.curve, learned.curve.length);
+  $('train-status').textContent = describeNetwork(file.learned ? file : { learned: net }, 'loaded from a file (used until you retrain)');
+  app.state = 'loaded';
+  showError(null);
 }
 
 // ---------- results ----------
@@ -1001,6 +1095,9 @@ $('exp-csv').addEventListener('click', () => app.experiment && download(`${app.e
 $('exp-json').addEventListener('click', () => app.experiment && download(`${app.experiment.id}.json`, JSON.stringify(app.experiment), 'application/json'));
 $('tune-json').addEventListener('click', () => app.tune && download('tune.json', JSON.stringify(app.tune), 'application/json'));
 $('replay').addEventListener('click', replay);
+$('train-json').addEventListener('click', () => learned && download('learned-weights.json', learned.weights, 'application/json'));
+$('train-again').addEventListener('click', () => { const cfg = config(); learned = null; train(cfg, trainKey(cfg), false); });
+$('train-load').addEventListener('change', async (ev) => { const f = ev.target.files[0]; if (f) loadWeights(await f.text()); ev.target.value = ''; });
 let resizeTimer = null;
 window.addEventListener('resize', () => {
   clearTimeout(resizeTimer);

@@ -1,9 +1,11 @@
 // Simulation worker. Runs one job at a time:
 // - 'run': steps a WebRun in slices so Stop is answered at once, streaming batches of samples
 //   about 30 times a second (single runs, experiment variants, the tuner's best run);
-// - 'evaluate': runs a tuning candidate to the end and prices it with the objective.
+// - 'evaluate': runs a tuning candidate to the end and prices it with the objective;
+// - 'train': trains paper 4's learned model epoch by epoch, streaming the loss per epoch, so
+//   Stop is answered between epochs (the best network so far is kept).
 // Every message back carries the job id it belongs to.
-import init, { WebRun, evaluate, last_panic } from './pkg/control_playground.js';
+import init, { WebRun, WebTrainer, evaluate, last_panic } from './pkg/control_playground.js';
 
 // The page sends the module it compiled ('init', first message): compiled once, shared by
 // every worker (V8 shares the code, optimised tiers included), instead of each worker
@@ -110,6 +112,38 @@ function startRun(msg) {
   loop();
 }
 
+function startTraining(msg) {
+  token += 1;
+  const mine = token;
+  const job = msg.job;
+  stopRequested = false;
+  let t;
+  try {
+    t = new WebTrainer(msg.config);
+  } catch (e) {
+    self.postMessage({ type: 'error', job, ...failure(e, msg.config) });
+    return;
+  }
+  const maxEpochs = t.max_epochs();
+  const t0 = performance.now();
+  const loop = () => {
+    if (mine !== token) { t.free(); return; }
+    try {
+      const start = performance.now();
+      const losses = [];
+      while (!t.finished() && !stopRequested && performance.now() - start < SLICE_MS) losses.push(t.epoch());
+      self.postMessage({ type: 'epochs', job, losses, maxEpochs });
+      if (!t.finished() && !stopRequested) { setTimeout(loop, 0); return; }
+      const weights = t.weights_json();
+      t.free();
+      self.postMessage({ type: 'done', job, weights, stopped: stopRequested, wall: (performance.now() - t0) / 1000 });
+    } catch (e) {
+      self.postMessage({ type: 'error', job, error: isTrap(e) ? panicError(e, msg.config) : errorOf(e), fatal: true });
+    }
+  };
+  loop();
+}
+
 self.onmessage = async (ev) => {
   const msg = ev.data;
   if (msg.type === 'init') {
@@ -146,4 +180,5 @@ self.onmessage = async (ev) => {
     return;
   }
   if (msg.type === 'run') startRun(msg);
+  if (msg.type === 'train') startTraining(msg);
 };

@@ -199,13 +199,14 @@ fn short(x: f64) -> String {
 /// A uniformly random real in [lo, hi]: log-uniform when the range spans decades above 0.
 fn real(rng: &mut StdRng, lo: f64, hi: f64) -> f64 {
     if lo > 0.0 && hi / lo > 100.0 {
-        (rng.random_range(lo.ln()..=hi.ln())).exp().clamp(lo, hi)
+        // libm (crate::math), so a case is the same on every target.
+        crate::math::exp(rng.random_range(crate::math::ln(lo)..=crate::math::ln(hi))).clamp(lo, hi)
     } else if lo == 0.0 && hi > 100.0 && rng.random_bool(0.7) {
         // Zero-based wide ranges: mostly log-uniform over [1e-3, hi], sometimes 0.
         if rng.random_bool(0.1) {
             0.0
         } else {
-            (rng.random_range((1e-3f64).ln()..=hi.ln())).exp().min(hi)
+            crate::math::exp(rng.random_range(crate::math::ln(1e-3)..=crate::math::ln(hi))).min(hi)
         }
     } else {
         rng.random_range(lo..=hi)

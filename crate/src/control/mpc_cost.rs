@@ -191,7 +191,8 @@ pub fn pressure_targets(goal: f64, p_s: f64, m: f64) -> [f64; 2] {
 /// the control rate; K_es = 0 leaves the plain integrator.
 pub fn integrator_increment(e: f64, dt: f64, ki: f64, kes: f64) -> f64 {
     let e_dot = e / dt;
-    ki * dt * e * (-kes * e_dot.abs()).exp()
+    // libm's exp, not the platform's: the wasm build must take the same steps (crate::math).
+    ki * dt * e * crate::math::exp(-kes * e_dot.abs())
 }
 
 #[cfg(test)]

@@ -765,7 +765,7 @@ impl MpcLinear {
             // the horizon.
             let p_s = self.p.p_s
                 + self.p.p_s_amplitude
-                    * (2.0 * std::f64::consts::PI * self.p.p_s_frequency * m.t).sin();
+                    * crate::math::sin(2.0 * std::f64::consts::PI * self.p.p_s_frequency * m.t);
             cost.pressure_targets(&self.r.y, p_s, self.p.p_m, &mut self.pt);
             self.p_s_now = p_s;
         }

@@ -443,6 +443,24 @@ impl Trainer {
     }
 }
 
+/// The weights file the CLI's `train` prints and the page downloads: the network under
+/// `learned` (what `run --weights` and a run request's `learned` read), its training curve.
+pub fn weights_file(model: &LearnedModel, curve: &[EpochLoss]) -> serde_json::Value {
+    let best = curve
+        .iter()
+        .min_by(|a, b| a.validation_mse.total_cmp(&b.validation_mse))
+        .copied();
+    serde_json::json!({
+        "learned": model,
+        "training": {
+            "epochs": curve.len(),
+            "best_epoch": best.map(|b| b.epoch),
+            "validation_mse": best.map(|b| b.validation_mse),
+            "curve": curve,
+        },
+    })
+}
+
 /// Train to the end.
 pub fn train(data: &Dataset, s: TrainSettings) -> Result<(LearnedModel, Vec<EpochLoss>), String> {
     let mut t = Trainer::new(data, s)?;

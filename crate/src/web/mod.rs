@@ -13,6 +13,7 @@
 
 pub mod charts;
 pub mod experiments;
+pub mod training;
 pub mod tuning;
 
 use crate::config::RunConfig;

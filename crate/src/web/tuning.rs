@@ -57,6 +57,7 @@ impl WebTuner {
                 controller: r.controller,
                 scenario: r.scenario,
                 set: r.set,
+                learned: None,
             },
             method,
             params: r.params,

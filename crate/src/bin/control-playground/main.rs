@@ -104,22 +104,7 @@ fn train(tail: &[String]) -> Result<String, ConfigError> {
             );
         }
     }
-    let net = t.model();
-    let best = t
-        .curve
-        .iter()
-        .min_by(|a, b| a.validation_mse.total_cmp(&b.validation_mse))
-        .copied();
-    Ok(serde_json::json!({
-        "learned": net,
-        "training": {
-            "epochs": t.curve.len(),
-            "best_epoch": best.map(|b| b.epoch),
-            "validation_mse": best.map(|b| b.validation_mse),
-            "curve": t.curve,
-        },
-    })
-    .to_string())
+    Ok(control_playground::identify::learned::weights_file(&t.model(), &t.curve).to_string())
 }
 
 fn no_positional(a: &Args, cmd: &str) -> Result<(), ConfigError> {
