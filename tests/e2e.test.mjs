@@ -255,8 +255,10 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);
   // The budget catches accidental bloat (a debug build, a heavy dependency); it grows with the
   // papers' controllers: 1267 / 458 KB before paper 1, 1438 / 514 KB with its iLQG MPCs (+90 KB
-  // of solver code, +19 KB of text). What a student waits for is asserted in the first test (ready < 6 s).
-  assert.ok(wasm.length <= 2 * 1024 * 1024 && figures.wasm_gzip_kb <= 640, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
+  // of solver code, +19 KB of text), 1737 / 625 KB with paper 4's models and tuning, 1803 / 653 KB
+  // with its learned model (the network generic over three number types, its trainer, its
+  // JSON). What a student waits for is asserted in the first test (ready < 6 s).
+  assert.ok(wasm.length <= 2 * 1024 * 1024 && figures.wasm_gzip_kb <= 700, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
   // The screenshot in README.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'pid', scenario: 'step-sequence' }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
@@ -617,19 +619,21 @@ test('paper 4 tuning from a link: two Nelder–Mead searches streamed, each opti
   await page.close();
 });
 
-test('paper 4 from links: the models (the learned one trained in its variant), drift and stiffness experiments (= CLI)', async () => {
+test('paper 4 from links: the models (the learned one trained in its variant), drift, stiffness and King Louie experiments (= CLI)', async () => {
   // Bounded: 10 s of each experiment (the full runs: CLI, README).
   const page = await newPage();
-  for (const [id, variants, paper] of [
-    ['paper4-models', ['2-state', '4-state planar', 'torque', 'learned', 'simulated-joint Jacobian'], '18.174'],
-    ['paper4-drift', null, null],
-    ['paper4-stiffness', null, null],
+  for (const [id, variants, paper, secs] of [
+    ['paper4-models', ['2-state', '4-state planar', 'torque', 'learned', 'simulated-joint Jacobian'], '18.174', 10],
+    ['paper4-drift', null, null, 10],
+    ['paper4-stiffness', null, null, 10],
+    // King Louie's step is at 15 s: 2 s of it.
+    ['paper4-king-louie', ['2-state', '4-state planar', 'torque', 'learned', 'coupled Jacobian'], null, 17],
   ]) {
-    await page.goto(base + `/?experiment=${id}&sim.duration=10&autorun=1`);
+    await page.goto(base + `/?experiment=${id}&sim.duration=${secs}&autorun=1`);
     const r = await waitEnd(page, 180000);
     assert.equal(r.state, 'done', `${id}: ${JSON.stringify(r.error)}`);
     const rep = await page.evaluate(() => window.__app.experiment);
-    const cli = cliJson(['experiment', 'run', id, '--set', 'sim.duration=10']);
+    const cli = cliJson(['experiment', 'run', id, '--set', `sim.duration=${secs}`]);
     if (variants) assert.deepEqual(rep.summary.rows.map((row) => row[0]), variants);
     const keep = cli.summary.columns.map((c, i) => (c.key.startsWith('solve') ? -1 : i)).filter((i) => i >= 0);
     const cells = (rows) => rows.map((row) => keep.map((i) => row[i]));

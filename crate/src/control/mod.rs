@@ -9,6 +9,7 @@ pub mod hinf_smc;
 pub mod ilqg_mpc;
 pub mod lqr;
 pub mod mpc_cost;
+pub mod mpc_joints;
 pub mod mpc_linear;
 pub mod nmpc_sl;
 pub mod pi_zn;

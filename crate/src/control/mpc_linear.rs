@@ -192,6 +192,10 @@ crate::params! {
         /// The learned model's hidden layers (paper 4 section 3.4 used 4 of 200 nodes; 2 of
         /// 16 train in about a second and fit this joint as well: identify::learned).
         nn_layers: usize = 2, "", [1, 4];
+        /// Paper 4 section 5.1 (King Louie): one single-joint MPC per joint of a soft arm,
+        /// each on its own joint's model (identified with the other joints' pressures held)
+        /// and blind to the others, as the thesis ran them (control::mpc_joints).
+        independent_joints: bool = false, "", [0, 0];
         /// Nodes per hidden layer of the learned model.
         nn_hidden: usize = 16, "", [2, 64];
         /// Most training epochs (Adam; training stops earlier once 25 epochs bring no better
@@ -1170,6 +1174,9 @@ pub fn build(
     o: &[(String, String)],
 ) -> Result<Box<dyn Controller>, ConfigError> {
     let p = MpcLinearParams::from_overrides("controller", o)?;
+    if p.independent_joints {
+        return super::mpc_joints::build(ctx, o);
+    }
     let plant_info = &ctx.model.info().clone();
     if ctx.learned.is_some() && p.model != ModelKind::Learned {
         return Err(ConfigError::new(

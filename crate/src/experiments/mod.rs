@@ -152,6 +152,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper4::DRIFT,
     paper4::STIFFNESS,
     paper4::TUNING,
+    paper4::KING_LOUIE,
     paper5::PI_VS_CTC,
     paper5::PI_VS_MPC,
 ];

@@ -316,3 +316,69 @@ that limit cycle rather than the disturbance; and our tuned set 2 does not oscil
         },
     ],
 };
+
+const fn joint_col(key: &'static str, label: &'static str, value: &'static str, unit: &'static str, scale: f64) -> Column {
+    Column { key, label, value, unit, scale }
+}
+
+/// The King Louie move (section 5.3): joints 0 and 1 from (−5°, 0°) to (−25°, 60°) at 15 s.
+const KING_LOUIE_MOVE: &[(&str, &str)] = &[
+    ("controller.cost", "thesis"),
+    ("controller.slew_max", "0.5"),
+    ("controller.ki", "0"),
+    ("scenario.from", "-0.08726646259971647,0"),
+    ("scenario.to", "-0.4363323129985824,1.0471975511965976"),
+    ("scenario.time", "15"),
+    ("sim.duration", "30"),
+];
+
+/// Section 5.3 (Fig. 5.3): King Louie's joints 0 and 1, one single-joint MPC per joint.
+pub const KING_LOUIE: Experiment = Experiment {
+    id: "paper4-king-louie",
+    title: "Soft arm (King Louie): one single-joint MPC per joint, each model",
+    paper: "Paper 4 — King Louie, joints 0 and 1 (thesis, chapter 5)",
+    reproduces: "Section 5.3, Fig. 5.3: joints 0 and 1 from (−5°, 0°) to (−25°, 60°) at 15 s, 30 s in all",
+    explanation: "As the thesis does, each joint runs its own copy of the chapter-4 MPC (cost 4.1, targets 4.3, \
+horizon 20 at 300 Hz), blind to the other joint: mpc-linear with controller.independent_joints = true. Each joint's \
+model is identified on its own bench experiments with the other joint's pressures held (plant::joint_view; the \
+load-cell rig holds the whole arm), while the simulated arm couples the joints by inertia and by gravity in a \
+vertical plane. The learned variant trains one network per joint, where the thesis's chapter-5 network took both \
+joints' states (eq. 5.3) — its section 5.3 proposes separate networks as the remedy for joint 0's oscillations. \
+The thesis gives no numbers for Fig. 5.3, only its ranking: the planar model best, the torque model \
+next with oscillations, the 2-state worst, the DNN good on joint 1 and oscillating on joint 0. On our arm the ranking \
+is not reproduced, for the reason paper4-models shows on the single joint: the planar and the learned models share \
+eq. (3.29)'s structure, which puts P_D straight into θ̈ while the joint's torque follows the bladder pressure 125 ms \
+behind, and both cycle on both joints; the torque model (with the integrator of paper4-models) settles both \
+joints, joint 0 without offset, joint 1 within 6° — at 60° the targets (4.3), M = 12 psi/rad, ask for less pressure \
+than the stiffened joint and gravity need, and the integrator freezes against the valve limit; the 2-state model \
+rings on joint 0 (29 oscillations). The coupling is not what breaks the planar models: 'coupled Jacobian', one MPC \
+on the exact linearisation of the whole arm at its operating point, settles both joints within a second but leaves \
+12.6° on joint 1, where gravity at 60° is far from that linearisation.",
+    set: KING_LOUIE_MOVE,
+    variants: &[
+        Variant { label: "2-state", plant: "soft-arm", controller: "mpc-linear", scenario: "multi-step",
+            set: &[("controller.independent_joints", "true"), ("controller.model", "impedance2")], seeds: &[] },
+        Variant { label: "4-state planar", plant: "soft-arm", controller: "mpc-linear", scenario: "multi-step",
+            set: &[("controller.independent_joints", "true"), ("controller.model", "impedance4")], seeds: &[] },
+        Variant { label: "torque", plant: "soft-arm", controller: "mpc-linear", scenario: "multi-step",
+            set: &[("controller.independent_joints", "true"), ("controller.model", "torque"), ("controller.ki", "5"), ("controller.kes", "0.02")], seeds: &[] },
+        Variant { label: "learned", plant: "soft-arm", controller: "mpc-linear", scenario: "multi-step",
+            set: &[("controller.independent_joints", "true"), ("controller.model", "learned")], seeds: &[] },
+        Variant { label: "coupled Jacobian", plant: "soft-arm", controller: "mpc-linear", scenario: "multi-step",
+            set: &[("controller.model", "plant")], seeds: &[] },
+    ],
+    columns: &[
+        joint_col("settling_0", "joint 0 settling time", "settling_time@q0", "s", 1.0),
+        joint_col("settling_1", "joint 1 settling time", "settling_time@q1", "s", 1.0),
+        joint_col("overshoot_0", "joint 0 overshoot", "overshoot_pct@q0", "%", 1.0),
+        joint_col("overshoot_1", "joint 1 overshoot", "overshoot_pct@q1", "%", 1.0),
+        joint_col("ss_error_0", "joint 0 steady-state error", "steady_state_error@q0", "deg", DEG),
+        joint_col("ss_error_1", "joint 1 steady-state error", "steady_state_error@q1", "deg", DEG),
+        joint_col("oscillations_0", "joint 0 oscillations", "oscillations@q0", "", 1.0),
+        joint_col("oscillations_1", "joint 1 oscillations", "oscillations@q1", "", 1.0),
+    ],
+    paper_values: &[],
+    charts: &[ChartKind::Phase],
+    bars: &[Bars { column: "settling_0", line: None }, Bars { column: "settling_1", line: None }],
+    tuning: &[],
+};

@@ -133,8 +133,9 @@ pub struct Rig<'a> {
     t: f64,
     noise: Noise,
     rng: StdRng,
-    /// The link is held at this angle (load-cell rig) when set.
-    clamp: Option<f64>,
+    /// The states held while the link is clamped (load-cell rig): (index, value) — the
+    /// link's angle and rate, and on a multi-joint plant every other joint's too.
+    clamp: Vec<(usize, f64)>,
 }
 
 impl<'a> Rig<'a> {
@@ -154,7 +155,7 @@ impl<'a> Rig<'a> {
             t: 0.0,
             noise,
             rng: StdRng::seed_from_u64(seed),
-            clamp: None,
+            clamp: Vec::new(),
         })
     }
 
@@ -172,11 +173,29 @@ impl<'a> Rig<'a> {
     }
 
     /// Clamp the link at θ (at rest) for the load-cell tests, or release it.
+    /// On a joint of an arm (a [`crate::plant::joint_view::JointView`]) the whole arm is
+    /// held where it is: clamping one joint alone would leave its bladders' torque to swing
+    /// the free joints through the coupled inertia, which no load-cell rig does.
     pub fn clamp(&mut self, theta: Option<f64>) {
-        self.clamp = theta;
+        self.clamp.clear();
         if let Some(th) = theta {
             self.x[self.layout.theta] = th;
-            self.x[self.layout.theta_dot] = 0.0;
+            self.clamp.push((self.layout.theta, th));
+            self.clamp.push((self.layout.theta_dot, 0.0));
+            // Every other joint: its angle (unit rad) held, its rate (rad/s) zero.
+            for (i, s) in self.plant.info().states.iter().enumerate() {
+                if i == self.layout.theta || i == self.layout.theta_dot {
+                    continue;
+                }
+                match s.unit {
+                    "rad" => self.clamp.push((i, self.x[i])),
+                    "rad/s" => self.clamp.push((i, 0.0)),
+                    _ => {}
+                }
+            }
+            for &(i, v) in &self.clamp {
+                self.x[i] = v;
+            }
         }
     }
 
@@ -204,9 +223,8 @@ impl<'a> Rig<'a> {
             for _ in 0..m {
                 self.rk
                     .step(self.plant, &mut self.x, &self.u, &self.d, self.h / m as f64);
-                if let Some(th) = self.clamp {
-                    self.x[self.layout.theta] = th;
-                    self.x[self.layout.theta_dot] = 0.0;
+                for &(i, v) in &self.clamp {
+                    self.x[i] = v;
                 }
             }
             self.t += self.h;

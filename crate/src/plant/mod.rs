@@ -11,6 +11,7 @@
 pub mod arm2;
 pub mod direct_drive;
 pub mod hybrid_pam;
+pub mod joint_view;
 pub mod scara;
 pub mod soft_arm;
 pub mod soft_joint;

@@ -9,6 +9,7 @@ mod fuzz;
 mod paper1;
 mod paper2;
 mod paper3_scara;
+mod paper4_king_louie;
 mod paper4_models;
 mod paper4_tuning;
 mod paper5_direct_drive;
