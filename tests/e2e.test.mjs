@@ -356,9 +356,12 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
 
 test('a pause of the page is drawn apart from the solve times and is no deadline miss', async () => {
   const page = await newPage();
-  // The iLQG MPC (~0.1–0.2 ms a solve) is timed solve by solve on the isolated page, never by
-  // the calibrated model (which a pause could not show); step 300 is held up 30 ms.
-  await page.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'step', set: [['sim.duration', '2'], ['sim.deadline', 'true']] }, { autorun: '1', debug_pause_at: '300' }));
+  // The iLQG MPC's Fine 8 ms strategy (a solve ~0.3 ms natively, far above ten clock steps
+  // even warm at rest) is timed solve by solve on the isolated page, never by the calibrated
+  // model (which a pause could not show); step 300 is held up 30 ms. (The default coarse
+  // grid's warm solve at rest, 30–60 µs, sat at the page's ten-clock-step threshold and went
+  // either way.)
+  await page.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'step', set: [['controller.strategy', 'fine-8ms'], ['sim.duration', '2'], ['sim.deadline', 'true']] }, { autorun: '1', debug_pause_at: '300' }));
   const r = await waitEnd(page, 60000);
   assert.equal(r.state, 'done', JSON.stringify(r.error));
   const st = r.summary.metrics.solve_time;
