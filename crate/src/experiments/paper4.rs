@@ -254,7 +254,7 @@ from the hand-tuned W = (6.5, 0.01, 0.0005), Nelder–Mead (fminsearch's coeffic
 D = E = F = G = H = 1 (the thesis leaves them to the user) over the whole step sequence, one closed-loop run per \
 candidate; W lives in log ranges of five decades, so a negative weight cannot be proposed. The thesis's fminsearch \
 steps 5 % of each weight; on our joint the hand-tuned W sits in a limit cycle whose basin a 5 % simplex does not \
-leave (40 iterations: eq. 6.7 from 218 to 202), so the first simplex steps 20 % of each log range. The thesis's \
+leave (40 iterations: eq. 6.7 from 218 to 206), so the first simplex steps 20 % of each log range. The thesis's \
 claims hold in direction: tuning removes set 1's overshoot and oscillations and cuts set 2's steady-state error. \
 But on our joint the hand-tuned W fails on the undisturbed model too (the 'hand-tuned' row: the planar model's \
 pressure-lag limit cycle, see paper4-models), which the thesis's did not, so what the search repairs here is mostly \
