@@ -83,6 +83,14 @@ const ink = (page) => page.evaluate(() => ['chart-angles', 'chart-inputs', 'char
   return n / (d.length / 4);
 }));
 
+// Click Stop while the page is `busy` (its __app.state); ms until it leaves that state.
+const stopTime = (page, busy) => page.evaluate((busy) => new Promise((resolve) => {
+  const t0 = performance.now();
+  document.getElementById('stop').click();
+  const poll = () => (window.__app.state !== busy ? resolve(performance.now() - t0) : setTimeout(poll, 2));
+  poll();
+}), busy);
+
 const tableMetrics = (page) => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#metrics [data-metric]')].map((td) => [td.dataset.metric, Number(td.dataset.value)])));
 const at = (obj, path) => path.split('.').reduce((o, k) => (o == null ? o : o[k]), obj);
 
@@ -149,12 +157,8 @@ test('Stop ends a long run promptly', async () => {
   await page.goto(base + '/?' + qs({ plant: 'soft-arm', controller: 'pid', scenario: 'multi-step', set: [['sim.duration', '3600']] }, { autorun: '1' }));
   await page.waitForFunction(() => window.__app && window.__app.state === 'running' && window.__app.rtf > 0);
   await page.waitForTimeout(300);
-  const ms = await page.evaluate(() => new Promise((resolve) => {
-    const t0 = performance.now();
-    document.getElementById('stop').click();
-    const poll = () => (window.__app.state === 'stopped' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
-    poll();
-  }));
+  const ms = await stopTime(page, 'running');
+  assert.equal(await page.evaluate(() => __app.state), 'stopped');
   figures.stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   assert.match(await page.textContent('#status'), /Stopped/);
@@ -444,12 +448,7 @@ test('Stop ends an experiment with its variants still running within 200 ms, and
   await page.waitForFunction(() => window.__app && window.__app.state === 'experiment'
     && [...document.querySelectorAll('#exp-progress .state')].some((s) => s.textContent === 'running'), null, { timeout: 60000 });
   await page.waitForTimeout(300);
-  const ms = await page.evaluate(() => new Promise((resolve) => {
-    const t0 = performance.now();
-    document.getElementById('stop').click();
-    const poll = () => (window.__app.state !== 'experiment' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
-    poll();
-  }));
+  const ms = await stopTime(page, 'experiment');
   figures.experiment_stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   assert.equal(await page.evaluate(() => __app.state), 'stopped');
@@ -496,12 +495,8 @@ test('Stop ends a tuning run at once with the best so far, and the pool works ag
   const q = qs(TUNE, { tune: '1', 'tune.method': 'pso', 'tune.iterations': '200', 'tune.agents': '10', 'tune.objective': 'ise', autorun: '1' }) + '&tune.param=' + encodeURIComponent('controller.kp=1:40:log');
   await page.goto(base + '/?' + q);
   await page.waitForFunction(() => window.__app && window.__app.state === 'tuning' && (window.__app.tuneHistory || []).length >= 2, null, { timeout: 60000 });
-  const ms = await page.evaluate(() => new Promise((resolve) => {
-    const t0 = performance.now();
-    document.getElementById('stop').click();
-    const poll = () => (window.__app.state === 'stopped' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
-    poll();
-  }));
+  const ms = await stopTime(page, 'tuning');
+  assert.equal(await page.evaluate(() => __app.state), 'stopped');
   figures.tune_stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   const rep = await page.evaluate(() => __app.tune);
@@ -680,12 +675,8 @@ test('paper 4 learned model: trained in the worker with a loss curve (= CLI trai
   await page.fill('input[data-key="controller.nn_epochs"]', '5000');
   await page.click('#run');
   await page.waitForFunction(() => __app.state === 'training' && (__app.trainEpochs || 0) >= 3, null, { timeout: 60000 });
-  const ms = await page.evaluate(() => new Promise((resolve) => {
-    const t0 = performance.now();
-    document.getElementById('stop').click();
-    const poll = () => (window.__app.state === 'stopped' ? resolve(performance.now() - t0) : setTimeout(poll, 2));
-    poll();
-  }));
+  const ms = await stopTime(page, 'training');
+  assert.equal(await page.evaluate(() => __app.state), 'stopped');
   figures.train_stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   const stopped = await page.evaluate(() => __app.learned);

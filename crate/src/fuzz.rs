@@ -449,7 +449,11 @@ mod tests {
         for spec in (crate::control::entry("mpc-linear").unwrap().specs)() {
             for _ in 0..50 {
                 let v = in_range(&mut rng, &spec);
+                // A short training for the draws of controller.model=learned (each would
+                // otherwise train for a second and a half): the value under test comes last.
                 let cfg = RunConfig::new("soft-joint", "mpc-linear", "step")
+                    .with("controller.nn_data", "10")
+                    .with("controller.nn_epochs", "2")
                     .with(&format!("controller.{}", spec.key), &v);
                 // Building may fail for cross-field reasons, never for this value's range.
                 if let Err(e) = cfg.build() {

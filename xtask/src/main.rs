@@ -24,11 +24,12 @@ fn cargo() -> Command {
     c.current_dir(root());
     // A checkout that has never built (CI's clean clone) has no incremental cache to reuse,
     // and writing one costs: the library builds in 24.0 s without, 32.6 s with (test profile,
-    // this 2-core machine). A checkout that has built keeps its incremental builds; an
-    // explicit CARGO_INCREMENTAL wins.
-    if std::env::var_os("CARGO_INCREMENTAL").is_none()
-        && !root().join("target/debug/incremental").exists()
-    {
+    // this 2-core machine). Decided once, before the first build, and kept for every build of
+    // this run (mixing the two rebuilt the library for the benchmarks: 78 s). A checkout
+    // that has built keeps its incremental builds; an explicit CARGO_INCREMENTAL wins.
+    static FRESH: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let fresh = *FRESH.get_or_init(|| !root().join("target/debug").exists());
+    if fresh && std::env::var_os("CARGO_INCREMENTAL").is_none() {
         c.env("CARGO_INCREMENTAL", "0");
     }
     c

@@ -45,6 +45,11 @@ impl Reference for OneOutput<'_> {
     }
 }
 
+/// The arm's measurement with one joint's angle as its only output.
+fn with_output<'a>(m: &Measurement<'a>, y: &'a [f64]) -> Measurement<'a> {
+    Measurement { t: m.t, x: m.x, y }
+}
+
 /// The per-joint MPCs for `ctx`'s plant; `o` are mpc-linear's overrides.
 pub fn build(
     ctx: ControlContext,
@@ -104,12 +109,8 @@ impl Controller for IndependentJoints {
     fn prepare(&mut self, m: &Measurement, r: &dyn Reference) {
         for j in &mut self.joints {
             let y = [m.y[j.output]];
-            let mj = Measurement {
-                t: m.t,
-                x: m.x,
-                y: &y,
-            };
-            j.mpc.prepare(&mj, &OneOutput { r, k: j.output });
+            j.mpc
+                .prepare(&with_output(m, &y), &OneOutput { r, k: j.output });
         }
     }
 
@@ -117,13 +118,10 @@ impl Controller for IndependentJoints {
         let mut total = SolveStats::default();
         for j in &mut self.joints {
             let y = [m.y[j.output]];
-            let mj = Measurement {
-                t: m.t,
-                x: m.x,
-                y: &y,
-            };
             let mut uj = [u[j.pair[0]], u[j.pair[1]]];
-            let s = j.mpc.compute(&mj, &OneOutput { r, k: j.output }, &mut uj);
+            let s = j
+                .mpc
+                .compute(&with_output(m, &y), &OneOutput { r, k: j.output }, &mut uj);
             u[j.pair[0]] = uj[0];
             u[j.pair[1]] = uj[1];
             total.iterations += s.iterations;

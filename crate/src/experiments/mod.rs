@@ -679,12 +679,18 @@ mod tests {
     #[test]
     fn every_registered_experiment_runs_and_fills_its_columns() {
         for e in EXPERIMENTS {
-            // Paper 1's 36 ten-second iLQG runs, shortened: the columns fill within 2 s.
-            let extra: Vec<(String, String)> = if e.id.starts_with("paper1") {
-                vec![("sim.duration".into(), "2".into())]
-            } else {
-                vec![]
+            // Shortened where the columns fill sooner: paper 1's 36 ten-second iLQG runs
+            // within 2 s; paper 4's 50 s step sequences within two of its steps (12 s), King
+            // Louie's move at 15 s within 2 s of it. (This test runs every variant serially.)
+            let secs = match e.id {
+                id if id.starts_with("paper1") => Some("2"),
+                "paper4-king-louie" => Some("17"),
+                id if id.starts_with("paper4") => Some("12"),
+                _ => None,
             };
+            let extra: Vec<(String, String)> = secs
+                .map(|s| vec![("sim.duration".to_string(), s.to_string())])
+                .unwrap_or_default();
             let js = jobs(e, &extra).unwrap();
             let outs: Vec<Outcome> = js
                 .iter()
