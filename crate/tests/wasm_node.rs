@@ -270,38 +270,52 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
     let cases = fuzz::cases(20261217, WASM_CASES);
     let (mut rejected, mut accepted, mut ran, mut diverged) = (0usize, 0usize, 0usize, 0usize);
     let mut failures = Vec::new();
+    // Per-case wall time (validate, and the run when there is one): a case cannot be
+    // interrupted in wasm, so the slowest are reported by name before a creeping cost becomes
+    // a hang that blocks the suite.
+    let mut slowest: Vec<(f64, String)> = Vec::new();
     for case in &cases {
-        let js = serde_wasm_bindgen::to_value(&case.config).unwrap();
-        let e = validate(js.clone());
-        if !e.is_null() {
-            rejected += 1;
-            let f = field(&e);
-            let m = js_field(&e, "message").as_string().unwrap_or_default();
-            if !case.names_its_field(&f) || m.trim().is_empty() || m.contains('\n') {
-                failures.push(format!("case {}: {f}: {m} ({})", case.index, case.mutation));
+        let t0 = js_sys::Date::now();
+        let mut one = || {
+            let js = serde_wasm_bindgen::to_value(&case.config).unwrap();
+            let e = validate(js.clone());
+            if !e.is_null() {
+                rejected += 1;
+                let f = field(&e);
+                let m = js_field(&e, "message").as_string().unwrap_or_default();
+                if !case.names_its_field(&f) || m.trim().is_empty() || m.contains('\n') {
+                    failures.push(format!("case {}: {f}: {m} ({})", case.index, case.mutation));
+                }
+                return;
             }
-            continue;
-        }
-        accepted += 1;
-        if accepted % RUN_EVERY != 0 || !case.fits_budget() {
-            continue;
-        }
-        let json = match run_to_end(js) {
-            Ok(j) => j,
-            Err(e) => {
-                failures.push(format!("case {}: validated but run_to_end failed: {}", case.index, field(&e)));
-                continue;
+            accepted += 1;
+            if accepted % RUN_EVERY != 0 || !case.fits_budget() {
+                return;
+            }
+            let json = match run_to_end(js) {
+                Ok(j) => j,
+                Err(e) => {
+                    failures.push(format!("case {}: validated but run_to_end failed: {}", case.index, field(&e)));
+                    return;
+                }
+            };
+            ran += 1;
+            let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+            let div = v["status"]["diverged"] == serde_json::json!(true);
+            diverged += div as usize;
+            // Nulls are how JSON writes NaN/inf; a finished (not diverged) run has none in its
+            // trajectory or metrics (`mean_step`/`tip` are optional by design).
+            let text = json.replace("\"mean_step\":null", "").replace("\"tip\":null", "");
+            if !div && text.contains("null") {
+                failures.push(format!("case {}: null in a run that did not diverge", case.index));
             }
         };
-        ran += 1;
-        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-        let div = v["status"]["diverged"] == serde_json::json!(true);
-        diverged += div as usize;
-        // Nulls are how JSON writes NaN/inf; a finished (not diverged) run has none in its
-        // trajectory or metrics (`mean_step`/`tip` are optional by design).
-        let text = json.replace("\"mean_step\":null", "").replace("\"tip\":null", "");
-        if !div && text.contains("null") {
-            failures.push(format!("case {}: null in a run that did not diverge", case.index));
+        one();
+        let ms = js_sys::Date::now() - t0;
+        if slowest.len() < 5 || ms > slowest[4].0 {
+            slowest.push((ms, format!("{} {:?}", case.index, case.config)));
+            slowest.sort_by(|a, b| b.0.total_cmp(&a.0));
+            slowest.truncate(5);
         }
     }
     // Requests that are not configurations at all: the page's own worker messages malformed.
@@ -325,6 +339,7 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
     let figures = serde_json::json!({
         "suite": "wasm", "cases": cases.len() + 6, "rejected": rejected, "accepted": accepted,
         "ran": ran, "diverged": diverged, "panics": 0, "failures": failures.len(),
+        "slowest_case_ms": slowest.first().map_or(0.0, |s| s.0), "slowest": slowest,
     });
     write_file_sync(
         concat!(env!("CARGO_TARGET_TMPDIR"), "/fuzz-wasm.json"),

@@ -88,8 +88,17 @@ fn print_fuzz() {
         };
         let n = |k: &str| v[k].as_u64().unwrap_or(0);
         total += n("cases");
+        // The slowest case by name: a creeping cost shows here before it is a hang.
+        let slowest = v["slowest"][0]
+            .as_array()
+            .and_then(|s| Some((s.first()?.as_f64()?, s.get(1)?.as_str()?)))
+            .map(|(ms, what)| {
+                let case: String = what.chars().take(110).collect();
+                format!("; slowest {ms:.0} ms: case {case}")
+            })
+            .unwrap_or_default();
         eprintln!(
-            "xtask: fuzz {:<8} {:>5} cases: {} rejected, {} ran ({} diverged), {} panics, {} hangs, {} failures",
+            "xtask: fuzz {:<8} {:>5} cases: {} rejected, {} ran ({} diverged), {} panics, {} hangs, {} failures{slowest}",
             v["suite"].as_str().unwrap_or("?"),
             n("cases"),
             n("rejected"),
