@@ -1307,7 +1307,7 @@ mod tests {
     use super::*;
     use crate::config::RunConfig;
     use crate::sim::Status;
-    use crate::solve::qp::oracle;
+    use crate::solve::qp_oracle as oracle;
 
     #[test]
     fn every_qp_of_a_run_matches_clarabel() {

@@ -543,7 +543,7 @@ mod tests {
                 scaled.objective *= c;
                 scaled.x = res.x.component_div(&d);
                 if *solver == "active-set" {
-                    crate::solve::qp::oracle::assert_agrees_tol(
+                    crate::solve::qp_oracle::assert_agrees_tol(
                         &scaled,
                         &(p * c),
                         &(q * c),
@@ -556,7 +556,7 @@ mod tests {
                     // ADMM (the option) stops at its 1e-6 tolerance and its polishing rarely
                     // succeeds on these near-parallel rows: its optimum is good to ~1e-5.
                     let (ok, _, obj) =
-                        crate::solve::qp::oracle::solve_tol(&(&p * c), &(&q * c), &a, &l, &u, 1e-9);
+                        crate::solve::qp_oracle::solve_tol(&(&p * c), &(&q * c), &a, &l, &u, 1e-9);
                     assert!(ok);
                     assert!(
                         (scaled.objective - obj).abs() <= 1e-4 * obj.abs().max(1.0),

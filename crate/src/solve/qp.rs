@@ -340,9 +340,9 @@ impl QpSolver {
         (rp, rd, tol_p, tol_d)
     }
 
+    /// ADMM (OSQP's iteration) until the residuals meet the tolerance, a certificate of
+    /// infeasibility appears, or the iteration limit; then the polished answer.
     pub fn solve(&mut self) -> QpResult {
-        let (n, m) = (self.n(), self.l.len());
-        let a = self.s.alpha;
         let (mut x_prev, mut y_prev) = (self.x.clone(), self.y.clone());
         let mut status = QpStatus::IterationLimit;
         let mut iters = 0;
@@ -350,25 +350,9 @@ impl QpSolver {
         let mut early: Option<(DVector<f64>, DVector<f64>)> = None;
         for k in 1..=self.s.max_iter {
             iters = k;
-            // x̃ = K⁻¹ (σ x − q + Aᵀ(ρ∘z − y)), in place (no allocation per iteration).
-            for i in 0..m {
-                self.w[i] = self.rho[i] * self.z[i] - self.y[i];
-            }
-            // rhs = σx − q̄ + Āᵀw
-            self.rhs.copy_from(&self.qs);
-            self.rhs.axpy(self.s.sigma, &self.x, -1.0);
-            self.rhs.gemv(1.0, &self.ast, &self.w, 1.0);
-            self.chol.solve_mut(&mut self.rhs);
-            self.ztil.gemv(1.0, &self.as_, &self.rhs, 0.0);
             x_prev.copy_from(&self.x);
             y_prev.copy_from(&self.y);
-            self.x.axpy(a, &self.rhs, 1.0 - a);
-            for i in 0..m {
-                let zr = a * self.ztil[i] + (1.0 - a) * self.z[i];
-                let zn = (zr + self.y[i] / self.rho[i]).clamp(self.ls[i], self.us[i]);
-                self.y[i] += self.rho[i] * (zr - zn);
-                self.z[i] = zn;
-            }
+            self.admm_step();
             if k % self.s.check_every != 0 && k != self.s.max_iter {
                 continue;
             }
@@ -398,81 +382,124 @@ impl QpSolver {
                     }
                 }
             }
-            // Infeasibility certificates from the iterate differences, in original units.
-            let dy = DVector::from_fn(m, |i, _| self.e[i] * (self.y[i] - y_prev[i]) / self.c);
-            let ndy = inf_norm(&dy);
-            if ndy > 1e-30 {
-                let atdy = inf_norm(&(&self.at * &dy));
-                let mut support = 0.0;
-                let mut unbounded_dir = false;
-                for i in 0..m {
-                    if dy[i] > 0.0 {
-                        if self.u[i] >= INF {
-                            unbounded_dir = true
-                        } else {
-                            support += self.u[i] * dy[i]
-                        }
-                    } else if dy[i] < 0.0 {
-                        if self.l[i] <= -INF {
-                            unbounded_dir = true
-                        } else {
-                            support += self.l[i] * dy[i]
-                        }
-                    }
-                }
-                if !unbounded_dir
-                    && atdy <= self.s.eps_infeasible * ndy
-                    && support < -self.s.eps_infeasible * ndy
-                {
-                    status = QpStatus::PrimalInfeasible;
-                    break;
-                }
+            if self.primal_infeasible(&y_prev) {
+                status = QpStatus::PrimalInfeasible;
+                break;
             }
-            let dx = DVector::from_fn(n, |j, _| self.d[j] * (self.x[j] - x_prev[j]));
-            let ndx = inf_norm(&dx);
-            if ndx > 1e-30 {
-                let pdx = inf_norm(&(&self.p * &dx));
-                let qdx = self.q.dot(&dx);
-                let adx = &self.a * &dx;
-                let ok_dir = (0..m).all(|i| {
-                    let e = self.s.eps_infeasible * ndx;
-                    (self.u[i] >= INF || adx[i] <= e) && (self.l[i] <= -INF || adx[i] >= -e)
-                });
-                if ok_dir
-                    && pdx <= self.s.eps_infeasible * ndx
-                    && qdx < -self.s.eps_infeasible * ndx
-                {
-                    status = QpStatus::DualInfeasible;
-                    break;
-                }
+            if self.dual_infeasible(&x_prev) {
+                status = QpStatus::DualInfeasible;
+                break;
             }
-            // Adapt ρ to balance the scaled residuals (OSQP's rule), re-factoring when it
-            // moves a lot.
-            if self.s.adaptive_rho {
-                let ax = &self.as_ * &self.x;
-                let px = &self.ps * &self.x;
-                let aty = &self.ast * &self.y;
-                let mut rps: f64 = 0.0;
-                for i in 0..m {
-                    rps = rps.max((ax[i] - self.z[i]).abs());
-                }
-                let rds = inf_norm(&(&px + &self.qs + &aty));
-                let np = rps / inf_norm(&ax).max(inf_norm(&self.z)).max(1e-30);
-                let nd = rds
-                    / inf_norm(&px)
-                        .max(inf_norm(&aty))
-                        .max(inf_norm(&self.qs))
-                        .max(1e-30);
-                let new = (self.rho_scalar * (np / nd.max(1e-30)).sqrt()).clamp(1e-6, 1e6);
-                if new > 5.0 * self.rho_scalar || new < 0.2 * self.rho_scalar {
-                    self.rho_scalar = new;
-                    self.rho = self.rho_vector(new);
-                    if self.factor().is_err() {
-                        break;
-                    }
-                }
+            if self.s.adaptive_rho && self.adapt_rho().is_err() {
+                break;
             }
         }
+        self.result(status, iters, early)
+    }
+
+    /// One ADMM iteration on the scaled problem: x̃ = K⁻¹ (σ x − q + Aᵀ(ρ∘z − y)), then the
+    /// relaxed x, the projection of z onto [l, u] and the dual step, in place (no
+    /// allocation per iteration).
+    fn admm_step(&mut self) {
+        let (m, a) = (self.l.len(), self.s.alpha);
+        for i in 0..m {
+            self.w[i] = self.rho[i] * self.z[i] - self.y[i];
+        }
+        // rhs = σx − q̄ + Āᵀw
+        self.rhs.copy_from(&self.qs);
+        self.rhs.axpy(self.s.sigma, &self.x, -1.0);
+        self.rhs.gemv(1.0, &self.ast, &self.w, 1.0);
+        self.chol.solve_mut(&mut self.rhs);
+        self.ztil.gemv(1.0, &self.as_, &self.rhs, 0.0);
+        self.x.axpy(a, &self.rhs, 1.0 - a);
+        for i in 0..m {
+            let zr = a * self.ztil[i] + (1.0 - a) * self.z[i];
+            let zn = (zr + self.y[i] / self.rho[i]).clamp(self.ls[i], self.us[i]);
+            self.y[i] += self.rho[i] * (zr - zn);
+            self.z[i] = zn;
+        }
+    }
+
+    /// OSQP's primal infeasibility certificate from the last dual step δy (original units):
+    /// Aᵀδy ≈ 0 with uᵀδy₊ + lᵀδy₋ < 0.
+    fn primal_infeasible(&self, y_prev: &DVector<f64>) -> bool {
+        let m = self.l.len();
+        let dy = DVector::from_fn(m, |i, _| self.e[i] * (self.y[i] - y_prev[i]) / self.c);
+        let ndy = inf_norm(&dy);
+        if ndy <= 1e-30 {
+            return false;
+        }
+        let atdy = inf_norm(&(&self.at * &dy));
+        let mut support = 0.0;
+        for i in 0..m {
+            if dy[i] > 0.0 {
+                if self.u[i] >= INF {
+                    return false;
+                }
+                support += self.u[i] * dy[i];
+            } else if dy[i] < 0.0 {
+                if self.l[i] <= -INF {
+                    return false;
+                }
+                support += self.l[i] * dy[i];
+            }
+        }
+        atdy <= self.s.eps_infeasible * ndy && support < -self.s.eps_infeasible * ndy
+    }
+
+    /// OSQP's dual infeasibility (unboundedness) certificate from the last primal step δx:
+    /// Pδx ≈ 0, qᵀδx < 0 and Aδx within the cone of the bounds.
+    fn dual_infeasible(&self, x_prev: &DVector<f64>) -> bool {
+        let n = self.n();
+        let dx = DVector::from_fn(n, |j, _| self.d[j] * (self.x[j] - x_prev[j]));
+        let ndx = inf_norm(&dx);
+        if ndx <= 1e-30 {
+            return false;
+        }
+        let pdx = inf_norm(&(&self.p * &dx));
+        let qdx = self.q.dot(&dx);
+        let adx = &self.a * &dx;
+        let e = self.s.eps_infeasible * ndx;
+        let ok_dir = (0..self.l.len())
+            .all(|i| (self.u[i] >= INF || adx[i] <= e) && (self.l[i] <= -INF || adx[i] >= -e));
+        ok_dir && pdx <= e && qdx < -e
+    }
+
+    /// Adapt ρ to balance the scaled residuals (OSQP's rule), re-factoring when it moves by
+    /// more than 5×; an error if the new factorisation fails.
+    fn adapt_rho(&mut self) -> Result<(), String> {
+        let m = self.l.len();
+        let ax = &self.as_ * &self.x;
+        let px = &self.ps * &self.x;
+        let aty = &self.ast * &self.y;
+        let mut rps: f64 = 0.0;
+        for i in 0..m {
+            rps = rps.max((ax[i] - self.z[i]).abs());
+        }
+        let rds = inf_norm(&(&px + &self.qs + &aty));
+        let np = rps / inf_norm(&ax).max(inf_norm(&self.z)).max(1e-30);
+        let nd = rds
+            / inf_norm(&px)
+                .max(inf_norm(&aty))
+                .max(inf_norm(&self.qs))
+                .max(1e-30);
+        let new = (self.rho_scalar * (np / nd.max(1e-30)).sqrt()).clamp(1e-6, 1e6);
+        if new > 5.0 * self.rho_scalar || new < 0.2 * self.rho_scalar {
+            self.rho_scalar = new;
+            self.rho = self.rho_vector(new);
+            self.factor()?;
+        }
+        Ok(())
+    }
+
+    /// The answer in original units: the early-polished one, or the polished final iterate
+    /// when polishing improves both residuals, or the iterate itself.
+    fn result(
+        &mut self,
+        status: QpStatus,
+        iterations: usize,
+        early: Option<(DVector<f64>, DVector<f64>)>,
+    ) -> QpResult {
         let (mut xo, mut yo) = self.unscaled();
         let mut polished = false;
         if let Some((xp, yp)) = early {
@@ -497,7 +524,7 @@ impl QpSolver {
             x: xo,
             y: yo,
             status,
-            iterations: iters,
+            iterations,
             prim_res: rp,
             dual_res: rd,
             polished,
@@ -649,190 +676,9 @@ fn ruiz(
 }
 
 #[cfg(all(test, not(target_arch = "wasm32")))]
-pub(crate) mod oracle {
-    //! Clarabel (interior point, conic form) as an independent reference.
-    use super::INF;
-    use clarabel::algebra::CscMatrix;
-    use clarabel::solver::*;
-    use nalgebra::{DMatrix, DVector};
-    use rand::Rng;
-
-    fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
-        let (r, c) = m.shape();
-        let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
-        for j in 0..c {
-            for i in 0..r {
-                if (!upper_only || i <= j) && m[(i, j)] != 0.0 {
-                    rowval.push(i);
-                    nzval.push(m[(i, j)]);
-                }
-            }
-            colptr.push(rowval.len());
-        }
-        CscMatrix::new(r, c, colptr, rowval, nzval)
-    }
-
-    /// The acceptance test for a solver's answer: solved, objective within 1e-6
-    /// (relative) of Clarabel's, constraints met within 1e-7.
-    pub fn assert_agrees(
-        r: &super::QpResult,
-        p: &DMatrix<f64>,
-        q: &DVector<f64>,
-        a: &DMatrix<f64>,
-        l: &DVector<f64>,
-        u: &DVector<f64>,
-    ) {
-        assert_agrees_tol(r, p, q, a, l, u, 1e-12)
-    }
-
-    /// [`assert_agrees`] with the oracle solved to `tol`.
-    pub fn assert_agrees_tol(
-        r: &super::QpResult,
-        p: &DMatrix<f64>,
-        q: &DVector<f64>,
-        a: &DMatrix<f64>,
-        l: &DVector<f64>,
-        u: &DVector<f64>,
-        tol: f64,
-    ) {
-        let (ok, _, obj) = solve_tol(p, q, a, l, u, tol);
-        assert!(ok, "oracle failed");
-        assert_eq!(r.status, super::QpStatus::Solved);
-        assert!(
-            (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
-            "objective {} vs oracle {obj}",
-            r.objective
-        );
-        let ax = a * &r.x;
-        for i in 0..ax.len() {
-            assert!(
-                ax[i] >= l[i] - 1e-7 && ax[i] <= u[i] + 1e-7,
-                "row {i}: {} ∉ [{}, {}]",
-                ax[i],
-                l[i],
-                u[i]
-            );
-        }
-    }
-
-    /// A random QP with P ≻ 0 (P = GGᵀ + 0.1 I), feasible by construction (bounds around
-    /// A x₀), about a fifth of its bounds infinite.
-    pub fn random_qp(
-        rng: &mut rand::rngs::StdRng,
-        n: usize,
-        m: usize,
-    ) -> (
-        DMatrix<f64>,
-        DVector<f64>,
-        DMatrix<f64>,
-        DVector<f64>,
-        DVector<f64>,
-    ) {
-        let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
-        let p = &g * g.transpose() + DMatrix::identity(n, n) * 0.1;
-        let q = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-        let a = DMatrix::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
-        // Feasible by construction: bounds around A x0.
-        let x0 = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-        let ax0 = &a * &x0;
-        let l = DVector::from_fn(m, |i, _| {
-            if rng.random_bool(0.2) {
-                -INF
-            } else {
-                ax0[i] - rng.random_range(0.0..1.0)
-            }
-        });
-        let u = DVector::from_fn(m, |i, _| {
-            if rng.random_bool(0.2) {
-                INF
-            } else {
-                ax0[i] + rng.random_range(0.0..1.0)
-            }
-        });
-        (p, q, a, l, u)
-    }
-
-    /// (status solved?, x, objective).
-    pub fn solve(
-        p: &DMatrix<f64>,
-        q: &DVector<f64>,
-        a: &DMatrix<f64>,
-        l: &DVector<f64>,
-        u: &DVector<f64>,
-    ) -> (bool, DVector<f64>, f64) {
-        solve_tol(p, q, a, l, u, 1e-12)
-    }
-
-    /// [`solve`] to a given gap and feasibility tolerance (a QP with many nearly parallel
-    /// active rows, such as an MPC's output bounds at consecutive stages, stalls an interior
-    /// point short of 1e-12).
-    pub fn solve_tol(
-        p: &DMatrix<f64>,
-        q: &DVector<f64>,
-        a: &DMatrix<f64>,
-        l: &DVector<f64>,
-        u: &DVector<f64>,
-        tol: f64,
-    ) -> (bool, DVector<f64>, f64) {
-        let n = q.len();
-        let mut eq_rows = Vec::new();
-        let mut ineq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
-        for i in 0..l.len() {
-            let row: Vec<f64> = (0..n).map(|j| a[(i, j)]).collect();
-            if (u[i] - l[i]).abs() <= 1e-12 {
-                eq_rows.push((row, u[i]));
-                continue;
-            }
-            if u[i] < INF {
-                ineq_rows.push((row.clone(), u[i]));
-            }
-            if l[i] > -INF {
-                ineq_rows.push((row.iter().map(|v| -v).collect(), -l[i]));
-            }
-        }
-        let rows: Vec<&(Vec<f64>, f64)> = eq_rows.iter().chain(ineq_rows.iter()).collect();
-        let am = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
-        let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
-        let mut cones = Vec::new();
-        if !eq_rows.is_empty() {
-            cones.push(ZeroConeT(eq_rows.len()));
-        }
-        if !ineq_rows.is_empty() {
-            cones.push(NonnegativeConeT(ineq_rows.len()));
-        }
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .tol_gap_abs(tol)
-            .tol_gap_rel(tol)
-            .tol_feas(tol)
-            .build()
-            .unwrap();
-        let mut s = DefaultSolver::new(
-            &csc(p, true),
-            q.as_slice(),
-            &csc(&am, false),
-            &b,
-            &cones,
-            settings,
-        )
-        .unwrap();
-        s.solve();
-        let ok = matches!(
-            s.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        );
-        (
-            ok,
-            DVector::from_vec(s.solution.x.clone()),
-            s.solution.obj_val,
-        )
-    }
-}
-
-#[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
-    use super::oracle::random_qp;
     use super::*;
+    use crate::solve::qp_oracle::{self as oracle, random_qp};
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn check_against_oracle(

@@ -501,7 +501,7 @@ impl ActiveSetQp {
 #[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
-    use crate::solve::qp::oracle::{self, random_qp};
+    use crate::solve::qp_oracle::{self as oracle, random_qp};
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn solve_checked(
