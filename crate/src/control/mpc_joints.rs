@@ -13,6 +13,7 @@ use super::{mpc_linear, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::ConfigError;
 use crate::plant::joint_view::JointView;
 use crate::sim::scenario::{RefSample, Reference};
+use std::cell::RefCell;
 
 struct JointMpc {
     mpc: Box<dyn Controller>,
@@ -20,6 +21,8 @@ struct JointMpc {
     pair: [usize; 2],
     /// The arm's output (and reference) of this joint.
     output: usize,
+    /// The arm's whole reference sample, reused (the MPC samples its horizon every step).
+    scratch: RefCell<RefSample>,
 }
 
 pub struct IndependentJoints {
@@ -30,6 +33,7 @@ pub struct IndependentJoints {
 struct OneOutput<'a> {
     r: &'a dyn Reference,
     k: usize,
+    all: &'a RefCell<RefSample>,
 }
 
 impl Reference for OneOutput<'_> {
@@ -37,7 +41,7 @@ impl Reference for OneOutput<'_> {
         1
     }
     fn sample(&self, t: f64, out: &mut RefSample) {
-        let mut all = RefSample::new(self.r.ny());
+        let mut all = self.all.borrow_mut();
         self.r.sample(t, &mut all);
         out.y[0] = all.y[self.k];
         out.dy[0] = all.dy[self.k];
@@ -94,7 +98,12 @@ pub fn build(
             e.message = format!("joint {j}: {}", e.message);
             e
         })?;
-        joints.push(JointMpc { mpc, pair, output });
+        joints.push(JointMpc {
+            mpc,
+            pair,
+            output,
+            scratch: RefCell::new(RefSample::new(info.ny())),
+        });
     }
     Ok(Box::new(IndependentJoints { joints }))
 }
@@ -109,8 +118,14 @@ impl Controller for IndependentJoints {
     fn prepare(&mut self, m: &Measurement, r: &dyn Reference) {
         for j in &mut self.joints {
             let y = [m.y[j.output]];
-            j.mpc
-                .prepare(&with_output(m, &y), &OneOutput { r, k: j.output });
+            j.mpc.prepare(
+                &with_output(m, &y),
+                &OneOutput {
+                    r,
+                    k: j.output,
+                    all: &j.scratch,
+                },
+            );
         }
     }
 
@@ -119,9 +134,15 @@ impl Controller for IndependentJoints {
         for j in &mut self.joints {
             let y = [m.y[j.output]];
             let mut uj = [u[j.pair[0]], u[j.pair[1]]];
-            let s = j
-                .mpc
-                .compute(&with_output(m, &y), &OneOutput { r, k: j.output }, &mut uj);
+            let s = j.mpc.compute(
+                &with_output(m, &y),
+                &OneOutput {
+                    r,
+                    k: j.output,
+                    all: &j.scratch,
+                },
+                &mut uj,
+            );
             u[j.pair[0]] = uj[0];
             u[j.pair[1]] = uj[1];
             total.iterations += s.iterations;

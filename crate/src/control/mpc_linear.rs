@@ -35,7 +35,7 @@
 use super::mpc_cost::{integrator_increment, CostKind, RowTarget, StageCost};
 use super::soft_models::{self, Disturbance, ModelKind, SoftModel};
 use super::{ControlContext, Controller, Measurement, SolveStats};
-use crate::identify::learned::{EpochLoss, LearnedModel, TrainSettings, Trainer};
+use crate::identify::learned::{self, Dataset, EpochLoss, LearnedModel, TrainSettings, Trainer};
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
 use crate::sim::{RefSample, Reference};
@@ -189,13 +189,13 @@ crate::params! {
         model_k_d: f64 = 1.0, "", [1e-3, 1e3];
         /// Factor on the identified model's stiffness K_s (section 6.3: 1.5 in set 2).
         model_k_s: f64 = 1.0, "", [1e-3, 1e3];
-        /// The learned model's hidden layers (paper 4 section 3.4 used 4 of 200 nodes; 2 of
-        /// 16 train in about a second and fit this joint as well: identify::learned).
-        nn_layers: usize = 2, "", [1, 4];
         /// Paper 4 section 5.1 (King Louie): one single-joint MPC per joint of a soft arm,
         /// each on its own joint's model (identified with the other joints' pressures held)
         /// and blind to the others, as the thesis ran them (control::mpc_joints).
         independent_joints: bool = false, "", [0, 0];
+        /// The learned model's hidden layers (paper 4 section 3.4 used 4 of 200 nodes; 2 of
+        /// 16 train in about a second and fit this joint as well: identify::learned).
+        nn_layers: usize = 2, "", [1, 4];
         /// Nodes per hidden layer of the learned model.
         nn_hidden: usize = 16, "", [2, 64];
         /// Most training epochs (Adam; training stops earlier once 25 epochs bring no better
@@ -1124,25 +1124,27 @@ impl Controller for MpcLinear {
     }
 }
 
-/// Section 3.4's network for the joint `bench`, trained as `p` says; `progress` sees every
-/// epoch and stops training by returning false.
+/// Section 3.4's network for the joint `bench`, trained to the end as `p` says.
 pub fn learned_model(
     bench: &dyn Plant,
     p: &MpcLinearParams,
-    mut progress: impl FnMut(&EpochLoss) -> bool,
 ) -> Result<(LearnedModel, Vec<EpochLoss>), ConfigError> {
-    let mut t = learned_trainer(bench, p)?;
-    while !t.finished() {
-        if !progress(&t.epoch()) {
-            break;
-        }
-    }
-    Ok((t.model(), t.curve.clone()))
+    let (data, s) = learning_setup(bench, p)?;
+    learned::train(&data, s).map_err(|e| ConfigError::new("controller.nn_data", e))
 }
 
 /// A trainer for section 3.4's network on `bench`'s data, for callers that step it themselves
-/// (the page's worker).
+/// (the CLI's `train`, the page's worker).
 pub fn learned_trainer(bench: &dyn Plant, p: &MpcLinearParams) -> Result<Trainer, ConfigError> {
+    let (data, s) = learning_setup(bench, p)?;
+    Trainer::new(&data, s).map_err(|e| ConfigError::new("controller.nn_data", e))
+}
+
+/// The bench data and training settings `p` asks for.
+fn learning_setup(
+    bench: &dyn Plant,
+    p: &MpcLinearParams,
+) -> Result<(Dataset, TrainSettings), ConfigError> {
     let data = soft_models::learning_data(bench, p.nn_data, p.id_noise, p.id_seed)?;
     let s = TrainSettings {
         hidden: p.nn_hidden,
@@ -1151,7 +1153,7 @@ pub fn learned_trainer(bench: &dyn Plant, p: &MpcLinearParams) -> Result<Trainer
         seed: p.id_seed,
         ..TrainSettings::default()
     };
-    Trainer::new(&data, s).map_err(|e| ConfigError::new("controller.nn_data", e))
+    Ok((data, s))
 }
 
 /// The trainer [`build`] would use for `cfg`'s `learned` model: the bench is the controller's
@@ -1209,7 +1211,7 @@ pub fn build(
         if p.model == ModelKind::Learned {
             id.learned = Some(match ctx.learned.take() {
                 Some(net) => net,
-                None => learned_model(ctx.model.as_ref(), &p, |_| true)?.0,
+                None => learned_model(ctx.model.as_ref(), &p)?.0,
             });
         }
         let dist = Disturbance {

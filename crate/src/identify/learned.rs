@@ -171,6 +171,25 @@ impl LearnedModel {
     /// The rest angle at (p0, p1) and its pressure gradient (module docs). `a_over_b` is the
     /// identified pressure model's a/b (P = (b/a)P_D at rest).
     pub fn steady_state(&self, p0: f64, p1: f64, a_over_b: f64) -> SteadyState {
+        let (theta, gt, found) = self.rest_point(p0, p1, a_over_b);
+        // A rest point must attract; a flat or rising g (outside the data) gives no slope.
+        let denom = gt.min(-1e-9);
+        let d0 = self
+            .rest_increment(theta.into(), Dual64::new(p0, 1.0), p1.into(), a_over_b)
+            .eps;
+        let d1 = self
+            .rest_increment(theta.into(), p0.into(), Dual64::new(p1, 1.0), a_over_b)
+            .eps;
+        SteadyState {
+            theta,
+            gradient: [-d0 / denom, -d1 / denom],
+            dg_dtheta: gt,
+            found,
+        }
+    }
+
+    /// θ*, ∂g/∂θ there, and whether g changes sign at θ* (see [`SteadyState`]).
+    fn rest_point(&self, p0: f64, p1: f64, a_over_b: f64) -> (f64, f64, bool) {
         let g = |th: f64| self.rest_increment(th, p0, p1, a_over_b);
         // Scan ±100° for a decreasing zero crossing (a stable rest point), nearest 0.
         let grid: Vec<f64> = (-20..=20).map(|i| (5.0 * i as f64).to_radians()).collect();
@@ -215,29 +234,16 @@ impl LearnedModel {
         let gt = self
             .rest_increment(Dual64::new(theta, 1.0), p0.into(), p1.into(), a_over_b)
             .eps;
-        // A rest point must attract; a flat or rising g (outside the data) gives no slope.
-        let denom = gt.min(-1e-9);
-        let d0 = self
-            .rest_increment(theta.into(), Dual64::new(p0, 1.0), p1.into(), a_over_b)
-            .eps;
-        let d1 = self
-            .rest_increment(theta.into(), p0.into(), Dual64::new(p1, 1.0), a_over_b)
-            .eps;
-        SteadyState {
-            theta,
-            gradient: [-d0 / denom, -d1 / denom],
-            dg_dtheta: gt,
-            found,
-        }
+        (theta, gt, found)
     }
 
-    /// The rest angle as a function of pressures in any scalar type: θ* from
-    /// [`Self::steady_state`] at the values, its derivative parts by the implicit function
-    /// theorem (one Newton step in T from the converged θ*).
+    /// The rest angle as a function of pressures in any scalar type: θ* at the values, its
+    /// derivative parts by the implicit function theorem (one Newton step in T from the
+    /// converged θ*, so the slopes are [`Self::steady_state`]'s without computing them twice).
     pub fn steady_angle<T: Scalar>(&self, p0: T, p1: T, a_over_b: f64) -> T {
-        let s = self.steady_state(p0.re(), p1.re(), a_over_b);
-        let g = self.rest_increment(T::from(s.theta), p0, p1, a_over_b);
-        T::from(s.theta) - (g - g.re()) / s.dg_dtheta.min(-1e-9)
+        let (theta, gt, _) = self.rest_point(p0.re(), p1.re(), a_over_b);
+        let g = self.rest_increment(T::from(theta), p0, p1, a_over_b);
+        T::from(theta) - (g - g.re()) / gt.min(-1e-9)
     }
 
     /// The literal eq. (3.27) quantity: ∂θ[k+1]/∂P0, ∂θ[k+1]/∂P1 at inputs `x` (exact).

@@ -11,6 +11,9 @@ use super::{angle, rate, sig, Joint, Plant, PlantInfo};
 use crate::params::ConfigError;
 use nalgebra::DMatrix;
 
+/// Most inputs of a plant a view is taken of (the soft arm has 4).
+const MAX_INPUTS: usize = 8;
+
 pub struct JointView {
     plant: Box<dyn Plant>,
     joint: usize,
@@ -55,10 +58,10 @@ impl JointView {
                 ),
             ));
         };
-        if held.len() != src.nu() {
+        if held.len() != src.nu() || src.nu() > MAX_INPUTS {
             return Err(ConfigError::new(
                 field,
-                "the held command has the wrong length",
+                "the held command has the wrong length (or the plant more than 8 inputs)",
             ));
         }
         let mut info = src.clone();
@@ -103,8 +106,13 @@ impl JointView {
         self.pair
     }
 
-    fn full<T: Copy + From<f64>>(&self, u: &[T]) -> Vec<T> {
-        let mut f: Vec<T> = self.held.iter().map(|&v| T::from(v)).collect();
+    /// The plant's whole command with this joint's pair from `u`, on the stack (the bench
+    /// and the MPC's linearisation call the dynamics hundreds of thousands of times).
+    fn full<T: Copy + From<f64>>(&self, u: &[T]) -> [T; MAX_INPUTS] {
+        let mut f = [T::from(0.0); MAX_INPUTS];
+        for (fi, &v) in f.iter_mut().zip(&self.held) {
+            *fi = T::from(v);
+        }
         f[self.pair[0]] = u[0];
         f[self.pair[1]] = u[1];
         f
@@ -116,7 +124,7 @@ impl Plant for JointView {
         &self.info
     }
     fn f(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64]) {
-        self.plant.f(x, &self.full(u), d, dx)
+        self.plant.f(x, &self.full(u)[..self.held.len()], d, dx)
     }
     fn f_jet(
         &self,
@@ -125,11 +133,12 @@ impl Plant for JointView {
         d: &[crate::jet::Jet],
         dx: &mut [crate::jet::Jet],
     ) {
-        self.plant.f_jet(x, &self.full(u), d, dx)
+        self.plant.f_jet(x, &self.full(u)[..self.held.len()], d, dx)
     }
     fn torques(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
         let mut all = vec![0.0; self.plant.info().ntau()];
-        self.plant.torques(x, &self.full(u), &mut all);
+        self.plant
+            .torques(x, &self.full(u)[..self.held.len()], &mut all);
         out[0] = all[self.joint];
     }
     fn torques_dual2(
@@ -139,7 +148,8 @@ impl Plant for JointView {
         out: &mut [num_dual::Dual2_64],
     ) {
         let mut all = vec![num_dual::Dual2_64::from(0.0); self.plant.info().ntau()];
-        self.plant.torques_dual2(x, &self.full(u), &mut all);
+        self.plant
+            .torques_dual2(x, &self.full(u)[..self.held.len()], &mut all);
         out[0] = all[self.joint];
     }
     fn input_limits(&self) -> (&[f64], &[f64]) {

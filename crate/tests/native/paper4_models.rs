@@ -21,7 +21,7 @@ fn model(kind: ModelKind) -> SoftModel {
     let mut id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
     if kind == ModelKind::Learned {
         let p = MpcLinearParams::from_overrides("controller", &[]).unwrap();
-        id.learned = Some(learned_model(joint.as_ref(), &p, |_| true).unwrap().0);
+        id.learned = Some(learned_model(joint.as_ref(), &p).unwrap().0);
     }
     SoftModel::new(kind, id, lo, hi, Disturbance::default()).unwrap()
 }
