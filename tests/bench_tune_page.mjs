@@ -1,7 +1,7 @@
 // Tuning throughput in the page: closed-loop evaluations per second of the same PSO run with
 // a pool of 1 and of 2 workers, in headless Chromium (Debian's) against the project's own
 // server; then paper 2's whole PSO as an experiment with 1 and 2 workers; then paper 1's
-// iLQG strategies' solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
+// iLQG strategies' and paper 4's MPC QP's solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
 import { spawn } from 'node:child_process';
 import { chromium } from 'playwright-core';
 
@@ -75,6 +75,21 @@ try {
     await page.close();
     const goal = name === 'Two-stage' ? 400 : 4000;
     console.log(`  ${name.padEnd(12)} p50 ${st.p50_us.toFixed(1)} µs, p99 ${st.p99_us.toFixed(1)} µs, max ${st.max_us.toFixed(0)} µs (goal max < ${goal} µs: ${st.max_us < goal ? 'met' : 'NOT met'}) — ${timing}`);
+  }
+
+  // Paper 4's QP as the page measures it (issue goal: p99 ≤ 100 µs in wasm in Chromium): the
+  // soft joint's 50 s step sequence, mpc-linear at 300 Hz, N = 20, both solvers.
+  console.log("paper 4's MPC QP in the page (Chromium, wasm, one worker; soft-joint, mpc-linear, 50 s step sequence)");
+  for (const solver of ['active-set', 'admm']) {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    const qs = new URLSearchParams({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence', 'controller.solver': solver, autorun: '1' });
+    await page.goto(`http://127.0.0.1:${port}/?${qs}`);
+    await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
+    const st = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
+    const timing = await page.evaluate(() => document.getElementById('timing-note').textContent);
+    await page.close();
+    const goal = solver === 'active-set' ? ` (goal p99 ≤ 100 µs: ${st.p99_us <= 100 ? 'met' : 'NOT met'})` : '';
+    console.log(`  ${solver.padEnd(12)} p50 ${st.p50_us.toFixed(1)} µs, p99 ${st.p99_us.toFixed(1)} µs, max ${st.max_us.toFixed(0)} µs${goal} — ${timing}`);
   }
 } finally {
   await browser.close();

@@ -48,7 +48,7 @@ use crate::solve::{
 use nalgebra::{DMatrix, DVector};
 
 crate::choice! {
-    /// The QP solver behind the MPC (`cargo bench --bench mpc` prints both on paper 4's problem).
+    /// The QP solver behind the MPC (`cargo run --release -p qp-bench` prints both on paper 4's problem, beside Clarabel and OSQP).
     pub enum QpMethod {
         /// Dual active set (Goldfarb–Idnani) on the fixed P and A, warm-started from the
         /// previous step's active set: exact, and fastest at these sizes.

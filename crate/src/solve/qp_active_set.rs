@@ -20,7 +20,26 @@
 //!
 //! The answer is vertex-exact (to rounding), unlike ADMM's moderate-accuracy iterates; the
 //! ADMM solver in [`super::qp`] stays for problems with a semidefinite P (LPs, the solver
-//! tests' degenerate cases). Benchmark `mpc` prints both on paper 4's problem.
+//! tests' degenerate cases).
+//!
+//! Why this method for the MPC (measured by `crate/qp-bench` on paper 4's QP — 41 variables,
+//! 121 rows, the 15 000 QPs of the soft joint's 50 s step sequence, native, this 2-core
+//! machine): warm from the previous answer, the solve alone takes a median 6.3 µs, p99 26 µs
+//! (median 0 working-set changes, p99 2); our ADMM at ε 1e-6 with polishing 51 / 478 µs,
+//! OSQP 0.6 (C, sparse, warm) at the same ε 142 / 15 000 µs (275 QPs hit its 4 000-iteration
+//! limit) and at its default ε 1e-3 92 / 162 µs, Clarabel (interior point, no warm start)
+//! 1 530 µs. A solve here is a handful of O(|W|²) factor updates, which no splitting or
+//! interior-point method can match once the active set is known. Profile of the closed loop
+//! (`perf record -g qp-bench loop`: the whole control step, median 8.7 µs): this solver 60 %
+//! of the samples — its own loop with the violation scan and the A x update 20 %, the
+//! forward substitutions that rebuild the warm-started working set's factor 17 %, deletions
+//! from the factor 12 %, the multipliers 9 % — the controller building q, l, u (gemv,
+//! triangular solves) 24 %, the simulated plant the rest. No single kernel dominates, but by
+//! active-set size the QPs split in two: 56 % hold almost no row (6.5 µs), 43 % hold 39–41 of
+//! the 41 possible (a saturated stretch of slew rows, 19 µs), where the rebuild of the
+//! working-set factor was half the solve. The MPC's shifted warm start names the last
+//! solve's final set but for a row or two, so the factor is kept and updated instead
+//! (`update_factor`): those QPs 19 → 11 µs, the solve's p99 26 → 18 µs.
 
 use super::qp::{check_problem, replace_vectors, QpResult, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};
@@ -81,6 +100,14 @@ pub struct ActiveSetQp {
     cap: usize,
     /// Working set to load at the next solve (from the warm start).
     guess: Vec<Entry>,
+    /// Whether `w` and `lw` are the last solve's final working set and its factor (a warm
+    /// start close to that set updates the factor, [`Self::update_factor`]).
+    factor_kept: bool,
+    /// Scratch, all 0 between calls: +1 / −1 marks a row held at its upper / lower bound.
+    held: Vec<i8>,
+    /// Solves that updated the kept factor rather than rebuilding it (tests).
+    #[cfg(test)]
+    factor_updates: usize,
     // Work vectors.
     c: DVector<f64>,
     ax: DVector<f64>,
@@ -153,6 +180,10 @@ impl ActiveSetQp {
             lw: vec![0.0; cap * cap],
             cap,
             guess: Vec::new(),
+            factor_kept: false,
+            held: vec![0; m],
+            #[cfg(test)]
+            factor_updates: 0,
             c: DVector::zeros(m),
             ax: DVector::zeros(m),
             r: vec![0.0; cap],
@@ -286,6 +317,63 @@ impl ActiveSetQp {
         self.mu.remove(pos);
     }
 
+    /// Turn the kept working set into `rows` by deleting and appending the rows that differ,
+    /// O(|W|²) each, instead of refactoring from scratch, O(|W|³) — when few differ: the
+    /// MPC's shifted warm start names the last solve's final set but for a row or two at the
+    /// moving edge of a saturated stretch (paper 4's slew rows: 30–40 held, 1–3 changing),
+    /// and M_WW depends on W only. Returns false, changing nothing, when many differ.
+    fn update_factor(&mut self, rows: &[Entry]) -> bool {
+        let sign = |e: &Entry| if e.sigma > 0.0 { 1i8 } else { -1 };
+        for e in rows {
+            self.held[e.row] = sign(e);
+        }
+        let removed = self
+            .w
+            .iter()
+            .filter(|e| self.held[e.row] != sign(e))
+            .count();
+        let kept = self.w.len() - removed;
+        let added = rows.len().saturating_sub(kept);
+        if removed + added > 2 + self.w.len() / 4 {
+            for e in rows {
+                self.held[e.row] = 0;
+            }
+            return false;
+        }
+        for pos in (0..self.w.len()).rev() {
+            let e = self.w[pos];
+            if self.held[e.row] != sign(&e) {
+                self.remove(pos);
+            }
+        }
+        // Rows of W are now exactly the kept ones; mark them so that only new rows append.
+        for e in rows {
+            self.held[e.row] = 0;
+        }
+        for e in &self.w {
+            self.held[e.row] = sign(e);
+        }
+        for &p in rows {
+            if self.held[p.row] == sign(&p) || self.w.len() + 1 >= self.cap {
+                continue;
+            }
+            let d2 = self.forward(p);
+            if !self.dependent(p, d2) {
+                self.append(p, 0.0, d2);
+                self.held[p.row] = sign(&p);
+            }
+        }
+        for e in &self.w {
+            self.held[e.row] = 0;
+        }
+        self.solve_multipliers();
+        #[cfg(test)]
+        {
+            self.factor_updates += 1;
+        }
+        true
+    }
+
     /// Load a working set (skipping repeated and dependent rows) and its multipliers.
     fn load(&mut self, rows: &[Entry]) {
         self.w.clear();
@@ -381,7 +469,10 @@ impl ActiveSetQp {
                 .filter(|e| self.l[e.row] != self.u[e.row] && self.rhs(*e).abs() < INF),
         );
         self.guess = guess;
-        self.load(&rows);
+        if !(self.factor_kept && self.update_factor(&rows)) {
+            self.load(&rows);
+        }
+        self.factor_kept = false;
         let mut iterations = 0;
         while let Some(i) = (0..self.w.len())
             .filter(|&i| !self.w[i].eq && self.mu[i] < 0.0)
@@ -472,7 +563,9 @@ impl ActiveSetQp {
             x.axpy(-yi, &self.pinv_at.column(e.row), 1.0);
             g.axpy(yi, &self.at.column(e.row), 1.0);
         }
-        // The next solve starts from this active set unless told otherwise.
+        // The next solve starts from this active set unless told otherwise; its factor is
+        // kept for that solve if this one converged.
+        self.factor_kept = status == QpStatus::Solved;
         self.guess.clear();
         self.guess
             .extend(self.w.iter().map(|e| Entry { eq: false, ..*e }));
@@ -660,6 +753,96 @@ mod tests {
         let lw = DMatrix::from_fn(k, k, |i, j| if j <= i { s.lw[i * s.cap + j] } else { 0.0 });
         let err = (&lw * lw.transpose() - &mw).abs().max();
         assert!(err <= 1e-12 * mw.abs().max(), "LLᵀ − M_WW = {err:e}");
+    }
+
+    /// LLᵀ − M̃_WW, relative: how far the held factor is from a fresh one of its set.
+    fn factor_error(s: &ActiveSetQp) -> f64 {
+        let k = s.w.len();
+        let mw = DMatrix::from_fn(k, k, |i, j| s.msig(s.w[i], s.w[j]));
+        let lw = DMatrix::from_fn(k, k, |i, j| if j <= i { s.lw[i * s.cap + j] } else { 0.0 });
+        (&lw * lw.transpose() - &mw).abs().max() / mw.abs().max()
+    }
+
+    #[test]
+    fn a_warm_start_near_the_last_working_set_updates_its_factor() {
+        // A tight box around a far-away minimum: every variable at a bound (|W| = n).
+        let mut rng = StdRng::seed_from_u64(11);
+        let n = 16;
+        let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let p = &g * g.transpose() + DMatrix::identity(n, n);
+        let q = DVector::from_fn(n, |_, _| rng.random_range(-80.0..80.0));
+        let a = DMatrix::identity(n, n);
+        let (l, u) = (DVector::repeat(n, -1.0), DVector::repeat(n, 1.0));
+        let mut s = ActiveSetQp::new(
+            p.clone(),
+            q,
+            a.clone(),
+            l.clone(),
+            u.clone(),
+            Default::default(),
+        )
+        .unwrap();
+        let first = s.solve();
+        assert_eq!(first.y.iter().filter(|v| **v != 0.0).count(), n);
+        // The next QP: a new q, the warm start one row short and one row flipped (as the MPC's
+        // shift leaves it at a saturated stretch's edge).
+        for (step, drop, flip) in [(0, 3, 7), (1, 0, 12), (2, 9, 1)] {
+            let q = DVector::from_fn(n, |_, _| rng.random_range(-80.0..80.0));
+            let mut y =
+                s.w.iter()
+                    .map(|e| (e.row, e.sigma))
+                    .fold(DVector::zeros(n), |mut y, (r, sg)| {
+                        y[r] = sg;
+                        y
+                    });
+            y[drop] = 0.0;
+            y[flip] = -y[flip];
+            s.update_vectors(Some(q.clone()), None, None).unwrap();
+            s.warm_start(&y);
+            let r = s.solve();
+            assert_eq!(
+                s.factor_updates,
+                step + 1,
+                "the kept factor was updated, not rebuilt"
+            );
+            oracle::assert_agrees(&r, &p, &q, &a, &l, &u);
+            assert!(
+                factor_error(&s) <= 1e-12,
+                "LLᵀ − M_WW = {:e}",
+                factor_error(&s)
+            );
+        }
+        // The update itself: W becomes exactly the asked set (no row left over, none missing).
+        let mut want: Vec<Entry> = s.w.iter().skip(1).copied().collect();
+        want[2].sigma = -want[2].sigma;
+        assert!(s.update_factor(&want));
+        let key = |w: &[Entry]| {
+            let mut k: Vec<(usize, bool)> = w.iter().map(|e| (e.row, e.sigma > 0.0)).collect();
+            k.sort();
+            k
+        };
+        assert_eq!(key(&s.w), key(&want));
+        assert!(
+            factor_error(&s) <= 1e-12,
+            "LLᵀ − M_WW = {:e}",
+            factor_error(&s)
+        );
+        assert!(
+            s.held.iter().all(|&h| h == 0),
+            "the scratch marks are cleared"
+        );
+        s.solve_multipliers();
+        // A guess far from the last set rebuilds the factor.
+        let y = DVector::from_fn(n, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
+        let q = DVector::from_fn(n, |_, _| rng.random_range(-80.0..80.0));
+        s.update_vectors(Some(q.clone()), None, None).unwrap();
+        s.warm_start(&y);
+        let r = s.solve();
+        assert_eq!(
+            s.factor_updates, 4,
+            "three solves and the direct call updated; this one rebuilt"
+        );
+        oracle::assert_agrees(&r, &p, &q, &a, &l, &u);
     }
 
     #[test]
