@@ -379,6 +379,34 @@ test('a pause of the page is drawn apart from the solve times and is no deadline
   await page.close();
 });
 
+test('solve times below the clock\'s resolution are drawn as such, never as values', async () => {
+  const page = await newPage();
+  // Computed torque on the SCARA takes about a microsecond in wasm, below the isolated page's
+  // 5 µs clock step; the test hook makes the page time it solve by solve anyway (the page
+  // itself would calibrate a model for it), so that most readings are 0 or one clock step.
+  await page.goto(base + '/?' + qs({ plant: 'scara', controller: 'ctc-pd', scenario: 'line', set: [['sim.duration', '1']] }, { autorun: '1', debug_wall_clock: '1' }));
+  const r = await waitEnd(page);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const note = await page.textContent('#timing-note');
+  const m = note.match(/wall clock per solve, resolution ([0-9.]+) µs/);
+  assert.ok(m, note);
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#dl-json')]);
+  const readings = JSON.parse(readFileSync(await dl.path(), 'utf8')).solve_time_us;
+  const drawn = await page.evaluate(() => __app.solveDrawn());
+  const res = drawn.resolution_us;
+  assert.ok(res > 0 && Math.abs(res - Number(m[1])) < 0.051, JSON.stringify(drawn));
+  const nBelow = readings.filter((v) => v < res || v <= 0).length;
+  assert.ok(nBelow >= 50, `${nBelow} of ${readings.length} readings below ${res} µs`);
+  assert.ok(drawn.below > 0, JSON.stringify(drawn));
+  // Nothing below the resolution is plotted as a value (a 0 reading would sit at the log
+  // axis's 0.001 µs floor).
+  assert.ok(drawn.min_plotted_us === -1 || drawn.min_plotted_us >= res, JSON.stringify(drawn));
+  if (nBelow === readings.length) assert.equal(drawn.plotted, 0, JSON.stringify(drawn));
+  assert.ok(drawn.legend.some((l) => /below the clock's resolution \([0-9.]+ µs\): not a value/.test(l)), JSON.stringify(drawn.legend));
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('Keep pins a run; the next run is drawn over it; pinned runs survive a controller change', async () => {
   const page = await newPage();
   await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2']] }, { autorun: '1' }));

@@ -48,7 +48,7 @@ if (experimentId !== null && !byId(EXPS, experimentId)) {
   app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
   experimentId = null;
 }
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at']);
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock']);
 // Test hook (end-to-end tests only): the next single run panics inside wasm at this control
 // step, so that the crash report and the recovery can be checked.
 let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
@@ -58,6 +58,10 @@ let debugPauseAt = query.has('debug_pause_at') ? Number.parseInt(query.get('debu
 // Test hook (end-to-end tests only): the next single run's worker dies of an uncaught error at
 // this control step.
 let debugDieAt = query.has('debug_worker_die_at') ? Number.parseInt(query.get('debug_worker_die_at'), 10) : null;
+// Test hook (end-to-end tests only): single runs time every solve by the wall clock, never
+// by the calibrated model — so that readings below the clock's resolution occur and their
+// drawing can be checked.
+const debugWallClock = query.get('debug_wall_clock') === '1';
 const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
 let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
 for (const [k] of query.entries()) {
@@ -142,6 +146,8 @@ main.onExport = (m) => {
 // ---------- charts and their layers ----------
 const CHART_IDS = ['chart-angles', 'chart-inputs', 'chart-solve', 'chart-extra'];
 const charts = new Charts(...CHART_IDS);
+// What the solve-time chart last drew (values, below-resolution markers, legend).
+app.solveDrawn = () => charts.solve_drawn();
 // Layers on the charts: {id, label, color, kind: 'current' | 'kept' | 'variant' | 'tune', plant, visible}.
 let layers = [];
 let drawPending = false;
@@ -382,6 +388,7 @@ function run() {
   if (Number.isInteger(debugPanicAt)) { msg.panicAt = debugPanicAt; debugPanicAt = null; }
   if (Number.isInteger(debugPauseAt)) { msg.pauseAt = debugPauseAt; debugPauseAt = null; }
   if (Number.isInteger(debugDieAt)) { msg.dieAt = debugDieAt; debugDieAt = null; }
+  if (debugWallClock) msg.quick = true;
   main.submit(msg, onRunMessage).then(onRunEnd);
 }
 

@@ -126,15 +126,22 @@ function startTraining(msg) {
   }
   const maxEpochs = t.max_epochs();
   const t0 = performance.now();
+  let epochs = 0;
   const loop = () => {
     if (mine !== token) { t.free(); return; }
     try {
       const start = performance.now();
       const losses = [];
-      while (!t.finished() && !stopRequested && performance.now() - start < SLICE_MS) losses.push(t.epoch());
+      // Eight mini-batches per call (~0.5 ms): an epoch on a large bench outlasts a slice, and
+      // Stop is heard only between slices.
+      while (!t.finished() && !stopRequested && performance.now() - start < SLICE_MS) {
+        const e = t.batches(8);
+        if (e) { losses.push(e); epochs += 1; }
+      }
       self.postMessage({ type: 'epochs', job, losses, maxEpochs });
       if (!t.finished() && !stopRequested) { setTimeout(loop, 0); return; }
-      const weights = t.weights_json();
+      // Stopped inside the first epoch: no trained network to keep.
+      const weights = epochs > 0 ? t.weights_json() : '';
       t.free();
       self.postMessage({ type: 'done', job, weights, stopped: stopRequested, wall: (performance.now() - t0) / 1000 });
     } catch (e) {

@@ -312,6 +312,11 @@ pub struct Trainer {
     rng: StdRng,
     s: TrainSettings,
     pub curve: Vec<EpochLoss>,
+    /// Within the current epoch: the next mini-batch's start in `train` (0: not begun), the
+    /// running squared error, the gradient buffer.
+    pos: usize,
+    sq: f64,
+    g: Vec<f64>,
 }
 
 impl Trainer {
@@ -385,6 +390,9 @@ impl Trainer {
             rng,
             s,
             curve: Vec::new(),
+            pos: 0,
+            sq: 0.0,
+            g: Vec::new(),
         })
     }
 
@@ -404,20 +412,43 @@ impl Trainer {
 
     /// One pass over the shuffled training set in mini-batches.
     pub fn epoch(&mut self) -> EpochLoss {
-        self.train.shuffle(&mut self.rng);
-        let np = self.model.net.params.len();
-        let mut g = vec![0.0; np];
-        let mut sq = 0.0;
-        for batch in self.train.chunks(self.s.batch) {
-            g.iter_mut().for_each(|v| *v = 0.0);
-            for &k in batch {
-                let r = self.model.net.backprop(&self.x[k], self.y[k], &mut g);
-                sq += r * r;
+        loop {
+            if let Some(e) = self.batches(usize::MAX) {
+                return e;
             }
-            let scale = 1.0 / batch.len() as f64;
-            g.iter_mut().for_each(|v| *v *= scale);
-            self.adam.step(&mut self.model.net.params, &g);
         }
+    }
+
+    /// At most `max` mini-batches of the current epoch (beginning one if none is under way);
+    /// the epoch's loss once its last batch is done. The same arithmetic in the same order
+    /// as whole epochs — the page's worker trains in such pieces so that it can answer Stop
+    /// within its 30 ms slice however long an epoch is (600 s of bench data: 18 000 samples).
+    pub fn batches(&mut self, max: usize) -> Option<EpochLoss> {
+        if self.pos == 0 {
+            self.train.shuffle(&mut self.rng);
+            self.sq = 0.0;
+            self.g = vec![0.0; self.model.net.params.len()];
+        }
+        for _ in 0..max {
+            if self.pos >= self.train.len() {
+                break;
+            }
+            let end = (self.pos + self.s.batch).min(self.train.len());
+            self.g.iter_mut().for_each(|v| *v = 0.0);
+            for &k in &self.train[self.pos..end] {
+                let r = self.model.net.backprop(&self.x[k], self.y[k], &mut self.g);
+                self.sq += r * r;
+            }
+            let scale = 1.0 / (end - self.pos) as f64;
+            self.g.iter_mut().for_each(|v| *v *= scale);
+            self.adam.step(&mut self.model.net.params, &self.g);
+            self.pos = end;
+        }
+        if self.pos < self.train.len() {
+            return None;
+        }
+        self.pos = 0;
+        let sq = self.sq;
         let val = self.mse(&self.model.net, &self.val);
         if val < self.best_val {
             self.best_val = val;
@@ -433,7 +464,7 @@ impl Trainer {
             validation_mse: val,
         };
         self.curve.push(e);
-        e
+        Some(e)
     }
 
     /// The best network so far (lowest validation error).

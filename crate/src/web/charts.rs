@@ -13,12 +13,12 @@
 //! [`BarChart`] draws one number per variant with the paper's value beside it and an optional
 //! reference line; [`ConvergenceChart`] a tuner's best and mean cost per iteration (log).
 
-use super::{plain_err, RunMeta};
+use super::{plain_err, ser, RunMeta};
 use crate::chart::{Decimator, Thinner};
 use crate::sim::Trace;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 /// Tableau 10: distinct on white, and the page's legend uses the same list.
@@ -268,6 +268,23 @@ pub struct Charts {
     extra: Extra,
     buf: Vec<(f64, f64)>,
     dirty: bool,
+    solve_drawn: SolveDrawn,
+}
+
+/// What the last drawing of the solve-time chart put on it (for the end-to-end tests: that
+/// a reading below the clock's resolution is never plotted as a value).
+#[derive(Clone, Debug, Default, Serialize)]
+struct SolveDrawn {
+    /// Points drawn as values (after the chart's min/max decimation).
+    plotted: usize,
+    /// Points drawn as "below resolution" markers on the axis floor.
+    below: usize,
+    /// The smallest value drawn as a value, µs (infinite when none).
+    min_plotted_us: f64,
+    /// The clock resolution the chart used, µs.
+    resolution_us: f64,
+    /// The legend's entries.
+    legend: Vec<String>,
 }
 
 type Chart<'a> = ChartContext<
@@ -386,7 +403,19 @@ impl Charts {
             extra: Extra::None,
             buf: Vec::new(),
             dirty: true,
+            solve_drawn: SolveDrawn::default(),
         }
+    }
+
+    /// What the last drawing of the solve-time chart showed: `{plotted, below,
+    /// min_plotted_us, resolution_us, legend}` (points after decimation).
+    pub fn solve_drawn(&self) -> Result<JsValue, JsValue> {
+        let mut d = self.solve_drawn.clone();
+        if d.plotted == 0 {
+            // JSON has no infinity.
+            d.min_plotted_us = -1.0;
+        }
+        ser(&d)
     }
 
     /// A new layer for a run (its `WebRun.meta()`), drawn in palette colour `color`;
@@ -673,9 +702,20 @@ impl Charts {
         )?;
         let single = vis.len() == 1;
         let mut buf = std::mem::take(&mut self.buf);
+        let mut drawn = SolveDrawn {
+            min_plotted_us: f64::INFINITY,
+            resolution_us: res,
+            ..Default::default()
+        };
         for &li in &vis {
             let l = &mut self.layers[li];
             l.polyline(SOLVE, 0, cols, &mut buf);
+            // The two series, and what the chart records of them, from one split.
+            let (values, lows): (Vec<(f64, f64)>, Vec<(f64, f64)>) =
+                buf.iter().partition(|p| !below(p.1));
+            drawn.plotted += values.len();
+            drawn.below += lows.len();
+            drawn.min_plotted_us = values.iter().fold(drawn.min_plotted_us, |m, p| m.min(p.1));
             let color = if single { PALETTE[0] } else { l.color };
             let label = if single {
                 format!("solve time ({timing})")
@@ -684,27 +724,30 @@ impl Charts {
             };
             chart
                 .draw_series(
-                    buf.iter()
-                        .filter(|p| !below(p.1))
+                    values
+                        .iter()
                         .map(|&(t, y)| Circle::new((t, tf(y)), 1, color.filled())),
                 )
                 .map_err(draw_err)?
-                .label(label)
+                .label(label.clone())
                 .legend(move |(x, y)| Circle::new((x + 7, y), 3, color.filled()));
-            if buf.iter().any(|p| below(p.1)) {
+            drawn.legend.push(label);
+            if !lows.is_empty() {
                 let floor = tf(lo);
+                let label = if res > 0.0 {
+                    format!("below the clock's resolution ({res:.1} µs): not a value")
+                } else {
+                    "below the clock's resolution: not a value".to_string()
+                };
+                drawn.legend.push(label.clone());
                 chart
                     .draw_series(
-                        buf.iter().filter(|p| below(p.1)).map(|&(t, _)| {
+                        lows.iter().map(|&(t, _)| {
                             TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())
                         }),
                     )
                     .map_err(draw_err)?
-                    .label(if res > 0.0 {
-                        format!("below the clock's resolution ({res:.1} µs): not a value")
-                    } else {
-                        "below the clock's resolution: not a value".to_string()
-                    })
+                    .label(label)
                     .legend(move |(x, y)| {
                         TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled())
                     });
@@ -726,6 +769,7 @@ impl Charts {
             }
         }
         self.buf = buf;
+        self.solve_drawn = drawn;
         let budget_line = [(0.0, tf(budget)), (dur, tf(budget))];
         line(
             &mut chart,

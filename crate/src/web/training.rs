@@ -1,5 +1,5 @@
-//! Training paper 4's learned model (section 3.4) in the page's worker: one epoch per call, so
-//! the worker reports progress and answers Stop between epochs. The library's trainer, data
+//! Training paper 4's learned model (section 3.4) in the page's worker: a few mini-batches
+//! per call, so the worker reports progress per epoch and answers Stop within its slice. The library's trainer, data
 //! and settings, so the page's network is the CLI's `train` network, bit for bit.
 
 use super::{parse_config, ser, to_js_err};
@@ -25,6 +25,16 @@ impl WebTrainer {
     /// One epoch: `{epoch, train_mse, validation_mse}` (rad²).
     pub fn epoch(&mut self) -> Result<JsValue, JsValue> {
         ser(&self.t.epoch())
+    }
+
+    /// At most `max` mini-batches: the epoch's `{epoch, train_mse, validation_mse}` when it
+    /// ended with them, else null (the worker calls this in its slices, so that Stop is heard
+    /// within a slice however long an epoch takes).
+    pub fn batches(&mut self, max: usize) -> Result<JsValue, JsValue> {
+        match self.t.batches(max) {
+            Some(e) => ser(&e),
+            None => Ok(JsValue::NULL),
+        }
     }
 
     /// Whether training has stopped by itself (epoch limit or no better validation error).
