@@ -193,16 +193,35 @@ fn run_counting(mut c: Command) -> (usize, usize) {
 }
 
 /// Chromium and chromedriver from Debian's packages, for the browser tests.
-fn ensure_chromium() {
-    if Path::new("/usr/bin/chromium").exists() && Path::new("/usr/bin/chromedriver").exists() {
-        return;
+/// Chromium and ChromeDriver for the browser tests, and cmake, which osqp-sys runs to build
+/// OSQP's C sources for the QP benchmark (`crate/qp-bench`): whichever of the Debian
+/// packages is missing, in one apt-get run.
+fn ensure_tools() {
+    let missing: Vec<&str> = [
+        ("/usr/bin/chromium", "chromium"),
+        ("/usr/bin/chromedriver", "chromium-driver"),
+        ("/usr/bin/cmake", "cmake"),
+    ]
+    .into_iter()
+    .filter(|(path, _)| !Path::new(path).exists())
+    .map(|(_, package)| package)
+    .collect();
+    if !missing.is_empty() {
+        apt_install(&missing);
     }
-    eprintln!("xtask: installing chromium and chromium-driver (Debian packages)");
+}
+
+fn apt_install(packages: &[&str]) {
+    eprintln!(
+        "xtask: installing {} (Debian packages)",
+        packages.join(", ")
+    );
     let mut c = Command::new("apt-get");
     c.arg("update").arg("-qq");
     run(c);
     let mut c = Command::new("apt-get");
-    c.args(["install", "-y", "-qq", "chromium", "chromium-driver"])
+    c.args(["install", "-y", "-qq"])
+        .args(packages)
         .env("DEBIAN_FRONTEND", "noninteractive");
     run(c);
 }
@@ -266,11 +285,19 @@ fn test() {
         let _ = std::fs::remove_file(root().join(f));
     }
     ensure_wasm_target();
-    ensure_chromium();
+    ensure_tools();
     let mut c = cargo();
     // xtask itself has no tests; building it again in the test profile (with the whole
-    // wasm-bindgen test runner under it) cost minutes on a clean clone.
-    c.args(["test", "--workspace", "--exclude", "xtask"]);
+    // wasm-bindgen test runner under it) cost minutes on a clean clone. The QP benchmark has
+    // none either: it is built with the benchmarks below.
+    c.args([
+        "test",
+        "--workspace",
+        "--exclude",
+        "xtask",
+        "--exclude",
+        "qp-bench",
+    ]);
     let (mut passed, mut failed) = run_counting(c);
 
     // wasm-bindgen-test in Node, headless Chromium and a dedicated worker, through this
@@ -320,6 +347,9 @@ fn test() {
         "--benches",
     ]);
     run(c);
+    let mut c = cargo();
+    c.args(["build", "-p", "qp-bench", "--profile", "test"]);
+    run(c);
     print_steps();
     print_fuzz();
     // One closing line over every suite, so CI reads the total rather than the last binary's.
@@ -330,13 +360,19 @@ fn bench() {
     let mut c = cargo();
     c.args(["bench", "-p", "control-playground"]);
     run(c);
+    // Paper 4's QP beside Clarabel and OSQP: a workspace member of its own, so that OSQP's C
+    // is built here only.
+    ensure_tools();
+    let mut c = cargo();
+    c.args(["run", "--release", "-p", "qp-bench"]);
+    run(c);
     // The same MPC figures in wasm: the release module in Node.
     build_web("wasm-release");
     let mut c = Command::new("node");
     c.current_dir(root()).arg("tests/bench_wasm_mpc.mjs");
     run(c);
     // Tuning throughput in the page with 1 and 2 workers (headless Chromium).
-    ensure_chromium();
+    ensure_tools();
     let tests = root().join("tests");
     let mut c = Command::new("npm");
     c.args(["ci", "--no-audit", "--no-fund"])
@@ -344,6 +380,14 @@ fn bench() {
     run(c);
     let mut c = Command::new("node");
     c.arg("bench_tune_page.mjs")
+        .current_dir(&tests)
+        .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
+        .env("TMPDIR", scratch_tmp());
+    run(c);
+    // The coarse clock's solve-time estimates (page not cross-origin isolated) against the
+    // isolated page's, every plant × controller.
+    let mut c = Command::new("node");
+    c.arg("bench_clock_page.mjs")
         .current_dir(&tests)
         .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
         .env("TMPDIR", scratch_tmp());
@@ -420,7 +464,11 @@ fn mime(path: &Path) -> &'static str {
 /// that cannot be held up by one socket (a speculative preconnect that never sends, a worker
 /// terminated mid-fetch) and that drains the request before closing (closing with unread
 /// bytes sends a reset, which may discard the response in flight) leaves nothing to stall.
-pub fn serve_dir(dir: &Path, addr: &str) {
+///
+/// `isolated = false` (`serve --no-isolation`) leaves the two headers out: the page then runs
+/// as it does embedded in a course page's iframe, with the browser's coarse clock (the
+/// end-to-end tests compare its solve-time estimates with the isolated page's).
+pub fn serve_dir(dir: &Path, addr: &str, isolated: bool) {
     let listener = std::net::TcpListener::bind(addr).unwrap_or_else(|e| {
         eprintln!("xtask: cannot listen on {addr}: {e}");
         exit(1)
@@ -435,7 +483,7 @@ pub fn serve_dir(dir: &Path, addr: &str) {
         let Ok(stream) = stream else { continue };
         let dir = dir.clone();
         std::thread::spawn(move || {
-            if let Err(e) = serve_connection(stream, &dir, log, t0) {
+            if let Err(e) = serve_connection(stream, &dir, log, t0, isolated) {
                 if log {
                     eprintln!(
                         "serve {:>9.3} s connection error: {e}",
@@ -453,6 +501,7 @@ fn serve_connection(
     dir: &Path,
     log: bool,
     t0: std::time::Instant,
+    isolated: bool,
 ) -> std::io::Result<()> {
     use std::io::{Read, Write};
     use std::time::Duration;
@@ -491,9 +540,13 @@ fn serve_connection(
         ("GET" | "HEAD", false) => ("404 Not Found", "text/plain", b"not found".to_vec()),
         _ => ("405 Method Not Allowed", "text/plain", b"GET only".to_vec()),
     };
+    let isolation = if isolated {
+        "Cross-Origin-Opener-Policy: same-origin\r\nCross-Origin-Embedder-Policy: require-corp\r\n"
+    } else {
+        ""
+    };
     let header = format!(
-        "HTTP/1.1 {status}\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\n\
-         Cross-Origin-Opener-Policy: same-origin\r\nCross-Origin-Embedder-Policy: require-corp\r\n\
+        "HTTP/1.1 {status}\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\n{isolation}\
          Cache-Control: no-cache\r\nConnection: close\r\n\r\n",
         body.len()
     );
@@ -546,10 +599,13 @@ fn main() {
             if !args.iter().any(|a| a == "--no-build") {
                 build_web("wasm-release");
             }
-            serve_dir(&root().join("www"), &format!("127.0.0.1:{port}"));
+            let isolated = !args.iter().any(|a| a == "--no-isolation");
+            serve_dir(&root().join("www"), &format!("127.0.0.1:{port}"), isolated);
         }
         _ => {
-            eprintln!("usage: cargo xtask <serve [--port N] | test | bench | web>");
+            eprintln!(
+                "usage: cargo xtask <serve [--port N] [--no-build] [--no-isolation] | test | bench | web>"
+            );
             exit(2);
         }
     }
