@@ -193,16 +193,17 @@ fn run_counting(mut c: Command) -> (usize, usize) {
 }
 
 /// Chromium and chromedriver from Debian's packages, for the browser tests.
-/// Chromium and ChromeDriver for the browser tests, and cmake, which osqp-sys runs to build
-/// OSQP's C sources for the QP benchmark (`crate/qp-bench`): whichever of the Debian
-/// packages is missing, in one apt-get run.
-fn ensure_tools() {
+/// Chromium and ChromeDriver for the browser tests and, for the benchmarks, cmake, which
+/// osqp-sys runs to build OSQP's C sources for the QP benchmark (`crate/qp-bench`):
+/// whichever of the Debian packages is missing, in one apt-get run.
+fn ensure_tools(for_bench: bool) {
+    let cmake = [("/usr/bin/cmake", "cmake")];
     let missing: Vec<&str> = [
         ("/usr/bin/chromium", "chromium"),
         ("/usr/bin/chromedriver", "chromium-driver"),
-        ("/usr/bin/cmake", "cmake"),
     ]
     .into_iter()
+    .chain(cmake.into_iter().filter(|_| for_bench))
     .filter(|(path, _)| !Path::new(path).exists())
     .map(|(_, package)| package)
     .collect();
@@ -285,11 +286,12 @@ fn test() {
         let _ = std::fs::remove_file(root().join(f));
     }
     ensure_wasm_target();
-    ensure_tools();
+    ensure_tools(false);
     let mut c = cargo();
     // xtask itself has no tests; building it again in the test profile (with the whole
     // wasm-bindgen test runner under it) cost minutes on a clean clone. The QP benchmark has
-    // none either: it is built with the benchmarks below.
+    // none either, and `cargo xtask bench` builds it (here it cost 55 s on a clean clone:
+    // OSQP's C, and the shared dependencies again under its feature set).
     c.args([
         "test",
         "--workspace",
@@ -347,9 +349,6 @@ fn test() {
         "--benches",
     ]);
     run(c);
-    let mut c = cargo();
-    c.args(["build", "-p", "qp-bench", "--profile", "test"]);
-    run(c);
     print_steps();
     print_fuzz();
     // One closing line over every suite, so CI reads the total rather than the last binary's.
@@ -362,7 +361,7 @@ fn bench() {
     run(c);
     // Paper 4's QP beside Clarabel and OSQP: a workspace member of its own, so that OSQP's C
     // is built here only.
-    ensure_tools();
+    ensure_tools(true);
     let mut c = cargo();
     c.args(["run", "--release", "-p", "qp-bench"]);
     run(c);
@@ -372,7 +371,7 @@ fn bench() {
     c.current_dir(root()).arg("tests/bench_wasm_mpc.mjs");
     run(c);
     // Tuning throughput in the page with 1 and 2 workers (headless Chromium).
-    ensure_tools();
+    ensure_tools(true);
     let tests = root().join("tests");
     let mut c = Command::new("npm");
     c.args(["ci", "--no-audit", "--no-fund"])

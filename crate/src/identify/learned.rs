@@ -424,6 +424,9 @@ impl Trainer {
     /// as whole epochs — the page's worker trains in such pieces so that it can answer Stop
     /// within its 30 ms slice however long an epoch is (600 s of bench data: 18 000 samples).
     pub fn batches(&mut self, max: usize) -> Option<EpochLoss> {
+        if max == 0 {
+            return None; // (an epoch not yet begun must not be shuffled twice)
+        }
         if self.pos == 0 {
             self.train.shuffle(&mut self.rng);
             self.sq = 0.0;
@@ -684,5 +687,30 @@ mod tests {
         let mut bad = a;
         bad.net.sizes[0] = 5;
         assert!(bad.check().is_err());
+    }
+
+    #[test]
+    fn training_in_pieces_of_batches_is_training_by_epochs() {
+        // The page's worker trains a few mini-batches per call; the CLI whole epochs.
+        let j = joint();
+        let mut rig = Rig::new(j.as_ref(), 1.0 / 300.0, Noise::default(), 3).unwrap();
+        let data = collect(&mut rig, 30.0, 2);
+        let mut whole = Trainer::new(&data, TrainSettings::default()).unwrap();
+        let mut pieces = Trainer::new(&data, TrainSettings::default()).unwrap();
+        let mut calls = 0;
+        for _ in 0..3 {
+            let e = whole.epoch();
+            let p = loop {
+                calls += 1;
+                assert!(pieces.batches(0).is_none());
+                if let Some(p) = pieces.batches(3) {
+                    break p;
+                }
+            };
+            assert_eq!(e, p);
+        }
+        assert!(calls > 6, "an epoch took several calls ({calls} for three)");
+        assert_eq!(whole.model(), pieces.model());
+        assert_eq!(whole.model.net, pieces.model.net);
     }
 }

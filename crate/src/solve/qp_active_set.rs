@@ -103,7 +103,7 @@ pub struct ActiveSetQp {
     /// Whether `w` and `lw` are the last solve's final working set and its factor (a warm
     /// start close to that set updates the factor, [`Self::update_factor`]).
     factor_kept: bool,
-    /// Scratch, all 0 between calls: +1 / −1 marks a row held at its upper / lower bound.
+    /// Scratch, all 0 between calls: a row's mark in `update_factor`.
     held: Vec<i8>,
     /// Solves that updated the kept factor rather than rebuilding it (tests).
     #[cfg(test)]
@@ -323,7 +323,9 @@ impl ActiveSetQp {
     /// moving edge of a saturated stretch (paper 4's slew rows: 30–40 held, 1–3 changing),
     /// and M_WW depends on W only. Returns false, changing nothing, when many differ.
     fn update_factor(&mut self, rows: &[Entry]) -> bool {
-        let sign = |e: &Entry| if e.sigma > 0.0 { 1i8 } else { -1 };
+        // A row's mark: its bound's sign, doubled for an equality (a row whose l and u met
+        // since the last solve must enter as one).
+        let sign = |e: &Entry| (if e.sigma > 0.0 { 1i8 } else { -1 }) * (1 + e.eq as i8);
         for e in rows {
             self.held[e.row] = sign(e);
         }
