@@ -39,7 +39,7 @@ use crate::identify::learned::{self, Dataset, EpochLoss, LearnedModel, TrainSett
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
 use crate::sim::{RefSample, Reference};
-use crate::solve::qp::{QpResult, QpSettings, QpSolver, QpStatus, INF};
+use crate::solve::qp::{residuals, QpResult, QpSettings, QpSolver, QpStatus, INF};
 use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
 use crate::solve::{
     discretize::{tustin, zoh},
@@ -866,6 +866,7 @@ impl MpcLinear {
     /// The QP the controller solved at its last step, in the export form.
     pub fn export(&self) -> Option<QpExport> {
         let (q, l, u, res) = self.last.as_ref()?;
+        let (prim_res, dual_res) = residuals(&self.d.h, q, &self.d.am, l, u, &res.x, &res.y);
         let rows = |m: &DMatrix<f64>| {
             (0..m.nrows())
                 .map(|i| m.row(i).iter().copied().collect())
@@ -881,8 +882,8 @@ impl MpcLinear {
             objective: res.objective,
             iterations: res.iterations,
             status: res.status,
-            prim_res: res.prim_res,
-            dual_res: res.dual_res,
+            prim_res,
+            dual_res,
         })
     }
 

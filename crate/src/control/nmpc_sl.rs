@@ -34,7 +34,7 @@ use crate::params::{ConfigError, Params};
 use crate::plant::Plant;
 use crate::sim::{RefSample, Reference};
 use crate::solve::discretize::zoh;
-use crate::solve::qp::{QpResult, QpSettings, QpSolver, QpStatus, INF};
+use crate::solve::qp::{residuals, QpResult, QpSettings, QpSolver, QpStatus, INF};
 use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
 use nalgebra::{DMatrix, DVector};
 
@@ -277,6 +277,7 @@ impl NmpcSl {
     /// The QP the controller solved at its last step, in the export form.
     pub fn export(&self) -> Option<QpExport> {
         let s = self.last.as_ref()?;
+        let (prim_res, dual_res) = residuals(&s.p, &s.q, &s.a, &s.l, &s.u, &s.res.x, &s.res.y);
         let rows = |m: &DMatrix<f64>| {
             (0..m.nrows())
                 .map(|i| m.row(i).iter().copied().collect())
@@ -292,8 +293,8 @@ impl NmpcSl {
             objective: s.res.objective,
             iterations: s.res.iterations,
             status: s.res.status,
-            prim_res: s.res.prim_res,
-            dual_res: s.res.dual_res,
+            prim_res,
+            dual_res,
         })
     }
 }

@@ -80,7 +80,8 @@ pub struct QpResult {
     pub y: DVector<f64>,
     pub status: QpStatus,
     pub iterations: usize,
-    /// ‖Ax − Π(Ax)‖∞ after the solve (constraint violation).
+    /// ‖Ax − Π(Ax)‖∞ after the solve (constraint violation; the active set's, when solved,
+    /// of A x as it tracks it — [`residuals`] computes it from A and x).
     pub prim_res: f64,
     /// ‖Px + q + Aᵀy‖∞.
     pub dual_res: f64,
@@ -129,6 +130,24 @@ struct PolishCache {
 }
 
 /// Set-up checks both QP solvers share: consistent sizes, finite P, q and A.
+/// The residuals of an answer (x, y) to ½ xᵀPx + qᵀx s.t. l ≤ Ax ≤ u, computed from the
+/// problem's own matrices: (‖Ax − Π_[l,u](Ax)‖∞, ‖Px + q + Aᵀy‖∞). What the exports report,
+/// independent of how the solver tracked them.
+pub fn residuals(
+    p: &DMatrix<f64>,
+    q: &DVector<f64>,
+    a: &DMatrix<f64>,
+    l: &DVector<f64>,
+    u: &DVector<f64>,
+    x: &DVector<f64>,
+    y: &DVector<f64>,
+) -> (f64, f64) {
+    let ax = a * x;
+    let prim = (0..ax.len()).fold(0.0f64, |v, i| v.max(ax[i] - u[i]).max(l[i] - ax[i]));
+    let g = p * x + q + a.transpose() * y;
+    (prim, g.iter().fold(0.0f64, |v, e| v.max(e.abs())))
+}
+
 pub(crate) fn check_problem(
     p: &DMatrix<f64>,
     q: &DVector<f64>,
@@ -680,6 +699,24 @@ mod tests {
     use super::*;
     use crate::solve::qp_oracle::{self as oracle, random_qp};
     use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    #[test]
+    fn residuals_of_a_known_answer() {
+        // min ½(x1² + 2 x2²) + x1 s.t. 0 ≤ x1 + x2 ≤ 1, x2 ≤ 0.5, at x = (2, 1), y = (0.5, 0):
+        // A x = (3, 1): 2 and 0.5 over the bounds; P x + q + Aᵀy = (2 + 1 + 0.5, 2 + 0.5).
+        let p = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 2.0]);
+        let q = DVector::from_vec(vec![1.0, 0.0]);
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
+        let (l, u) = (
+            DVector::from_vec(vec![0.0, -INF]),
+            DVector::from_vec(vec![1.0, 0.5]),
+        );
+        let (x, y) = (
+            DVector::from_vec(vec![2.0, 1.0]),
+            DVector::from_vec(vec![0.5, 0.0]),
+        );
+        assert_eq!(residuals(&p, &q, &a, &l, &u, &x, &y), (2.0, 3.5));
+    }
 
     fn check_against_oracle(
         p: DMatrix<f64>,

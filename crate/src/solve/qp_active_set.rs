@@ -571,11 +571,20 @@ impl ActiveSetQp {
         self.guess.clear();
         self.guess
             .extend(self.w.iter().map(|e| Entry { eq: false, ..*e }));
-        // Residuals of the returned x (exact zero in exact arithmetic: they measure rounding).
-        let ax = &self.a * &x;
-        let prim_res = (0..self.m).fold(0.0f64, |v, i| {
-            v.max(ax[i] - self.u[i]).max(self.l[i] - ax[i])
-        });
+        // The violation: when solved, of A x as the method tracked it (−c − M_{:,W}σμ, what
+        // its feasibility test saw) — the product A x itself was a quarter of a warm solve
+        // at paper 4's size; otherwise (the tracked value may be stale) of A x. Exports
+        // recompute it from A and x ([`super::qp::residuals`]).
+        let viol = |ax: &DVector<f64>| {
+            (0..self.m).fold(0.0f64, |v, i| {
+                v.max(ax[i] - self.u[i]).max(self.l[i] - ax[i])
+            })
+        };
+        let prim_res = if status == QpStatus::Solved {
+            viol(&self.ax)
+        } else {
+            viol(&(&self.a * &x))
+        };
         let px = &self.p * &x;
         g += &px;
         let dual_res = g.iter().fold(0.0f64, |v, e| v.max(e.abs()));
@@ -617,6 +626,23 @@ mod tests {
         .unwrap()
         .solve();
         oracle::assert_agrees(&r, &p, &q, &a, &l, &u);
+        // The tracked violation is the true one's, to rounding.
+        let (prim, dual) = crate::solve::qp::residuals(&p, &q, &a, &l, &u, &r.x, &r.y);
+        let scale = 1.0
+            + u.iter()
+                .chain(l.iter())
+                .filter(|v| v.abs() < INF)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(
+            (r.prim_res - prim).abs() <= 1e-9 * scale,
+            "{} vs {prim}",
+            r.prim_res
+        );
+        assert!(
+            (r.dual_res - dual).abs() <= 1e-9 * (1.0 + dual),
+            "{} vs {dual}",
+            r.dual_res
+        );
         let ax = &a * &r.x;
         // KKT: stationarity to rounding, multipliers of the right sign and complementary.
         assert!(r.dual_res <= 1e-8, "dual residual {}", r.dual_res);
