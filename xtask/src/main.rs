@@ -192,7 +192,6 @@ fn run_counting(mut c: Command) -> (usize, usize) {
     (passed, failed)
 }
 
-/// Chromium and chromedriver from Debian's packages, for the browser tests.
 /// Chromium and ChromeDriver for the browser tests and, for the benchmarks, cmake, which
 /// osqp-sys runs to build OSQP's C sources for the QP benchmark (`crate/qp-bench`):
 /// whichever of the Debian packages is missing, in one apt-get run.
@@ -370,27 +369,23 @@ fn bench() {
     let mut c = Command::new("node");
     c.current_dir(root()).arg("tests/bench_wasm_mpc.mjs");
     run(c);
-    // Tuning throughput in the page with 1 and 2 workers (headless Chromium).
-    ensure_tools(true);
+    // Headless Chromium against the project's server (chromium was ensured above).
     let tests = root().join("tests");
     let mut c = Command::new("npm");
     c.args(["ci", "--no-audit", "--no-fund"])
         .current_dir(&tests);
     run(c);
-    let mut c = Command::new("node");
-    c.arg("bench_tune_page.mjs")
-        .current_dir(&tests)
-        .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
-        .env("TMPDIR", scratch_tmp());
-    run(c);
-    // The coarse clock's solve-time estimates (page not cross-origin isolated) against the
-    // isolated page's, every plant × controller.
-    let mut c = Command::new("node");
-    c.arg("bench_clock_page.mjs")
-        .current_dir(&tests)
-        .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
-        .env("TMPDIR", scratch_tmp());
-    run(c);
+    // Tuning throughput with 1 and 2 workers, paper 1's strategies and paper 4's QP as the
+    // page times them; then the coarse clock's solve-time estimates (page not cross-origin
+    // isolated) against the isolated page's, every plant × controller.
+    for script in ["bench_tune_page.mjs", "bench_clock_page.mjs"] {
+        let mut c = Command::new("node");
+        c.arg(script)
+            .current_dir(&tests)
+            .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
+            .env("TMPDIR", scratch_tmp());
+        run(c);
+    }
 }
 
 /// Build the wasm module (size-optimised profile) and generate its bindings into www/pkg.
@@ -465,8 +460,8 @@ fn mime(path: &Path) -> &'static str {
 /// bytes sends a reset, which may discard the response in flight) leaves nothing to stall.
 ///
 /// `isolated = false` (`serve --no-isolation`) leaves the two headers out: the page then runs
-/// as it does embedded in a course page's iframe, with the browser's coarse clock (the
-/// end-to-end tests compare its solve-time estimates with the isolated page's).
+/// as it does embedded in a course page's iframe, with the browser's coarse clock
+/// (`tests/bench_clock_page.mjs` compares its solve-time estimates with the isolated page's).
 pub fn serve_dir(dir: &Path, addr: &str, isolated: bool) {
     let listener = std::net::TcpListener::bind(addr).unwrap_or_else(|e| {
         eprintln!("xtask: cannot listen on {addr}: {e}");

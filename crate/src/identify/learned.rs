@@ -313,7 +313,7 @@ pub struct Trainer {
     s: TrainSettings,
     pub curve: Vec<EpochLoss>,
     /// Within the current epoch: the next mini-batch's start in `train` (0: not begun), the
-    /// running squared error, the gradient buffer.
+    /// running squared error; the gradient buffer (zeroed per batch).
     pos: usize,
     sq: f64,
     g: Vec<f64>,
@@ -370,6 +370,7 @@ impl Trainer {
         sizes.push(1);
         let net = Mlp::new(&sizes, s.seed ^ 0x9E37_79B9_7F4A_7C15);
         let adam = Adam::new(net.params.len(), s.rate);
+        let g = vec![0.0; net.params.len()];
         Ok(Self {
             best: net.clone(),
             model: LearnedModel {
@@ -392,7 +393,7 @@ impl Trainer {
             curve: Vec::new(),
             pos: 0,
             sq: 0.0,
-            g: Vec::new(),
+            g,
         })
     }
 
@@ -430,7 +431,6 @@ impl Trainer {
         if self.pos == 0 {
             self.train.shuffle(&mut self.rng);
             self.sq = 0.0;
-            self.g = vec![0.0; self.model.net.params.len()];
         }
         for _ in 0..max {
             if self.pos >= self.train.len() {

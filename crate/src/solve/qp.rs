@@ -129,7 +129,6 @@ struct PolishCache {
     exact: DMatrix<f64>,
 }
 
-/// Set-up checks both QP solvers share: consistent sizes, finite P, q and A.
 /// The residuals of an answer (x, y) to ½ xᵀPx + qᵀx s.t. l ≤ Ax ≤ u, computed from the
 /// problem's own matrices: (‖Ax − Π_[l,u](Ax)‖∞, ‖Px + q + Aᵀy‖∞). What the exports report,
 /// independent of how the solver tracked them.
@@ -148,6 +147,7 @@ pub fn residuals(
     (prim, g.iter().fold(0.0f64, |v, e| v.max(e.abs())))
 }
 
+/// Set-up checks both QP solvers share: consistent sizes, finite P, q and A.
 pub(crate) fn check_problem(
     p: &DMatrix<f64>,
     q: &DVector<f64>,
