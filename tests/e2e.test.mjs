@@ -87,9 +87,15 @@ const ink = (page) => page.evaluate(() => ['chart-angles', 'chart-inputs', 'char
 const stopTime = (page, busy) => page.evaluate((busy) => new Promise((resolve) => {
   const t0 = performance.now();
   document.getElementById('stop').click();
+  window.__stopClicked = t0;
   const poll = () => (window.__app.state !== busy ? resolve(performance.now() - t0) : setTimeout(poll, 2));
   poll();
 }), busy);
+// After stopTime: ms from the click until the run's summary is in and Run is enabled again.
+const summaryTime = (page) => page.evaluate(() => new Promise((resolve) => {
+  const poll = () => (!document.getElementById('run').disabled ? resolve(performance.now() - window.__stopClicked) : setTimeout(poll, 2));
+  poll();
+}));
 
 const tableMetrics = (page) => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#metrics [data-metric]')].map((td) => [td.dataset.metric, Number(td.dataset.value)])));
 const at = (obj, path) => path.split('.').reduce((o, k) => (o == null ? o : o[k]), obj);
@@ -162,6 +168,13 @@ test('Stop ends a long run promptly', async () => {
   figures.stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   assert.match(await page.textContent('#status'), /Stopped/);
+  // The summary of what was simulated follows: metrics over every sample, then Run again.
+  figures.stop_summary_ms = await summaryTime(page);
+  assert.ok(figures.stop_summary_ms < 2000, `summary after ${figures.stop_summary_ms} ms`);
+  const sum = await page.evaluate(() => ({ summary: __app.summary, status: document.getElementById('status').textContent, rows: document.querySelectorAll('#metrics [data-metric]').length }));
+  assert.ok(sum.summary && sum.summary.stopped, 'no stopped summary');
+  assert.match(sum.status, /^Stopped at t = \d+\.\d\d s/);
+  assert.ok(sum.rows >= 6, `metrics table has ${sum.rows} entries`);
   // The worker stays usable.
   await page.fill('input[data-key="sim.duration"]', '1');
   await page.click('#run');
@@ -480,6 +493,9 @@ test('Stop ends an experiment with its variants still running within 200 ms, and
   figures.experiment_stop_ms = ms;
   assert.ok(ms < 200, `stop took ${ms} ms`);
   assert.equal(await page.evaluate(() => __app.state), 'stopped');
+  figures.experiment_stop_summary_ms = await summaryTime(page);
+  assert.ok(figures.experiment_stop_summary_ms < 2000, `summary after ${figures.experiment_stop_summary_ms} ms`);
+  assert.match(await page.textContent('#status'), /^Stopped: (some variants did not run|the summary covers what was simulated)/);
   await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&sim.duration=1&autorun=1');
   assert.equal((await waitEnd(page)).state, 'done');
   await page.close();

@@ -395,13 +395,20 @@ function run() {
 function stop() {
   $('status').textContent = 'Stopping…';
   if (app.state === 'tuning') { stopTune(); return; }
+  // A run or an experiment's variants are stopped once no worker simulates any more (each
+  // stops at the end of its slice); the summary over what they simulated follows.
+  const busy = app.state, run = app.runCount;
+  const ended = () => {
+    if (app.state !== busy || app.runCount !== run) return; // already ended by its summary
+    app.state = 'stopped';
+    $('status').textContent = 'Stopped · summarising what was simulated…';
+  };
   if (app.state === 'experiment') {
-    // A search's candidate runs cannot be cut short usefully: end them; variants stop at the
-    // end of their slice and the summary covers what they simulated.
-    if (app.expPhase === 'search') { expStop = true; pool.stopNow(); } else pool.stopGracefully();
+    // A search's candidate runs cannot be cut short usefully: end them.
+    if (app.expPhase === 'search') { expStop = true; pool.stopNow(); } else pool.stopGracefully().then(ended);
     return;
   }
-  main.stopGracefully();
+  main.stopGracefully().then(ended);
 }
 
 function keep() {

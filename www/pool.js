@@ -17,8 +17,11 @@ export class Pool {
 
   spawn() {
     const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-    w.postMessage({ type: 'init', module: this.module });
-    const slot = { w, job: null };
+    // Where memory can be shared (cross-origin isolated), a stop flag the worker reads inside
+    // its slices: Stop is heard within 32 control steps, not at the end of a 30 ms slice.
+    const stopFlag = self.crossOriginIsolated ? new Int32Array(new SharedArrayBuffer(4)) : null;
+    w.postMessage({ type: 'init', module: this.module, stopFlag });
+    const slot = { w, job: null, stopFlag };
     w.onmessage = (e) => this.onMessage(slot, e.data);
     w.onerror = (e) => {
       // A worker that died (a panic in wasm aborts it): fail its job, replace the worker.
@@ -31,17 +34,19 @@ export class Pool {
         job.resolve({ type: 'error', job: job.id, error: { field: 'worker', message: `the simulation worker died (${(e.message || 'unknown error').replace(/^Uncaught Error: /, '')})${cfg}; it has been restarted, the next run starts afresh` }, fatal: true });
       }
       this.pump();
+      this.checkStopped();
     };
     return slot;
   }
 
+  /** Terminate a slot's worker. Its successor is started a moment later (or at once by a job
+   *  that needs it): starting a worker costs CPU the other workers need to hear a Stop. */
   replace(slot) {
     try { slot.w.terminate(); } catch (_) { /* gone */ }
     const i = this.slots.indexOf(slot);
-    const fresh = this.spawn();
-    if (i >= 0) this.slots[i] = fresh;
+    if (i >= 0) this.slots.splice(i, 1);
     slot.job = null;
-    return fresh;
+    setTimeout(() => this.warm(), 250);
   }
 
   /** Start every worker now (they load while the page is idle, not at the first job). */
@@ -62,15 +67,26 @@ export class Pool {
   onMessage(slot, m) {
     const job = slot.job;
     if (m.type === 'export') { this.onExport && this.onExport(m); return; }
-    if (m.type === 'stopping') { slot.heard = job; return; }
+    if (m.type === 'stopping') { slot.heard = job; this.checkStopped(); return; }
     if (!job || m.job !== job.id) return; // a late message of a job already given up
+    job.spoke = true;
     if (job.onMessage) job.onMessage(m);
     if (m.type === 'done' || m.type === 'evaluated' || m.type === 'error') {
       slot.job = null;
       job.resolve(m);
       if (m.fatal) this.replace(slot);
       this.pump();
+      this.checkStopped();
     }
+  }
+
+  /** Resolve the stop requests whose jobs have all stopped simulating. */
+  checkStopped() {
+    this.stopWaits = (this.stopWaits || []).filter((w) => {
+      const ended = w.asked.every(([s, job]) => s.job !== job || s.heard === job);
+      if (ended) w.resolve();
+      return !ended;
+    });
   }
 
   pump() {
@@ -80,6 +96,7 @@ export class Pool {
       const job = this.queue.shift();
       slot.job = job;
       job.started = performance.now();
+      if (slot.stopFlag) Atomics.store(slot.stopFlag, 0, 0);
       slot.w.postMessage({ ...job.msg, job: job.id });
     }
   }
@@ -102,11 +119,27 @@ export class Pool {
    *  whose design runs an experiment, such as pi-zn's Ziegler–Nichols search): it is
    *  terminated and replaced, its job resolved as stopped (nothing was simulated yet), so
    *  Stop answers within the grace in every state. 60 ms: a running worker hears the request
-   *  within one 30 ms slice; one still calibrating (40 ms) is replaced, losing no samples. */
+   *  within one 30 ms slice; one still calibrating (40 ms) is replaced, losing no samples.
+   *  A job that has sent nothing yet is still being built (or calibrated): nothing to keep,
+   *  so its worker is replaced at once rather than after the grace.
+   *  Returns a promise that resolves once no asked job simulates any more: each has heard
+   *  the request (a worker hears it only between slices, so its run has ended there; its
+   *  summary — metrics over every sample, tens of ms for a long run — follows in 'done'),
+   *  ended, or been replaced. */
   stopGracefully(graceMs = 60) {
     for (const job of this.queue.splice(0)) job.resolve({ type: 'stopped', job: job.id });
+    for (const s of this.slots.filter((s) => s.job && !s.job.spoke)) {
+      const job = s.job;
+      this.replace(s);
+      job.resolve({ type: 'stopped', job: job.id });
+    }
     const asked = this.slots.filter((s) => s.job).map((s) => [s, s.job]);
-    for (const [s] of asked) s.w.postMessage({ type: 'stop' });
+    for (const [s] of asked) {
+      if (s.stopFlag) Atomics.store(s.stopFlag, 0, 1);
+      s.w.postMessage({ type: 'stop' });
+    }
+    const stopped = new Promise((resolve) => { (this.stopWaits ||= []).push({ asked, resolve }); });
+    this.checkStopped();
     setTimeout(() => {
       for (const [s, job] of asked) {
         if (s.job !== job || s.heard === job) continue; // done, or finishing its slice
@@ -114,7 +147,9 @@ export class Pool {
         job.resolve({ type: 'stopped', job: job.id });
       }
       this.pump();
+      this.checkStopped();
     }, graceMs);
+    return stopped;
   }
 
   /** Stop now: drop queued jobs, terminate busy workers (a candidate's evaluation cannot be

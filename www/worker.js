@@ -14,6 +14,16 @@ let resolveModule;
 const ready = new Promise((r) => { resolveModule = r; }).then((module) => init({ module_or_path: module }));
 let run = null;
 let stopRequested = false;
+// Cross-origin isolated pages share a stop flag with the pool (Pool.spawn): set, it is seen
+// between two advance(32) calls, inside a slice, instead of at the slice's end.
+let stopFlag = null;
+function stopAsked() {
+  if (!stopRequested && stopFlag && Atomics.load(stopFlag, 0) === 1) {
+    stopRequested = true;
+    self.postMessage({ type: 'stopping' });
+  }
+  return stopRequested;
+}
 let token = 0; // identifies the current run; a new run or stop invalidates older loops
 
 const SLICE_MS = 30;
@@ -87,7 +97,7 @@ function startRun(msg) {
     let running = true;
     try {
       const start = performance.now();
-      while (running && !stopRequested && performance.now() - start < SLICE_MS) running = run.advance(32);
+      while (running && !stopAsked() && performance.now() - start < SLICE_MS) running = run.advance(32);
       const batch = run.take_batch();
       const wall = (performance.now() - t0) / 1000;
       const simTime = run.sim_time();
@@ -134,7 +144,7 @@ function startTraining(msg) {
       const losses = [];
       // Eight mini-batches per call (~0.5 ms): an epoch on a large bench outlasts a slice, and
       // Stop is heard only between slices.
-      while (!t.finished() && !stopRequested && performance.now() - start < SLICE_MS) {
+      while (!t.finished() && !stopAsked() && performance.now() - start < SLICE_MS) {
         const e = t.batches(8);
         if (e) { losses.push(e); epochs += 1; }
       }
@@ -154,6 +164,7 @@ function startTraining(msg) {
 self.onmessage = async (ev) => {
   const msg = ev.data;
   if (msg.type === 'init') {
+    stopFlag = msg.stopFlag || null;
     resolveModule(msg.module);
     return;
   }

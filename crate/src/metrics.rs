@@ -254,12 +254,15 @@ pub fn step_metrics(
     })
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
+/// The sample at rank round(p/100·(n−1)) in ascending order: the element a full sort would
+/// put there, found by selection (O(n); a stopped hour-long run's summary sorted 3.6 M
+/// readings). Reorders `v`.
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
         return 0.0;
     }
-    let idx = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
-    sorted[idx.min(sorted.len() - 1)]
+    let idx = (((p / 100.0) * (v.len() - 1) as f64).round() as usize).min(v.len() - 1);
+    *v.select_nth_unstable_by(idx, f64::total_cmp).1
 }
 
 /// Solve-time statistics over the steps where a solve ran.
@@ -271,8 +274,8 @@ pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
         .filter(|(_, &i)| i > 0)
         .map(|(&s, _)| s)
         .collect();
-    v.sort_by(f64::total_cmp);
     let n = v.len();
+    let max_us = v.iter().copied().max_by(f64::total_cmp).unwrap_or(0.0);
     SolveTimeStats {
         solves: n,
         mean_us: if n > 0 {
@@ -280,9 +283,9 @@ pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
         } else {
             0.0
         },
-        p50_us: percentile(&v, 50.0),
-        p99_us: percentile(&v, 99.0),
-        max_us: v.last().copied().unwrap_or(0.0),
+        p50_us: percentile(&mut v, 50.0),
+        p99_us: percentile(&mut v, 99.0),
+        max_us,
         deadline_misses: trace.deadline_miss.iter().filter(|&&m| m).count(),
         budget_us: period * 1e6,
         unsolved: trace.unsolved.iter().filter(|&&m| m).count(),
@@ -580,5 +583,38 @@ mod tests {
         assert!((m.input_energy[0] - 4.0 * n as f64 * ts).abs() < 1e-9);
         assert!((m.solve_time.p50_us - 25_000.0).abs() <= 1.0);
         assert_eq!(m.solve_time.max_us, (n - 1) as f64);
+    }
+
+    /// Quantiles by selection equal the sorted readings at rank round(p(n−1)), on readings in
+    /// shuffled order with repeats and steps where no solve ran (iterations 0: not counted).
+    #[test]
+    fn solve_time_quantiles_are_the_sorted_readings_at_their_rank() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        for n in [1usize, 2, 3, 100, 1001] {
+            let mut tr = Trace::default();
+            for _ in 0..n {
+                tr.solve_time_us
+                    .push((rng.random_range(0.0..50.0f64) * 4.0).floor() / 4.0);
+                tr.iterations.push(rng.random_range(0..3));
+            }
+            let mut sorted: Vec<f64> = (0..n)
+                .filter(|&k| tr.iterations[k] > 0)
+                .map(|k| tr.solve_time_us[k])
+                .collect();
+            sorted.sort_by(f64::total_cmp);
+            let st = solve_time_stats(&tr, 0.001);
+            assert_eq!(st.solves, sorted.len());
+            if sorted.is_empty() {
+                assert_eq!((st.p50_us, st.p99_us, st.max_us), (0.0, 0.0, 0.0));
+                continue;
+            }
+            let at = |p: f64| sorted[((p * (sorted.len() - 1) as f64).round()) as usize];
+            assert_eq!(st.p50_us, at(0.5), "n = {n}");
+            assert_eq!(st.p99_us, at(0.99), "n = {n}");
+            assert_eq!(st.max_us, *sorted.last().unwrap());
+            let mean = sorted.iter().sum::<f64>() / sorted.len() as f64;
+            assert!((st.mean_us - mean).abs() < 1e-12 * mean.max(1.0));
+        }
     }
 }
