@@ -215,6 +215,7 @@ impl RunConfig {
     pub fn build(&self) -> Result<Simulation, ConfigError> {
         let r = self.resolve()?;
         let sim = SimSettings::from_overrides("sim", &r.sim)?;
+        check_run_size(&sim)?;
         let true_o: Vec<_> = r.plant.iter().chain(&r.true_plant).cloned().collect();
         let model_o: Vec<_> = r.plant.iter().chain(&r.model).cloned().collect();
         let tag = |prefix: &'static str| {
@@ -259,6 +260,39 @@ impl RunConfig {
     }
 }
 
+/// Control steps a run may have. Every step is recorded (about 120–200 bytes a sample, by the
+/// plant's signal count: 0.5–0.8 GB here), and the page's worker holds the trace in wasm32
+/// memory (at most 4 GB): an hour at 1 kHz (3.6 M) fits, with room.
+pub const MAX_CONTROL_STEPS: usize = 4_000_000;
+/// RK4 steps a run may take: 10⁸ is a minute or two natively for our plants (0.3–1 µs per
+/// step), so a run is bounded in time however its settings combine.
+pub const MAX_INTEGRATION_STEPS: f64 = 1e8;
+
+/// A run's size (its recorded samples and integration steps) within the limits above.
+fn check_run_size(sim: &SimSettings) -> Result<(), ConfigError> {
+    let steps = sim.steps();
+    if steps > MAX_CONTROL_STEPS {
+        return Err(ConfigError::new(
+            "sim.duration",
+            format!(
+                "{} s at a control period of {} s is {steps} control steps, over the {MAX_CONTROL_STEPS} a run may record (an hour at 1 kHz is 3 600 000); shorten sim.duration or lengthen sim.control_period",
+                sim.duration, sim.control_period
+            ),
+        ));
+    }
+    let rk4 = steps as f64 * sim.substeps() as f64;
+    if rk4 > MAX_INTEGRATION_STEPS {
+        return Err(ConfigError::new(
+            "sim.dt",
+            format!(
+                "{} s in RK4 steps of at most {} s is {rk4:.3e} integration steps, over the {MAX_INTEGRATION_STEPS:.0e} a run may take; lengthen sim.dt or shorten sim.duration",
+                sim.duration, sim.dt
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Parse `key=value` (CLI `--set`, URL query) into a pair.
 pub fn parse_assignment(s: &str) -> Result<(String, String), ConfigError> {
     match s.split_once('=') {
@@ -270,6 +304,35 @@ pub fn parse_assignment(s: &str) -> Result<(String, String), ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A run over the recorded-sample or the integration-step limit is refused at build,
+    /// naming the field to change; an hour at 1 kHz (the largest run the page is measured
+    /// with) builds.
+    #[test]
+    fn a_run_too_large_to_record_or_integrate_is_refused_naming_its_field() {
+        let with = |set: &[(&str, &str)]| {
+            let mut c = RunConfig::new("direct-drive", "pid", "step");
+            c.set = set
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect();
+            c.build().map(|s| s.settings().steps())
+        };
+        assert_eq!(with(&[("sim.duration", "3600")]).unwrap(), 3_600_000);
+        let e = with(&[("sim.duration", "3600"), ("sim.control_period", "1e-5")]).unwrap_err();
+        assert_eq!(e.field, "sim.duration");
+        assert!(e.message.contains("360000000 control steps"), "{e}");
+        let e = with(&[
+            ("sim.duration", "3000"),
+            ("sim.control_period", "0.001"),
+            ("sim.dt", "1e-5"),
+        ])
+        .unwrap_err();
+        assert_eq!(e.field, "sim.dt");
+        assert!(e.message.contains("3.000e8 integration steps"), "{e}");
+        // Just inside both limits.
+        assert!(with(&[("sim.duration", "1000"), ("sim.dt", "1e-5")]).is_ok());
+    }
 
     #[test]
     fn errors_name_the_field() {

@@ -44,7 +44,8 @@ pub const MAX_RUN_SUBSTEPS: f64 = 20_000.0;
 
 impl Case {
     /// Whether an accepted configuration fits the tests' work budget. A configuration over it
-    /// is valid but only built, not run: a 3 600 s run at 1 MHz is not a hang, just long.
+    /// is valid but only built, not run: a 3 600 s run at 1 kHz is not a hang, just long (a larger
+    /// one is refused at build: [`crate::config::MAX_CONTROL_STEPS`]).
     pub fn runnable(&self, sim: &SimSettings) -> bool {
         let steps = sim.duration / sim.control_period;
         steps <= MAX_RUN_STEPS
@@ -72,7 +73,9 @@ impl Case {
             // The grid the parameters resolve to (a named strategy's or the custom one).
             "ilqg-mpc" => {
                 crate::control::ilqg_mpc::IlqgMpcParams::from_overrides("controller", &r.controller)
-                    .map_or(get("horizon", 10.0), |p| crate::control::ilqg_mpc::grid(&p).1 as f64)
+                    .map_or(get("horizon", 10.0), |p| {
+                        crate::control::ilqg_mpc::grid(&p).1 as f64
+                    })
                     * sub
             }
             "two-stage-mpc" => (get("coarse_horizon", 10.0) + get("fine_horizon", 20.0)) * sub,

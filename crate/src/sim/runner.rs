@@ -148,11 +148,11 @@ impl Simulation {
         Self {
             rng: StdRng::seed_from_u64(s.seed),
             rk: Rk4::new(info.nx()),
+            // Reserved at the first step (Trace::reserve), not here: a configuration built
+            // only to be validated (the page checks every edit so) would hold an hour's record.
             trace: {
-                let mut tr = Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, n_steps + 1);
-                tr.torque = (0..info.ntau())
-                    .map(|_| Vec::with_capacity(n_steps + 1))
-                    .collect();
+                let mut tr = Trace::with_signals(info.nx(), info.ny(), info.nu(), ns, 0);
+                tr.torque = vec![Vec::new(); info.ntau()];
                 tr
             },
             tau: vec![0.0; info.ntau()],
@@ -238,6 +238,11 @@ impl Simulation {
         if self.k > self.n_steps {
             self.status = Status::Finished;
             return false;
+        }
+        if self.k == 0 {
+            // The whole run's record at once (exactly: growing by doubling would hold up to
+            // twice the samples, and copy them).
+            self.trace.reserve(self.n_steps + 1);
         }
         let period = self.s.control_period;
         let t = self.time();

@@ -68,6 +68,27 @@ impl Trace {
         }
     }
 
+    /// Room for `n` more samples in every column.
+    pub fn reserve(&mut self, n: usize) {
+        self.t.reserve_exact(n);
+        for c in [
+            &mut self.state,
+            &mut self.output,
+            &mut self.reference,
+            &mut self.input,
+            &mut self.command,
+            &mut self.signals,
+            &mut self.torque,
+        ] {
+            c.iter_mut().for_each(|v| v.reserve_exact(n));
+        }
+        self.solve_time_us.reserve_exact(n);
+        self.iterations.reserve_exact(n);
+        self.deadline_miss.reserve_exact(n);
+        self.unsolved.reserve_exact(n);
+        self.paused.reserve_exact(n);
+    }
+
     pub fn len(&self) -> usize {
         self.t.len()
     }
