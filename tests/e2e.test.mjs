@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
-import { readFileSync, mkdirSync, readdirSync } from 'node:fs';
+import { readFileSync, mkdirSync, readdirSync, createReadStream, statSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
@@ -182,6 +182,49 @@ test('Stop ends a long run promptly', async () => {
   await page.close();
 });
 
+test('an hour at 1 kHz: the worker keeps every sample, the page a bounded decimation, and the charts stay usable', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?plant=direct-drive&controller=ctc-pd&scenario=multi-step&sim.duration=3600&autorun=1');
+  const r = await waitEnd(page, 300000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const mem = await page.evaluate(() => __app.memory);
+  const perSample = mem.worker / mem.samples;
+  figures.hour = { samples: mem.samples, worker_mb: mem.worker / 2 ** 20, bytes_per_sample: perSample, page_wasm_mb: mem.page / 2 ** 20, heap_mb: mem.heap / 2 ** 20, rtf: r.rtf };
+  assert.ok(mem.samples >= 3600000, JSON.stringify(mem));
+  // The worker's record holds every sample: 135 bytes each for this arm (t, 4 states, 2
+  // outputs, references, inputs, commands, torques, the solve time, iterations, 3 flags).
+  assert.ok(perSample >= 135 && perSample < 250, `worker: ${perSample} bytes per sample`);
+  // The page keeps no samples: its charts hold 4096 min/max columns per series, its robot
+  // drawing 8192 samples (a layer that kept the trace would need ~500 MB here).
+  assert.ok(mem.page < 64 * 2 ** 20, `page wasm memory ${mem.page} bytes`);
+  assert.ok(mem.heap === null || mem.heap < 200 * 2 ** 20, `JS heap ${mem.heap} bytes`);
+  // A redraw at another width is decimated again from the kept columns, within a frame or so.
+  await page.setViewportSize({ width: 1000, height: 900 });
+  await page.waitForTimeout(300);
+  figures.hour.redraw_ms = await page.evaluate(() => __app.redrawMs());
+  assert.ok(figures.hour.redraw_ms < 200, `redraw took ${figures.hour.redraw_ms} ms`);
+  const k = await ink(page);
+  for (const f of k) assert.ok(f > 0.02, `blank chart: ${k}`);
+  // The CSV download holds every sample: 1.3 GB, over the longest string (V8: 2²⁹ − 24
+  // characters) and the Blob a page can keep in memory, written to a file by the worker.
+  const t0 = Date.now();
+  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 300000 }), page.click('#dl-csv')]);
+  const file = await dl.path();
+  figures.hour.csv_s = (Date.now() - t0) / 1000;
+  let lines = 0, last = '';
+  await new Promise((resolve, reject) => createReadStream(file).on('data', (b) => {
+    for (let i = b.indexOf(10); i >= 0; i = b.indexOf(10, i + 1)) lines++;
+    last = (last + b.subarray(Math.max(0, b.length - 400)).toString()).slice(-400);
+  }).on('end', resolve).on('error', reject));
+  figures.hour.csv_mb = statSync(file).size / 2 ** 20;
+  assert.equal(lines, mem.samples + 1, 'a header and every sample');
+  assert.ok(figures.hour.csv_mb * 2 ** 20 > 2 ** 29, `${figures.hour.csv_mb} MB`);
+  assert.match(last.trimEnd().split('\n').pop(), /^3600,/);
+  await dl.delete();
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('a link with a full configuration and autorun=1 runs it; bad links say what is wrong', async () => {
   const page = await newPage();
   const cfg = { plant: 'triple-pendulum', controller: 'lqr', scenario: 'regulate', set: [['sim.duration', '3'], ['true.i1', '0.7194'], ['sim.noise', '0.0005'], ['sim.noise_kind', 'uniform']] };
@@ -196,8 +239,22 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
   // Everything but the wall-clock solve times (which differ between any two runs).
   const noClock = (v) => JSON.parse(JSON.stringify(v, (k, x) => (['solve_time_us', 'solve_time'].includes(k) ? undefined : x)));
   assert.deepEqual(noClock(got), noClock(want));
+  const jsonExport = await page.evaluate(() => __app.exported);
+  assert.ok(jsonExport.parts > 20 && jsonExport.file, `the JSON was written in parts to a file: ${JSON.stringify(jsonExport)}`);
   const [dl2] = await Promise.all([page.waitForEvent('download'), page.click('#dl-csv')]);
-  const csv = readFileSync(await dl2.path(), 'utf8').trimEnd().split('\n');
+  const csvText = readFileSync(await dl2.path(), 'utf8');
+  const csv = csvText.trimEnd().split('\n');
+  assert.equal(await page.evaluate(() => __app.exported.parts), 3, 'the CSV of 3 001 rows in parts of 1 024');
+  // Where there is no private file system, the parts come by message: the same bytes.
+  const again = await newPage();
+  await again.goto(base + '/?' + qs(cfg, { autorun: '1', debug_export_by_message: '1' }));
+  assert.equal((await waitEnd(again)).state, 'done');
+  const [dl3] = await Promise.all([again.waitForEvent('download'), again.click('#dl-csv')]);
+  const csvByMessage = readFileSync(await dl3.path(), 'utf8');
+  assert.equal((await again.evaluate(() => __app.exported)).file, false);
+  const noClockCsv = (t) => t.split('\n').map((l) => l.split(',').filter((_, i) => i !== csv[0].split(',').indexOf('solve_time_us')).join(',')).join('\n');
+  assert.equal(noClockCsv(csvByMessage), noClockCsv(csvText), 'CSV by message = CSV by file');
+  await again.close();
   const wantCsv = execFileSync(CLI, ['run', '--plant', cfg.plant, '--controller', cfg.controller, '--scenario', cfg.scenario,
     ...cfg.set.flatMap(([k, v]) => ['--set', `${k}=${v}`]), '--format', 'csv'], { maxBuffer: 1 << 30 }).toString().trimEnd().split('\n');
   assert.match(csv[0], /^t,theta1,theta2,theta3,/);

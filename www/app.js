@@ -11,7 +11,7 @@ import { Pool } from './pool.js';
 // Compiled once here and handed to every worker (see worker.js).
 const WASM_URL = new URL('./pkg/control_playground_bg.wasm', import.meta.url);
 const wasmModule = await WebAssembly.compileStreaming(fetch(WASM_URL)).catch(async () => WebAssembly.compile(await (await fetch(WASM_URL)).arrayBuffer()));
-await init({ module_or_path: wasmModule });
+const wasm = await init({ module_or_path: wasmModule });
 const CAT = catalog();
 const EXPS = experiments();
 const COLORS = palette();
@@ -48,7 +48,7 @@ if (experimentId !== null && !byId(EXPS, experimentId)) {
   app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
   experimentId = null;
 }
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock']);
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock', 'debug_export_by_message']);
 // Test hook (end-to-end tests only): the next single run panics inside wasm at this control
 // step, so that the crash report and the recovery can be checked.
 let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
@@ -62,6 +62,8 @@ let debugDieAt = query.has('debug_worker_die_at') ? Number.parseInt(query.get('d
 // by the calibrated model — so that readings below the clock's resolution occur and their
 // drawing can be checked.
 const debugWallClock = query.get('debug_wall_clock') === '1';
+// Test hook: downloads by posted parts, as where the browser has no private file system.
+const debugExportByMessage = query.get('debug_export_by_message') === '1';
 const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
 let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
 for (const [k] of query.entries()) {
@@ -137,10 +139,25 @@ const errorOf = (e) => (e && typeof e === 'object' && 'field' in e ? { field: e.
 // ---------- workers ----------
 const main = new Pool(wasmModule, 1, 'main'); // single runs and the tuner's best run
 const pool = new Pool(wasmModule, POOL_SIZE, 'pool'); // experiment variants and tuning candidates
-main.onExport = (m) => {
+// A download is a file the worker wrote in the origin's private file system, or, where there
+// is none, parts posted one by one (worker.js: exportRun), joined into a Blob here.
+let exportParts = [];
+main.onExport = async (m) => {
+  if (m.type === 'export-part') { exportParts.push(new Blob([m.text])); return; }
+  const parts = exportParts;
+  exportParts = [];
+  if (m.aborted) return;
+  if (m.error) { showError(m.error); return; }
   const name = `${runConfig.plant}-${runConfig.controller}-${runConfig.scenario}.${m.format}`;
-  app.exported = m;
-  download(name, m.text, m.format === 'csv' ? 'text/csv' : 'application/json');
+  let data = parts;
+  if (m.file) {
+    try { data = await (await (await navigator.storage.getDirectory()).getFileHandle(m.file)).getFile(); } catch (err) {
+      showError({ field: 'export', message: `could not read the file written (${err.message})` });
+      return;
+    }
+  }
+  app.exported = { format: m.format, parts: m.parts, file: !!m.file, bytes: m.file ? m.bytes : parts.reduce((n, b) => n + b.size, 0) };
+  download(name, data, m.format === 'csv' ? 'text/csv' : 'application/json');
 };
 
 // ---------- charts and their layers ----------
@@ -148,14 +165,48 @@ const CHART_IDS = ['chart-angles', 'chart-inputs', 'chart-solve', 'chart-extra']
 const charts = new Charts(...CHART_IDS);
 // What the solve-time chart last drew (values, below-resolution markers, legend).
 app.solveDrawn = () => charts.solve_drawn();
+// A full redraw at the canvases' present size, timed (e2e: a long run's charts stay usable).
+app.redrawMs = () => { const t = performance.now(); sizeCharts(); charts.draw(true); return performance.now() - t; };
 // Layers on the charts: {id, label, color, kind: 'current' | 'kept' | 'variant' | 'tune', plant, visible}.
 let layers = [];
 let drawPending = false;
 let signalsSeen = false;
 let meta = null, runConfig = null;
-// The current run's states and references, kept as the worker's typed-array chunks (no
-// per-sample objects on this thread, however long the run), for the robot drawing.
-let chunks = [], samples = 0;
+// The current run's states and references for the robot drawing: the last sample (drawn
+// live) and at most ROBOT_KEPT evenly spaced ones for the replay, which shows any run in
+// about 10 s (~600 frames); every other kept sample is dropped and the stride doubled when
+// full, so memory stays bounded however long the run (an hour at 1 kHz is 3.6 M samples).
+const ROBOT_KEPT = 8192;
+const track = {
+  clear() { this.t = []; this.rows = []; this.stride = 1; this.seen = 0; this.last = [null, null]; },
+  push(b) {
+    const n = b.t.length;
+    const row = (i) => [b.state.map((c) => c[i]), b.reference.map((c) => c[i])];
+    for (let i = 0; i < n; i++, this.seen++) {
+      if (this.seen % this.stride) continue;
+      this.t.push(b.t[i]);
+      this.rows.push(row(i));
+      if (this.t.length >= ROBOT_KEPT) {
+        this.t = this.t.filter((_, j) => j % 2 === 0);
+        this.rows = this.rows.filter((_, j) => j % 2 === 0);
+        this.stride *= 2;
+      }
+    }
+    if (n) this.last = row(n - 1);
+  },
+  /** The last kept sample at or before time t. */
+  at(t) {
+    let lo = 0, hi = this.t.length - 1;
+    if (hi < 0) return [null, null];
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (this.t[mid] <= t) lo = mid; else hi = mid - 1;
+    }
+    return this.rows[lo];
+  },
+};
+track.clear();
+let samples = 0;
 
 function sizeCanvas(c) {
   const dpr = window.devicePixelRatio || 1;
@@ -164,16 +215,6 @@ function sizeCanvas(c) {
 }
 const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence']) sizeCanvas($(id)); };
 
-function sampleAt(k) {
-  for (const c of chunks) {
-    if (k < c.start + c.t.length) {
-      const i = k - c.start;
-      return [c.state.map((col) => col[i]), c.reference.map((col) => col[i])];
-    }
-  }
-  return [null, null];
-}
-
 function scheduleDraw() {
   if (drawPending) return;
   drawPending = true;
@@ -181,7 +222,7 @@ function scheduleDraw() {
     drawPending = false;
     const t = performance.now();
     try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
-    if (samples && meta) drawRobot($('robot'), meta, ...sampleAt(samples - 1));
+    if (samples && meta) drawRobot($('robot'), meta, ...track.last);
     app.frameTimes.push(performance.now() - t);
   });
 }
@@ -304,7 +345,7 @@ function onRunMessage(m) {
     if (cur) charts.append(cur.id, m.batch);
     const b = m.batch;
     if (b.t.length) {
-      chunks.push({ start: samples, t: b.t, state: b.state, reference: b.reference });
+      track.push(b);
       samples += b.t.length;
     }
     $('progress-fill').style.width = `${(100 * m.progress).toFixed(1)}%`;
@@ -328,6 +369,9 @@ function onRunEnd(m) {
     return;
   }
   app.summary = m.summary;
+  // Memory: the worker's wasm (the run's record: every sample), this page's wasm (the charts:
+  // a fixed decimation per series) and its JS heap (Chromium only), for the e2e check.
+  app.memory = { samples, worker: m.memoryBytes, page: wasm.memory.buffer.byteLength, heap: performance.memory ? performance.memory.usedJSHeapSize : null };
   const st = m.summary.status;
   $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
     : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
@@ -378,7 +422,7 @@ function run() {
   const err = validate(cfg);
   if (err) { showError(err); return; }
   runConfig = cfg;
-  chunks = []; samples = 0;
+  track.clear(); samples = 0;
   $('results').hidden = true;
   $('zn').hidden = true;
   $('status').textContent = 'Starting…';
@@ -541,12 +585,17 @@ function renderMetrics(s) {
   row(['accumulated cost', { k: 'cost', v: s.metrics.cost }], false);
 }
 
+/** Save `text` (a string, a Blob or File, or an array of parts) as a file. The file's URL
+ *  lives until the next download: the browser reads a gigabyte (an hour's CSV) for seconds,
+ *  and a URL revoked meanwhile cancels the download. */
+let downloadUrl = null;
 function download(name, text, type) {
+  if (downloadUrl) URL.revokeObjectURL(downloadUrl);
   const a = document.createElement('a');
-  a.href = URL.createObjectURL(new Blob([text], { type }));
+  const blob = text instanceof Blob ? text : new Blob(Array.isArray(text) ? text : [text], { type });
+  a.href = downloadUrl = URL.createObjectURL(blob);
   a.download = name;
   a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
 let replayTimer = null;
@@ -558,9 +607,8 @@ function replay() {
   const t0 = performance.now();
   const step = () => {
     const t = ((performance.now() - t0) / 1000) * speed;
-    const k = Math.min(samples - 1, Math.round(t / meta.control_period));
-    drawRobot($('robot'), meta, ...sampleAt(k));
-    if (k < samples - 1) replayTimer = requestAnimationFrame(step);
+    drawRobot($('robot'), meta, ...(t < dur ? track.at(t) : track.last));
+    if (t < dur) replayTimer = requestAnimationFrame(step);
   };
   step();
 }
@@ -731,7 +779,7 @@ async function runExperiment() {
   app.experiment = null;
   removeLayers((l) => l.kind === 'current' || l.kind === 'variant' || l.kind === 'tune');
   for (const l of layers) if (l.kind === 'kept') setVisible(l, false);
-  chunks = []; samples = 0; meta = null;
+  track.clear(); samples = 0; meta = null;
   $('results').hidden = true;
   $('exp-results').hidden = false;
   $('exp-tuning').hidden = true;
@@ -787,7 +835,7 @@ async function runExperiment() {
         bars[i].fill.style.width = `${(100 * m.progress).toFixed(1)}%`;
         if (layer) charts.append(layer.id, m.batch);
         if (first && j.variant === 0 && m.batch.t.length) {
-          chunks.push({ start: samples, t: m.batch.t, state: m.batch.state, reference: m.batch.reference });
+          track.push(m.batch);
           samples += m.batch.t.length;
         }
         const overall = bars.reduce((s, b) => s + parseFloat(b.fill.style.width || '0'), 0) / bars.length;
@@ -989,12 +1037,12 @@ async function startTune() {
     main.submit({ type: 'run', config: cfg, quick: true }, (m) => {
       if (m.type === 'meta') {
         removeLayers((l) => l.kind === 'tune' || l.kind === 'current');
-        meta = m.meta; chunks = []; samples = 0;
+        meta = m.meta; track.clear(); samples = 0;
         addLayer(m.meta, 'best so far', 'tune', 0);
       } else if (m.type === 'batch') {
         const l = layers.find((x) => x.kind === 'tune');
         if (l) charts.append(l.id, m.batch);
-        if (m.batch.t.length) { chunks.push({ start: samples, t: m.batch.t, state: m.batch.state, reference: m.batch.reference }); samples += m.batch.t.length; }
+        if (m.batch.t.length) { track.push(m.batch); samples += m.batch.t.length; }
         scheduleDraw();
       }
     });
@@ -1103,8 +1151,8 @@ $('tune-start').addEventListener('click', startTune);
 $('tune-apply').addEventListener('click', applyBest);
 $('logscale').addEventListener('change', () => { charts.set_log($('logscale').checked); charts.draw(true); });
 $('extra-kind').addEventListener('change', () => { $('extra-kind').dataset.touched = '1'; setExtra(); updateUrl(); });
-$('dl-csv').addEventListener('click', () => main.post({ type: 'export', format: 'csv' }));
-$('dl-json').addEventListener('click', () => main.post({ type: 'export', format: 'json' }));
+$('dl-csv').addEventListener('click', () => main.post({ type: 'export', format: 'csv', byMessage: debugExportByMessage }));
+$('dl-json').addEventListener('click', () => main.post({ type: 'export', format: 'json', byMessage: debugExportByMessage }));
 $('exp-csv').addEventListener('click', () => app.experiment && download(`${app.experiment.id}.csv`, experiment_csv(app.experiment), 'text/csv'));
 $('exp-json').addEventListener('click', () => app.experiment && download(`${app.experiment.id}.json`, JSON.stringify(app.experiment), 'application/json'));
 $('tune-json').addEventListener('click', () => app.tune && download('tune.json', JSON.stringify(app.tune), 'application/json'));

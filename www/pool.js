@@ -66,7 +66,7 @@ export class Pool {
 
   onMessage(slot, m) {
     const job = slot.job;
-    if (m.type === 'export') { this.onExport && this.onExport(m); return; }
+    if (m.type === 'export' || m.type === 'export-part') { this.onExport && this.onExport(m); return; }
     if (m.type === 'stopping') { slot.heard = job; this.checkStopped(); return; }
     if (!job || m.job !== job.id) return; // a late message of a job already given up
     job.spoke = true;

@@ -11,7 +11,8 @@ import init, { WebRun, WebTrainer, evaluate, last_panic } from './pkg/control_pl
 // every worker (V8 shares the code, optimised tiers included), instead of each worker
 // fetching and compiling its own copy.
 let resolveModule;
-const ready = new Promise((r) => { resolveModule = r; }).then((module) => init({ module_or_path: module }));
+let wasm = null; // the instance's exports (its memory's size is reported with each run)
+const ready = new Promise((r) => { resolveModule = r; }).then((module) => init({ module_or_path: module })).then((w) => { wasm = w; });
 let run = null;
 let stopRequested = false;
 // Cross-origin isolated pages share a stop flag with the pool (Pool.spawn): set, it is seen
@@ -114,7 +115,7 @@ function startRun(msg) {
         return;
       }
       const summary = run.finish();
-      self.postMessage({ type: 'done', job, summary, stopped: stopRequested && running, wall });
+      self.postMessage({ type: 'done', job, summary, stopped: stopRequested && running, wall, memoryBytes: wasm.memory.buffer.byteLength });
     } catch (e) {
       self.postMessage({ type: 'error', job, error: isTrap(e) ? panicError(e, msg.config) : errorOf(e), fatal: true });
     }
@@ -161,6 +162,69 @@ function startTraining(msg) {
   loop();
 }
 
+// A download, built on request (serialising a long run takes longer than a Stop may) in parts
+// of EXPORT_ROWS samples: an hour at 1 kHz is about 1.3 GB of CSV, longer than the longest
+// string the browser holds and over what it keeps of a Blob in memory (in Chromium here a
+// Blob of 700 MB could not be read back; 400 MB could). So the parts go to a file in the
+// origin's private file system (OPFS, written through a sync access handle: on disk, never
+// whole in memory), which the page then downloads. Where OPFS is missing (an old browser, a
+// private window) the parts are posted one by one and joined into a Blob by the page — fine
+// up to a few hundred MB. Written in slices, so a new run is not held up; a new run (token)
+// abandons it.
+const EXPORT_ROWS = 1024;
+let exports = 0;
+async function exportFile(format) {
+  try {
+    const dir = await navigator.storage.getDirectory();
+    // One export file at a time (the last one's download has been read by now): the storage
+    // of a private window can be small (Chromium's held one 1.3 GB file, not two).
+    for await (const name of dir.keys()) if (name.startsWith('export-')) await dir.removeEntry(name).catch(() => {});
+    const name = `export-${++exports}.${format}`;
+    const handle = await (await dir.getFileHandle(name, { create: true })).createSyncAccessHandle();
+    return { name, handle, at: 0 };
+  } catch (_) {
+    return null; // no OPFS here: parts by message
+  }
+}
+async function exportRun(format, byMessage) {
+  const mine = token, r = run;
+  let parts = 0;
+  try {
+    if (!r) throw { field: 'export', message: 'no run to download' };
+    r.export_begin(format, EXPORT_ROWS);
+  } catch (e) {
+    self.postMessage({ type: 'export', format, error: errorOf(e) });
+    return;
+  }
+  const file = byMessage ? null : await exportFile(format);
+  const enc = new TextEncoder();
+  const fail = (e) => {
+    if (file) file.handle.close();
+    self.postMessage({ type: 'export', format, error: { field: 'export', message: `could not write the file: ${e && e.message ? e.message : e}; the CLI's run command prints the same text` } });
+  };
+  const slice = () => {
+    if (mine !== token) { if (file) file.handle.close(); self.postMessage({ type: 'export', format, aborted: true }); return; }
+    const start = performance.now();
+    let p = null;
+    try {
+      while (performance.now() - start < SLICE_MS && (p = r.export_next()) !== undefined) {
+        if (file) {
+          const bytes = enc.encode(p);
+          // A full store does not throw in Chromium: the count written comes back wrong.
+          if (file.handle.write(bytes, { at: file.at }) !== bytes.length) throw new Error(`the browser's storage for this site is full after ${(file.at / 2 ** 20).toFixed(0)} MB`);
+          file.at += bytes.length;
+        }
+        else self.postMessage({ type: 'export-part', text: p });
+        parts += 1;
+      }
+    } catch (e) { fail(e); return; }
+    if (p !== undefined) { setTimeout(slice, 0); return; }
+    if (file) { file.handle.flush(); file.handle.close(); }
+    self.postMessage({ type: 'export', format, parts, file: file && file.name, bytes: file ? file.at : undefined });
+  };
+  slice();
+}
+
 self.onmessage = async (ev) => {
   const msg = ev.data;
   if (msg.type === 'init') {
@@ -182,9 +246,7 @@ self.onmessage = async (ev) => {
     return;
   }
   if (msg.type === 'export') {
-    // Built on request: serialising a long run takes longer than a Stop may.
-    const text = run ? (msg.format === 'csv' ? run.result_csv() : run.result_json()) : '';
-    self.postMessage({ type: 'export', format: msg.format, text });
+    exportRun(msg.format, msg.byMessage);
     return;
   }
   if (msg.type === 'evaluate') {

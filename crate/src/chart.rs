@@ -49,12 +49,15 @@ pub fn decimate(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, out: &mu
 /// Incremental min/max decimation over a fixed time axis [t0, t1] split into `columns`:
 /// each sample updates its column in O(1), so a chart redraw costs O(columns) however long
 /// the run. `polyline` gives the same points as [`decimate`] over the samples pushed so far.
+/// Columns are allocated as samples reach them: memory grows with the run's progress up to
+/// `columns` (56 bytes each), never with its sample count.
 #[derive(Clone, Debug)]
 pub struct Decimator {
     t0: f64,
     t1: f64,
     width: f64,
-    /// Per column: (t_min, y_min, t_max, y_max, first sample index of the column's min/max).
+    columns: usize,
+    /// Per column reached so far: (sample index, t, y) of its min and of its max.
     cols: Vec<Option<[(usize, f64, f64); 2]>>,
     pushed: usize,
 }
@@ -66,13 +69,14 @@ impl Decimator {
             t0,
             t1,
             width: ((t1 - t0) / columns as f64).max(f64::MIN_POSITIVE),
-            cols: vec![None; columns],
+            columns,
+            cols: Vec::new(),
             pushed: 0,
         }
     }
 
     pub fn columns(&self) -> usize {
-        self.cols.len()
+        self.columns
     }
 
     pub fn push(&mut self, t: f64, y: f64) {
@@ -81,7 +85,10 @@ impl Decimator {
         if !y.is_finite() || !(t >= self.t0 && t <= self.t1) {
             return;
         }
-        let c = (((t - self.t0) / self.width) as usize).min(self.cols.len() - 1);
+        let c = (((t - self.t0) / self.width) as usize).min(self.columns - 1);
+        if c >= self.cols.len() {
+            self.cols.resize(c + 1, None);
+        }
         let e = &mut self.cols[c];
         match e {
             None => *e = Some([(k, t, y), (k, t, y)]),
@@ -229,5 +236,37 @@ mod tests {
         let mut out = Vec::new();
         decimate(&t, &y, 0.0, 2.0, 100, &mut out);
         assert_eq!(out, vec![(0.0, 1.0), (2.0, 3.0)]);
+    }
+
+    /// A chart re-decimated from a finer decimator's points (as the page's charts do after a
+    /// resize, holding no samples) draws the same polyline as decimating the samples, where
+    /// the fine columns nest in the coarse ones; and memory follows the columns reached.
+    #[test]
+    fn redecimating_a_finer_decimation_equals_decimating_the_samples() {
+        let n = 200_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(k, t)| (t * 2.3).sin() + if k % 7919 == 0 { 3.0 } else { 0.0 })
+            .collect();
+        let mut fine = Decimator::new(0.0, 256.0, 4096);
+        for k in 0..n {
+            fine.push(t[k], y[k]);
+        }
+        // 200 of 256 s pushed: the columns past t = 200 s are not allocated.
+        assert_eq!(fine.cols.len(), 3200);
+        let mut pts = Vec::new();
+        fine.polyline(&mut pts);
+        for cols in [512, 1024, 4096] {
+            let mut coarse = Decimator::new(0.0, 256.0, cols);
+            for &(tk, yk) in &pts {
+                coarse.push(tk, yk);
+            }
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            coarse.polyline(&mut a);
+            decimate(&t, &y, 0.0, 256.0, cols, &mut b);
+            assert_eq!(a, b, "{cols} columns");
+        }
     }
 }

@@ -34,6 +34,7 @@ pub mod chart;
 pub mod config;
 pub mod control;
 pub mod experiments;
+pub mod export;
 pub mod fuzz;
 pub mod identify;
 pub mod jet;

@@ -116,6 +116,13 @@ impl RunResult {
     /// controller's commands before saturation (cmd_), the actuator torques (torque_), solve time, iterations, unsolved (1 where the controller's
     /// optimisation did not solve), the controller's signals, then its running cost if any.
     pub fn to_csv(&self) -> String {
+        let mut out = self.csv_header();
+        self.csv_rows(0, self.trace.len(), &mut out);
+        out
+    }
+
+    /// The CSV's header line (with its newline).
+    pub fn csv_header(&self) -> String {
         let mut head = vec!["t".to_string()];
         head.extend(self.names.state.iter().map(|s| s.to_string()));
         head.extend(self.names.output.iter().map(|s| format!("y_{s}")));
@@ -127,15 +134,21 @@ impl RunResult {
         head.push("iterations".into());
         head.push("unsolved".into());
         head.extend(self.names.signals.iter().map(|s| s.to_string()));
-        let has_cost = !self.trace.running_cost.is_empty();
-        if has_cost {
+        if !self.trace.running_cost.is_empty() {
             head.push("running_cost".into());
         }
         let mut out = head.join(",");
         out.push('\n');
+        out
+    }
+
+    /// CSV rows of samples [from, to), appended to `out`.
+    pub fn csv_rows(&self, from: usize, to: usize, out: &mut String) {
+        use std::fmt::Write;
         let tr = &self.trace;
-        for k in 0..tr.len() {
-            let mut row = vec![tr.t[k]];
+        let has_cost = !tr.running_cost.is_empty();
+        for k in from..to {
+            let _ = write!(out, "{}", tr.t[k]);
             for cols in [
                 &tr.state,
                 &tr.output,
@@ -144,23 +157,24 @@ impl RunResult {
                 &tr.command,
                 &tr.torque,
             ] {
-                row.extend(cols.iter().map(|c| c[k]));
+                for c in cols {
+                    let _ = write!(out, ",{}", c[k]);
+                }
             }
-            row.push(tr.solve_time_us[k]);
-            let mut line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
-            line.push(tr.iterations[k].to_string());
-            line.push((tr.unsolved[k] as u8).to_string());
-            line.extend(tr.signals.iter().map(|c| format!("{}", c[k])));
+            let _ = write!(
+                out,
+                ",{},{},{}",
+                tr.solve_time_us[k], tr.iterations[k], tr.unsolved[k] as u8
+            );
+            for c in &tr.signals {
+                let _ = write!(out, ",{}", c[k]);
+            }
             if has_cost {
-                line.push(format!(
-                    "{}",
-                    tr.running_cost.get(k).copied().unwrap_or(f64::NAN)
-                ));
+                let v = tr.running_cost.get(k).copied().unwrap_or(f64::NAN);
+                let _ = write!(out, ",{v}");
             }
-            out.push_str(&line.join(","));
             out.push('\n');
         }
-        out
     }
 }
 

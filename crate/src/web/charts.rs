@@ -57,6 +57,11 @@ fn shade(c: RGBColor, k: usize) -> RGBColor {
 
 /// Points kept per 2-D path.
 const PATH_POINTS: usize = 4000;
+/// Columns of the decimation a layer keeps per series (min and max of each): a redraw at
+/// another width is decimated from it, exactly where the widths nest (chart::tests). 4096
+/// exceeds any plot's width in device pixels (a 1400-px-wide window at 2× is ~2 600) and
+/// costs at most 229 KB per series (about 3 MB for a layer of a two-joint arm).
+const FINE_COLUMNS: usize = 4096;
 
 /// The fourth chart.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -109,9 +114,13 @@ struct Layer {
     color: RGBColor,
     visible: bool,
     meta: RunMeta,
-    data: Trace,
-    /// Decimators per time-series chart and series, and the width they were built for.
+    /// Samples appended so far.
+    samples: usize,
+    /// Decimators per time-series chart and series, at the width last drawn.
     dec: [Vec<Decimator>; SERIES_CHARTS],
+    /// The same at [`FINE_COLUMNS`]: what a redraw at another width is decimated from, so a
+    /// layer keeps no samples (an hour at 1 kHz held 3.6 M of them here, ~0.5 GB).
+    fine: [Vec<Decimator>; SERIES_CHARTS],
     range: [Range; SERIES_CHARTS],
     /// Phase paths per joint (display units), tip path and reference path.
     phase: Vec<Thinner>,
@@ -123,17 +132,7 @@ struct Layer {
 
 impl Layer {
     fn new(id: u32, label: String, color: RGBColor, meta: RunMeta) -> Self {
-        let data = Trace {
-            state: vec![Vec::new(); meta.states.len()],
-            output: vec![Vec::new(); meta.outputs.len()],
-            reference: vec![Vec::new(); meta.outputs.len()],
-            input: vec![Vec::new(); meta.inputs.len()],
-            command: vec![Vec::new(); meta.inputs.len()],
-            signals: vec![Vec::new(); meta.signals.len()],
-            torque: vec![Vec::new(); meta.torques.len()],
-            ..Default::default()
-        };
-        Self {
+        let mut l = Self {
             phase: (0..meta.joints.len())
                 .map(|_| Thinner::new(PATH_POINTS))
                 .collect(),
@@ -142,30 +141,37 @@ impl Layer {
             color,
             visible: true,
             meta,
-            data,
+            samples: 0,
             dec: std::array::from_fn(|_| Vec::new()),
+            fine: std::array::from_fn(|_| Vec::new()),
             range: [Range::EMPTY; SERIES_CHARTS],
             tip: Thinner::new(PATH_POINTS),
             tip_ref: Thinner::new(PATH_POINTS),
             phase_range: (Range::EMPTY, Range::EMPTY),
             xy_range: (Range::EMPTY, Range::EMPTY),
-        }
+        };
+        let dur = l.meta.duration.max(1e-9);
+        l.fine = std::array::from_fn(|c| {
+            (0..l.series(c))
+                .map(|_| Decimator::new(0.0, dur, FINE_COLUMNS))
+                .collect()
+        });
+        l
     }
 
     fn series(&self, c: usize) -> usize {
         match c {
-            ANGLES => 2 * self.data.output.len(),
-            INPUTS => self.data.torque.len(),
-            COMMANDS => self.data.input.len(),
+            ANGLES => 2 * self.meta.outputs.len(),
+            INPUTS => self.meta.torques.len(),
+            COMMANDS => self.meta.inputs.len(),
             // Solve times, and the readings that were pauses of the machine (drawn apart).
             SOLVE => 2,
-            _ => self.data.signals.len(),
+            _ => self.meta.signals.len(),
         }
     }
 
-    /// Series s of chart c at sample k, in display units (NaN where there is no value).
-    fn value(&self, c: usize, s: usize, k: usize) -> f64 {
-        let d = &self.data;
+    /// Series s of chart c at sample k of `d`, in display units (NaN where there is no value).
+    fn value(&self, d: &Trace, c: usize, s: usize, k: usize) -> f64 {
         match c {
             ANGLES => {
                 let no = d.output.len();
@@ -195,20 +201,19 @@ impl Layer {
         }
     }
 
-    /// Feed samples from `start` on into decimators, ranges and paths.
-    fn feed(&mut self, start: usize, tip: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>) {
-        let n = self.data.t.len();
+    /// Feed a batch of samples into decimators, ranges and paths.
+    fn feed(&mut self, b: &Trace, tip: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>) {
+        let n = b.t.len();
+        self.samples += n;
         for c in 0..SERIES_CHARTS {
-            for s in 0..self.dec[c].len() {
-                for k in start..n {
-                    let v = self.value(c, s, k);
-                    self.dec[c][s].push(self.data.t[k], v);
-                }
-            }
             let mut r = self.range[c];
             for s in 0..self.series(c) {
-                for k in start..n {
-                    let v = self.value(c, s, k);
+                for k in 0..n {
+                    let v = self.value(b, c, s, k);
+                    if let Some(d) = self.dec[c].get_mut(s) {
+                        d.push(b.t[k], v);
+                    }
+                    self.fine[c][s].push(b.t[k], v);
                     if c != SOLVE || v > 0.0 {
                         r.add(v);
                     }
@@ -219,11 +224,8 @@ impl Layer {
         for (j, jt) in self.meta.joints.clone().iter().enumerate() {
             let sx = self.meta.states.get(jt[0]).map_or(1.0, |m| m.display_scale);
             let sy = self.meta.states.get(jt[1]).map_or(1.0, |m| m.display_scale);
-            for k in start..n {
-                let (x, y) = (
-                    self.data.state[jt[0]][k] * sx,
-                    self.data.state[jt[1]][k] * sy,
-                );
+            for k in 0..n {
+                let (x, y) = (b.state[jt[0]][k] * sx, b.state[jt[1]][k] * sy);
                 self.phase[j].push(x, y);
                 self.phase_range.0.add(x);
                 self.phase_range.1.add(y);
@@ -249,9 +251,9 @@ impl Layer {
                 .map(|_| Decimator::new(0.0, dur, cols))
                 .collect();
             for si in 0..self.series(c) {
-                for k in 0..self.data.t.len() {
-                    let v = self.value(c, si, k);
-                    self.dec[c][si].push(self.data.t[k], v);
+                self.fine[c][si].polyline(buf);
+                for &(t, v) in buf.iter() {
+                    self.dec[c][si].push(t, v);
                 }
             }
         }
@@ -463,10 +465,7 @@ impl Charts {
             (Some(a), Some(b)) => Some((cols(a), cols(b))),
             _ => None,
         };
-        let l = self.layer(id)?;
-        let start = l.data.t.len();
-        l.data.extend(&b);
-        l.feed(start, tip);
+        self.layer(id)?.feed(&b, tip);
         self.dirty = true;
         Ok(())
     }
@@ -524,7 +523,7 @@ impl Charts {
         self.layers
             .iter()
             .find(|l| l.id == id)
-            .map_or(0, |l| l.data.t.len())
+            .map_or(0, |l| l.samples)
     }
 
     pub fn layer_count(&self) -> usize {

@@ -312,6 +312,8 @@ pub struct WebRun {
     resolution_us: f64,
     /// [`Self::debug_panic_at`]'s step.
     panic_at: Option<usize>,
+    /// The download being written ([`Self::export_begin`]).
+    export: Option<crate::export::Export>,
 }
 
 #[wasm_bindgen]
@@ -338,6 +340,7 @@ impl WebRun {
             timing,
             resolution_us: 0.0,
             panic_at: None,
+            export: None,
         })
     }
 
@@ -515,6 +518,33 @@ impl WebRun {
             &serde_json::json!({ "metrics": r.metrics, "status": r.status_json(), "params": r.params,
                 "stopped": r.status == Status::Running, "inputs": r.names.input }),
         )
+    }
+
+    /// Start writing the run's download (after `finish`) as the CLI prints it, `format`
+    /// "json" or "csv", in parts of `rows` samples ([`crate::export`]): a long run's text
+    /// is longer than a browser's longest string.
+    pub fn export_begin(&mut self, format: &str, rows: u32) -> Result<(), JsValue> {
+        let r = self
+            .result
+            .as_ref()
+            .ok_or_else(|| plain_err("export", "the run has not finished"))?;
+        let f = match format {
+            "json" => crate::export::Format::Json,
+            "csv" => crate::export::Format::Csv,
+            _ => return Err(plain_err("export", "format: expected json or csv")),
+        };
+        self.export = Some(crate::export::Export::new(r, f, rows as usize));
+        Ok(())
+    }
+
+    /// The download's next part; `undefined` after the last.
+    pub fn export_next(&mut self) -> Option<String> {
+        let (e, r) = (self.export.as_mut()?, self.result.as_ref()?);
+        let p = e.next(r);
+        if p.is_none() {
+            self.export = None;
+        }
+        p
     }
 
     /// The whole run as the CLI prints it (after `finish`).

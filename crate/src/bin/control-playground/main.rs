@@ -24,7 +24,7 @@ use args::{need, parse, Args};
 use control_playground::config::RunConfig;
 use control_playground::params::ConfigError;
 use control_playground::plant::{self, jacobian};
-use control_playground::{report, schema};
+use control_playground::{export, report, schema};
 use std::io::Write;
 
 const USAGE: &str = "usage:
@@ -154,7 +154,14 @@ fn run_to_step(
     Ok((sim, k))
 }
 
-fn run(args: &[String]) -> Result<String, ConfigError> {
+/// What a command prints: text, or a run's JSON/CSV (written in parts, never held whole: an
+/// hour at 1 kHz is about a gigabyte of text).
+enum Output {
+    Text(String),
+    Run(Box<report::RunResult>, export::Format),
+}
+
+fn run(args: &[String]) -> Result<Output, ConfigError> {
     let Some(cmd) = args.first() else {
         return Err(ConfigError::new(
             "command",
@@ -165,7 +172,7 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
     let opts = |extra: &[&'static str]| -> Vec<&'static str> {
         RUN_OPTS.iter().chain(extra).copied().collect()
     };
-    match cmd.as_str() {
+    let text: Result<String, ConfigError> = match cmd.as_str() {
         "list" => {
             no_positional(&parse(cmd, tail, &[])?, cmd)?;
             Ok(serde_json::to_string_pretty(&schema::catalog()).expect("serialisable"))
@@ -179,11 +186,12 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             no_positional(&rest, cmd)?;
             let cfg = run_config(&rest)?;
             let r = report::run(cfg)?;
-            Ok(if rest.format.as_deref() == Some("csv") {
-                r.to_csv()
+            let format = if rest.format.as_deref() == Some("csv") {
+                export::Format::Csv
             } else {
-                serde_json::to_string(&r.to_json()).expect("serialisable")
-            })
+                export::Format::Json
+            };
+            return Ok(Output::Run(Box::new(r), format));
         }
         "linearize" => {
             let rest = parse(cmd, tail, &["--plant", "--set"])?;
@@ -305,15 +313,19 @@ fn run(args: &[String]) -> Result<String, ConfigError> {
             "command",
             format!("unknown command '{other}' (control-playground help lists the commands)"),
         )),
-    }
+    };
+    text.map(Output::Text)
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match run(&args) {
         Ok(out) => {
-            let mut so = std::io::stdout().lock();
-            let _ = so.write_all(out.as_bytes());
+            let mut so = std::io::BufWriter::new(std::io::stdout().lock());
+            let _ = match out {
+                Output::Text(t) => so.write_all(t.as_bytes()),
+                Output::Run(r, format) => export::write_all(&r, format, &mut so),
+            };
             let _ = so.write_all(b"\n");
         }
         Err(e) => {
