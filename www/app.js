@@ -376,6 +376,7 @@ function onRunEnd(m) {
   $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
     : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
   if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
+  if (m.summary.clock_scale) $('timing-note').textContent += ` — ×${m.summary.clock_scale.toPrecision(3)} of the calibration by the end`;
   renderMetrics(m.summary);
   renderZn([m.summary.params]);
   $('results').hidden = false;

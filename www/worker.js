@@ -89,6 +89,7 @@ function startRun(msg) {
   else {
     cost = run.calibrate(40);
     if (self.crossOriginIsolated && run.calibrated_solve_us() > 10 * res) run.use_wall_timing(res);
+    else run.use_clock_scale(res);
   }
   const meta = run.meta();
   self.postMessage({ type: 'meta', job, meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });

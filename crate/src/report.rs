@@ -31,7 +31,8 @@ pub struct RunResult {
 
 impl RunResult {
     /// Collect a run that has ended (finished or diverged).
-    pub fn from_simulation(config: RunConfig, sim: Simulation) -> Self {
+    pub fn from_simulation(config: RunConfig, mut sim: Simulation) -> Self {
+        sim.settle_clock_scale();
         let info = sim.plant().info().clone();
         let s = sim.settings().clone();
         let mut simj = s.to_json();

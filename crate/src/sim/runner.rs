@@ -82,6 +82,83 @@ impl Calibration {
     }
 }
 
+/// The calibrated model held to the run's own solves, read with a clock too coarse to time
+/// one (≈ 100 µs in an iframe that is not cross-origin isolated; 5 µs isolated, for a
+/// sub-µs law). A reading of a solve shorter than a tick is 0 or one tick, but with the
+/// solve starting at a random phase of the tick its expectation is the solve's duration, so
+/// the readings' sum over many solves measures their time without bias, and the model
+/// (fixed + work × cost: the shape) is charged at the level Σ readings / Σ model times. Why
+/// the model's level needs the run at all: the calibration times repeated solves at the
+/// initial state — for an MPC its heaviest problem, the whole step ahead — not the run's
+/// typical ones.
+///
+/// A reading far above its prediction — over [`PREEMPT_FACTOR`] times it and
+/// [`PREEMPT_TICKS`] ticks more — is the worker preempted inside the solve (on a loaded
+/// machine, some solves of 150 µs read several ms) and is left out: a sum would spread it
+/// over every solve. Unless such readings are most of the recent ones: then the level is
+/// what is wrong, and they count. The prior, [`PRIOR_TICKS`] ticks of model time at level 1,
+/// keeps the calibration until the readings span many ticks, which a sub-µs law's take ~10⁴
+/// solves to do. A solve is charged at the level so far when it runs (deadline emulation
+/// decides with that) and again at the level when its batch is settled
+/// ([`Simulation::settle_clock_scale`], before the page takes a batch).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClockScale {
+    pub resolution_us: f64,
+    /// Σ readings and Σ model times of the solves counted.
+    pub read_us: f64,
+    pub model_us: f64,
+    /// Of the last 64 solves, a bit per reading left out as preempted.
+    recent_out: u64,
+    /// (sample, model time) of the solves not yet settled.
+    pending: Vec<(usize, f64)>,
+}
+
+/// Clock ticks of model time the level starts with at 1 (the calibration).
+pub const PRIOR_TICKS: f64 = 20.0;
+/// A reading over this many times its prediction…
+pub const PREEMPT_FACTOR: f64 = 4.0;
+/// …and this many ticks above it is a preempted solve.
+pub const PREEMPT_TICKS: f64 = 3.0;
+
+impl ClockScale {
+    /// Readings per model µs so far (1: the calibration).
+    pub fn scale(&self) -> f64 {
+        let p = PRIOR_TICKS * self.resolution_us;
+        if self.model_us + p > 0.0 {
+            (self.read_us + p) / (self.model_us + p)
+        } else {
+            1.0
+        }
+    }
+
+    /// Sample `k`'s solve of `model` µs read as `wall` µs: its time at the level so far, or
+    /// `None` when the reading is a pause of the machine (the runner's test: drawn apart).
+    fn charge(&mut self, k: usize, model: f64, wall: f64) -> Option<f64> {
+        let predicted = model * self.scale();
+        let pause = wall > PAUSE_FACTOR * predicted && wall - predicted > PAUSE_MIN_US;
+        let high = wall > PREEMPT_FACTOR * predicted
+            && wall > predicted + PREEMPT_TICKS * self.resolution_us;
+        self.recent_out = (self.recent_out << 1) | high as u64;
+        if !high || self.recent_out.count_ones() > 32 {
+            self.read_us += wall;
+            self.model_us += model;
+        }
+        self.pending.push((k, model));
+        (!pause).then_some(predicted)
+    }
+
+    /// Charge the solves since the last call at the level now (× `slowdown`).
+    fn settle(&mut self, solve_time_us: &mut [f64], slowdown: f64, paused: &[bool]) {
+        let level = self.scale();
+        for &(k, model) in &self.pending {
+            if !paused[k] {
+                solve_time_us[k] = slowdown * model * level;
+            }
+        }
+        self.pending.clear();
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
     Running,
@@ -113,6 +190,8 @@ pub struct Simulation {
     /// The solve-time model [`Self::calibrate`] found, used instead of `sim.timing` (which
     /// stays as configured, so the run reports the user's settings).
     calibrated: Option<Calibration>,
+    /// The calibration's level measured on the run's own solves ([`Self::use_clock_scale`]).
+    clock_scale: Option<ClockScale>,
     // Buffers reused every step.
     xm: Vec<f64>,
     y: Vec<f64>,
@@ -175,6 +254,7 @@ impl Simulation {
             n_steps,
             status: Status::Running,
             calibrated: None,
+            clock_scale: None,
             plant,
             controller,
             scenario,
@@ -270,7 +350,8 @@ impl Simulation {
             // The clock is read only when the reading is used (a wall-clock record, or the
             // pause test hook): on a fast controller two reads cost as much as the solve.
             let clocked = self.pause_at.is_some()
-                || (self.calibrated.is_none() && self.s.timing == Timing::Wall);
+                || (self.calibrated.is_none() && self.s.timing == Timing::Wall)
+                || (self.calibrated.is_some() && self.clock_scale.is_some());
             let sw = clocked.then(Stopwatch::start);
             let stats = self
                 .controller
@@ -281,9 +362,21 @@ impl Simulation {
                 }
             }
             let wall = sw.map_or(0.0, |sw| sw.elapsed_us());
+            // A pause read by the coarse clock: its reading is kept, the deadline sees the
+            // prediction (as on the wall-clock path below).
+            let mut coarse_pause = None;
             solve_us = self.s.slowdown
                 * match (&self.calibrated, self.s.timing) {
-                    (Some(c), _) => c.solve_us(stats.charged()),
+                    (Some(c), _) => {
+                        let model = c.solve_us(stats.charged());
+                        match self.clock_scale.as_mut() {
+                            None => model,
+                            Some(cs) => cs.charge(self.k, model, wall).unwrap_or_else(|| {
+                                coarse_pause = Some(model * cs.scale());
+                                wall
+                            }),
+                        }
+                    }
                     (None, Timing::Wall) => wall,
                     (None, Timing::Iterations) => stats.charged() * self.s.iteration_cost_us,
                 };
@@ -304,6 +397,10 @@ impl Simulation {
             self.plant.saturate(&mut self.u_new);
             // The time the deadline sees: a pause counts as what the solve should have taken.
             let mut deadline_us = solve_us;
+            if let Some(predicted) = coarse_pause {
+                paused = true;
+                deadline_us = self.s.slowdown * predicted;
+            }
             if self.calibrated.is_none() && self.s.timing == Timing::Wall {
                 if let Some(predicted) = self.pause_check(wall, stats.charged()) {
                     paused = true;
@@ -514,6 +611,34 @@ impl Simulation {
         }
     }
 
+    /// Hold the calibration to the run's own solves read with a clock of this resolution
+    /// ([`ClockScale`]); in force while a calibration is.
+    pub fn use_clock_scale(&mut self, resolution_us: f64) {
+        self.clock_scale = Some(ClockScale {
+            resolution_us: resolution_us.max(0.0),
+            ..Default::default()
+        });
+    }
+
+    /// Give the solves since the last call their share of their batch's clock readings
+    /// ([`ClockScale`]); the page calls it before it takes a batch, the report at the end.
+    pub fn settle_clock_scale(&mut self) {
+        if let Some(cs) = self.clock_scale.as_mut() {
+            cs.settle(
+                &mut self.trace.solve_time_us,
+                self.s.slowdown,
+                &self.trace.paused,
+            );
+        }
+    }
+
+    /// The clock scale so far, if one is in force.
+    pub fn clock_scale(&self) -> Option<&ClockScale> {
+        self.clock_scale
+            .as_ref()
+            .filter(|_| self.calibrated.is_some())
+    }
+
     /// Measure solves with the wall clock (undoes [`Self::calibrate`]'s switch).
     pub fn set_wall_timing(&mut self) {
         self.s.timing = Timing::Wall;
@@ -572,6 +697,74 @@ mod calibration_tests {
         fn info_json(&self) -> serde_json::Map<String, serde_json::Value> {
             Default::default()
         }
+    }
+
+    /// A clock of 100 µs ticks read around solves of 3 µs starting at random phases: each
+    /// reading is 0 or 100 µs, yet the scale brings a calibration that said 10 µs to the
+    /// solves' true 3 µs (within 10 % after 20 000 solves); until readings span many ticks
+    /// it stays near the calibration; a 5 ms pause is no evidence and leaves the sums alone.
+    #[test]
+    fn a_coarse_clock_s_readings_bring_the_model_to_the_solves_true_level() {
+        use rand::{Rng, SeedableRng};
+        let (tick, true_us, model_us) = (100.0, 3.0, 10.0);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let read = |rng: &mut rand::rngs::StdRng| {
+            let start: f64 = rng.random_range(0.0..tick);
+            ((start + true_us) / tick).floor() * tick
+        };
+        let mut cs = ClockScale {
+            resolution_us: tick,
+            ..Default::default()
+        };
+        let n = 21_000;
+        let (mut times, paused) = (vec![0.0; n], vec![false; n]);
+        for k in 0..10 {
+            let r = read(&mut rng);
+            cs.charge(k, model_us, r).unwrap();
+        }
+        cs.settle(&mut times, 1.0, &paused);
+        // Ten solves (0.3 ticks) leave the calibration in force.
+        assert!((cs.scale() - 1.0).abs() < 0.06, "{}", cs.scale());
+        // Batches of 1 000 solves; one in 50 preempted for 1.5 ms, which a plain sum would
+        // spread over all (×11).
+        for b in 0..20 {
+            for k in 0..1000 {
+                let preempted = k % 50 == 7;
+                let r = read(&mut rng) + if preempted { 1500.0 } else { 0.0 };
+                cs.charge(10 + 1000 * b + k, model_us, r).unwrap();
+            }
+            cs.settle(&mut times, 1.0, &paused);
+        }
+        let mean = times[10_010..20_010].iter().sum::<f64>() / 10_000.0;
+        assert!(
+            (mean - true_us).abs() < 0.1 * true_us,
+            "{mean} µs on average"
+        );
+        // A pause is drawn apart: no charged time.
+        assert_eq!(cs.charge(20_010, model_us, 5_000.0), None);
+    }
+
+    /// Solves are charged the level in proportion to their model times: a solve the model says
+    /// takes three times longer is charged three times more; and a level the calibration put
+    /// 5× too low (every reading "preempted") is corrected, not stuck.
+    #[test]
+    fn solves_are_charged_the_level_in_proportion_to_their_model_time() {
+        let mut cs = ClockScale {
+            resolution_us: 1.0,
+            ..Default::default()
+        };
+        let (mut times, paused) = (vec![0.0; 4000], vec![false; 4000]);
+        for k in 0..4000 {
+            let model = if k % 4 == 0 { 30.0 } else { 10.0 };
+            cs.charge(k, model, 5.0 * model).unwrap();
+        }
+        cs.settle(&mut times, 2.0, &paused);
+        assert!((times[0] / times[1] - 3.0).abs() < 1e-12);
+        assert!(
+            (times[1] / (2.0 * 5.0 * 10.0) - 1.0).abs() < 0.05,
+            "{}",
+            times[1]
+        );
     }
 
     #[test]
@@ -684,7 +877,11 @@ mod pause_tests {
         let tr = s.trace();
         // The controller's 61st solve, found by its work: on a loaded machine an earlier
         // real stall can be a miss, which skips solves and moves it to a later step.
-        let k = tr.iterations.iter().position(|&i| i == 200).expect("the heavy solve ran");
+        let k = tr
+            .iterations
+            .iter()
+            .position(|&i| i == 200)
+            .expect("the heavy solve ran");
         assert!(
             !tr.paused[k] && tr.deadline_miss[k],
             "step {k}: {} µs",

@@ -314,6 +314,8 @@ pub struct WebRun {
     panic_at: Option<usize>,
     /// The download being written ([`Self::export_begin`]).
     export: Option<crate::export::Export>,
+    /// The calibration's measured level at the end ([`Self::use_clock_scale`]).
+    clock_scale: Option<f64>,
 }
 
 #[wasm_bindgen]
@@ -341,6 +343,7 @@ impl WebRun {
             resolution_us: 0.0,
             panic_at: None,
             export: None,
+            clock_scale: None,
         })
     }
 
@@ -372,6 +375,18 @@ impl WebRun {
     /// One warm-started solve as `calibrate` timed it, in µs (0 without a calibration).
     pub fn calibrated_solve_us(&self) -> f64 {
         self.sim.as_ref().map_or(0.0, |s| s.calibrated_solve_us())
+    }
+
+    /// Hold the calibration to the run's own solves read with the page's clock of
+    /// `resolution_us` ([`crate::sim::runner::ClockScale`]): the page uses the model because
+    /// its clock cannot time one solve, and the readings' sum still measures many.
+    pub fn use_clock_scale(&mut self, resolution_us: f64) {
+        if let Some(s) = self.sim.as_mut().filter(|s| s.calibrated_solve_us() > 0.0) {
+            s.use_clock_scale(resolution_us);
+            self.timing += &format!(
+                "; its level held to this run's solves as the {resolution_us:.1} µs clock sums them"
+            );
+        }
     }
 
     /// Time each solve with the wall clock after all (the page found its clock fine enough);
@@ -484,6 +499,9 @@ impl WebRun {
     /// [..], input: [..], solve_time_us, iterations }` of Float64Arrays (copied, not boxed
     /// number by number: batches stay cheap at any rate).
     pub fn take_batch(&mut self) -> Result<JsValue, JsValue> {
+        if let Some(s) = self.sim.as_mut() {
+            s.settle_clock_scale();
+        }
         let slice = match (&self.sim, &self.result) {
             (Some(s), _) => s.trace().slice(self.sent, usize::MAX),
             (None, Some(r)) => r.trace.slice(self.sent, usize::MAX),
@@ -507,6 +525,7 @@ impl WebRun {
     /// Finish (also after a stop): metrics and status as `{ metrics, status, params }`.
     pub fn finish(&mut self) -> Result<JsValue, JsValue> {
         if let Some(sim) = self.sim.take() {
+            self.clock_scale = sim.clock_scale().map(|c| c.scale());
             // A stopped run still gets metrics over what was simulated.
             self.result = Some(RunResult::from_simulation(self.config.clone(), sim));
         }
@@ -516,7 +535,8 @@ impl WebRun {
             .ok_or_else(|| plain_err("run", "no result"))?;
         ser(
             &serde_json::json!({ "metrics": r.metrics, "status": r.status_json(), "params": r.params,
-                "stopped": r.status == Status::Running, "inputs": r.names.input }),
+                "stopped": r.status == Status::Running, "inputs": r.names.input,
+                "clock_scale": self.clock_scale }),
         )
     }
 
