@@ -1,5 +1,6 @@
 // The page's solve-time figures without cross-origin isolation (an iframe in a course page:
-// the browser's ~100 µs clock, so the page times solves by its calibrated model) against the
+// the browser's ~100 µs clock, so the page charges its calibrated model at the level the
+// clock's readings sum to: sim::runner::ClockScale) against the
 // isolated page's (a 5 µs clock: solve by solve for the MPCs, the model for fast controllers),
 // for every plant × controller, 1 s each. Issue goal: within 2× everywhere. Run by
 // `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary,

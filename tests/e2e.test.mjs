@@ -10,25 +10,36 @@ import { chromium } from 'playwright-core';
 
 const CLI = process.env.CP_CLI, XTASK = process.env.CP_XTASK, WWW = process.env.CP_WWW, DOCS = process.env.CP_DOCS;
 let server, browser, base;
+// The same page without cross-origin isolation (an iframe in a course page: a ~100 µs clock).
+let coarseServer, coarseBase;
 // The server's last requests, printed when a page fails to load (to tell a stalled server
 // from a stalled browser).
 const serverLog = [];
 const figures = {};
 
+// The project's own static server (the one `cargo xtask serve` runs), on a free port.
+async function serve(extra = []) {
+  for (let attempt = 0; attempt < 5; attempt++) {
+    const port = 20000 + Math.floor(Math.random() * 20000);
+    const srv = spawn(XTASK, ['serve', '--no-build', '--port', String(port), ...extra], { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, CP_SERVE_LOG: '1' } });
+    srv.stderr.on('data', (d) => { serverLog.push(String(d)); if (serverLog.length > 400) serverLog.splice(0, 100); });
+    const url = await new Promise((resolve) => {
+      const t = setTimeout(() => resolve(null), 5000);
+      srv.stdout.on('data', (d) => { if (String(d).includes('http://')) { clearTimeout(t); resolve(`http://127.0.0.1:${port}`); } });
+      srv.on('exit', () => { clearTimeout(t); resolve(null); });
+    });
+    if (url) return [srv, url];
+    srv.kill();
+  }
+  return [null, null];
+}
+
 before(async () => {
   assert.ok(CLI && XTASK && WWW, 'run through `cargo xtask test`');
-  // The project's own static server (the one `cargo xtask serve` runs), on a free port.
-  for (let attempt = 0; attempt < 5 && !base; attempt++) {
-    const port = 20000 + Math.floor(Math.random() * 20000);
-    server = spawn(XTASK, ['serve', '--no-build', '--port', String(port)], { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, CP_SERVE_LOG: '1' } });
-    server.stderr.on('data', (d) => { serverLog.push(String(d)); if (serverLog.length > 400) serverLog.splice(0, 100); });
-    base = await new Promise((resolve) => {
-      const t = setTimeout(() => resolve(null), 5000);
-      server.stdout.on('data', (d) => { if (String(d).includes('http://')) { clearTimeout(t); resolve(`http://127.0.0.1:${port}`); } });
-      server.on('exit', () => { clearTimeout(t); resolve(null); });
-    });
-  }
+  [server, base] = await serve();
   assert.ok(base, 'static server did not start');
+  [coarseServer, coarseBase] = await serve(['--no-isolation']);
+  assert.ok(coarseBase, 'static server (no isolation) did not start');
   browser = await chromium.launch({
     executablePath: '/usr/bin/chromium',
     args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
@@ -38,6 +49,7 @@ before(async () => {
 after(async () => {
   if (browser) await browser.close();
   if (server) server.kill();
+  if (coarseServer) coarseServer.kill();
   console.log('FIGURES ' + JSON.stringify(figures));
 });
 
@@ -223,6 +235,40 @@ test('an hour at 1 kHz: the worker keeps every sample, the page a bounded decima
   await dl.delete();
   assert.deepEqual(page.errors, []);
   await page.close();
+});
+
+test('without cross-origin isolation (a ~100 µs clock) every optimiser\'s solve times are within 2× of the isolated page\'s wall clock, on every plant', async () => {
+  // The isolated page times each solve by its 5 µs clock (debug_wall_clock: no model at all);
+  // the page in an ordinary iframe cannot, and charges the calibrated model at the level its
+  // clock's readings sum to (sim::runner::ClockScale). A machine this loaded scatters single
+  // runs: a combination outside 2× is measured again, up to twice.
+  const combos = [];
+  for (const c of JSON.parse(execFileSync(CLI, ['list'])).controllers) {
+    if (!['mpc-linear', 'ilqg-mpc', 'nmpc-sl', 'two-stage-mpc'].includes(c.id)) continue;
+    for (const plant of c.plants) combos.push([plant, c.id]);
+  }
+  assert.ok(combos.length >= 19, `${combos.length} combinations`);
+  const p50 = async (url) => {
+    const page = await newPage();
+    await page.goto(url);
+    const r = await waitEnd(page, 120000);
+    await page.close();
+    assert.equal(r.state, 'done', JSON.stringify(r.error));
+    return r.summary.metrics.solve_time.p50_us;
+  };
+  figures.coarse_clock = {};
+  for (const [plant, controller] of combos) {
+    const q = new URLSearchParams({ plant, controller, scenario: plant === 'triple-pendulum' ? 'regulate' : 'step', 'sim.duration': '0.5', autorun: '1' });
+    let ratio, tries = 0;
+    do {
+      const wall = await p50(`${base}/?${q}&debug_wall_clock=1`);
+      const coarse = await p50(`${coarseBase}/?${q}`);
+      ratio = coarse / Math.max(wall, 1e-9);
+      tries += 1;
+    } while (!(ratio >= 0.5 && ratio <= 2) && tries < 3);
+    figures.coarse_clock[`${plant}/${controller}`] = tries > 1 ? `${ratio.toFixed(2)} (try ${tries})` : Number(ratio.toFixed(2));
+    assert.ok(ratio >= 0.5 && ratio <= 2, `${plant}/${controller}: coarse ×${ratio.toFixed(2)} of the wall clock in ${tries} tries`);
+  }
 });
 
 test('a link with a full configuration and autorun=1 runs it; bad links say what is wrong', async () => {
