@@ -357,8 +357,11 @@ impl Simulation {
                 .controller
                 .compute(&m, self.scenario.as_ref(), &mut self.u_new);
             if let (Some((k, ms)), Some(sw)) = (self.pause_at, &sw) {
-                if k == self.k {
+                // At the first solve from that step on: with deadline emulation the step
+                // itself may have no solve (the controller still busy).
+                if self.k >= k {
                     while sw.elapsed_us() < ms * 1e3 {}
+                    self.pause_at = None;
                 }
             }
             let wall = sw.map_or(0.0, |sw| sw.elapsed_us());
@@ -477,8 +480,8 @@ impl Simulation {
     }
 
     /// Test hook (the page's `debug_pause_at` link parameter and the runner's tests): at
-    /// control step `step`, busy-wait `ms` inside the timed window after the controller has
-    /// answered, as a garbage collection would.
+    /// the first solve from control step `step` on, busy-wait `ms` inside the timed window
+    /// after the controller has answered, as a garbage collection would.
     pub fn debug_pause_at(&mut self, step: usize, ms: f64) {
         self.pause_at = Some((step, ms));
     }

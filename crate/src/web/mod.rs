@@ -416,7 +416,8 @@ impl WebRun {
     }
 
     /// Test hook (the end-to-end tests' `debug_pause_at` link parameter): hold the worker up
-    /// `ms` inside the timed window of control step `step`, as a garbage collection would.
+    /// `ms` inside the timed window of the first solve from control step `step` on, as a
+    /// garbage collection would.
     pub fn debug_pause_at(&mut self, step: u32, ms: f64) {
         if let Some(s) = self.sim.as_mut() {
             s.debug_pause_at(step as usize, ms);
