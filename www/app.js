@@ -441,7 +441,8 @@ function stop() {
   $('status').textContent = 'Stopping…';
   if (app.state === 'tuning') { stopTune(); return; }
   // A run or an experiment's variants are stopped once no worker simulates any more (each
-  // stops at the end of its slice); the summary over what they simulated follows.
+  // stops within 32 control steps, or at the end of its slice); the summary over what they
+  // simulated follows.
   const busy = app.state, run = app.runCount;
   const ended = () => {
     if (app.state !== busy || app.runCount !== run) return; // already ended by its summary

@@ -123,7 +123,8 @@ export class Pool {
    *  A job that has sent nothing yet is still being built (or calibrated): nothing to keep,
    *  so its worker is replaced at once rather than after the grace.
    *  Returns a promise that resolves once no asked job simulates any more: each has heard
-   *  the request (a worker hears it only between slices, so its run has ended there; its
+   *  the request (a worker hears it between two advance calls, by the shared flag, or
+   *  between slices, by the message; its run has ended there, and its
    *  summary — metrics over every sample, tens of ms for a long run — follows in 'done'),
    *  ended, or been replaced. */
   stopGracefully(graceMs = 60) {
