@@ -237,7 +237,7 @@ test('an hour at 1 kHz: the worker keeps every sample, the page a bounded decima
   await page.close();
 });
 
-test('without cross-origin isolation (a ~100 µs clock) every optimiser\'s solve times are within 2× of the isolated page\'s wall clock, on every plant', async () => {
+test('without cross-origin isolation (a ~100 µs clock) solve times are within 2× of the isolated page\'s: every optimiser on every plant against its wall clock, the sub-µs laws against its estimate', async () => {
   // The isolated page times each solve by its 5 µs clock (debug_wall_clock: no model at all);
   // the page in an ordinary iframe cannot, and charges the calibrated model at the level its
   // clock's readings sum to (sim::runner::ClockScale). A machine this loaded scatters single
@@ -248,6 +248,11 @@ test('without cross-origin isolation (a ~100 µs clock) every optimiser\'s solve
     for (const plant of c.plants) combos.push([plant, c.id]);
   }
   assert.ok(combos.length >= 19, `${combos.length} combinations`);
+  // Laws far below the isolated page's 5 µs step have no wall-clock figure there: both pages
+  // charge the calibrated model at the level their clock sums to. A sample of them (the whole
+  // matrix is `cargo xtask bench`'s), compared with the isolated page's estimate.
+  const subMicro = [['soft-joint', 'pid'], ['triple-pendulum', 'lqr'], ['scara', 'h2'], ['triple-pendulum', 'hinf-smc'], ['direct-drive', 'ctc-pd'], ['scara', 'ctc-predictive'], ['direct-drive', 'pi-zn']];
+  combos.push(...subMicro);
   const p50 = async (url) => {
     const page = await newPage();
     await page.goto(url);
@@ -260,8 +265,9 @@ test('without cross-origin isolation (a ~100 µs clock) every optimiser\'s solve
   for (const [plant, controller] of combos) {
     const q = new URLSearchParams({ plant, controller, scenario: plant === 'triple-pendulum' ? 'regulate' : 'step', 'sim.duration': '0.5', autorun: '1' });
     let ratio, tries = 0;
+    const sub = subMicro.some(([p, c]) => p === plant && c === controller);
     do {
-      const wall = await p50(`${base}/?${q}&debug_wall_clock=1`);
+      const wall = await p50(`${base}/?${q}${sub ? '' : '&debug_wall_clock=1'}`);
       const coarse = await p50(`${coarseBase}/?${q}`);
       ratio = coarse / Math.max(wall, 1e-9);
       tries += 1;
