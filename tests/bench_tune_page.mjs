@@ -82,7 +82,9 @@ try {
   console.log("paper 4's MPC QP in the page (Chromium, wasm, one worker; soft-joint, mpc-linear, 50 s step sequence)");
   for (const solver of ['active-set', 'admm']) {
     const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-    const qs = new URLSearchParams({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence', 'controller.solver': solver, autorun: '1' });
+    // debug_wall_clock: every solve read by the 5 µs clock (the page would otherwise charge a
+    // calibrated model for a solve this short, and a model's p99 is no measurement).
+    const qs = new URLSearchParams({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence', 'controller.solver': solver, autorun: '1', debug_wall_clock: '1' });
     await page.goto(`http://127.0.0.1:${port}/?${qs}`);
     await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
     const st = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
