@@ -157,6 +157,12 @@ main.onExport = async (m) => {
     }
   }
   app.exported = { format: m.format, parts: m.parts, file: !!m.file, bytes: m.file ? m.bytes : parts.reduce((n, b) => n + b.size, 0) };
+  // Without a file, a Blob this large cannot be read back (Chromium: 700 MB could not, 400 MB
+  // could) and the browser would cancel the download without a word: say so instead.
+  if (!m.file && app.exported.bytes > 400 * 2 ** 20) {
+    showError({ field: 'export', message: `this run's ${m.format.toUpperCase()} is ${(app.exported.bytes / 2 ** 20).toFixed(0)} MB, more than this browser can save without a private file system (OPFS); the CLI's run command prints the same text` });
+    return;
+  }
   download(name, data, m.format === 'csv' ? 'text/csv' : 'application/json');
 };
 
