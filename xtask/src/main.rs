@@ -377,8 +377,9 @@ fn bench() {
     run(c);
     // Tuning throughput with 1 and 2 workers, paper 1's strategies and paper 4's QP as the
     // page times them; then the coarse clock's solve-time estimates (page not cross-origin
-    // isolated) against the isolated page's, every plant × controller.
-    for script in ["bench_tune_page.mjs", "bench_clock_page.mjs"] {
+    // isolated) against the isolated page's, every plant × controller; an hour at 1 kHz in
+    // the page and its 1.25 GB download.
+    for script in ["bench_tune_page.mjs", "bench_clock_page.mjs", "bench_long_run.mjs"] {
         let mut c = Command::new("node");
         c.arg(script)
             .current_dir(&tests)
