@@ -106,8 +106,18 @@ impl Export {
                 }
                 match f {
                     Field::Flat(get, _) => serde_json::to_writer(&mut buf, &get(&r.trace, k)),
+                    // Element by element, as serde_json writes a Vec (no row vector per
+                    // sample: an hour's export is 25 M rows).
                     Field::Rows(cols, _) => {
-                        serde_json::to_writer(&mut buf, &Trace::row(cols(&r.trace), k))
+                        buf.push(b'[');
+                        for (i, c) in cols(&r.trace).iter().enumerate() {
+                            if i > 0 {
+                                buf.push(b',');
+                            }
+                            serde_json::to_writer(&mut buf, &c[k]).expect("numbers serialise");
+                        }
+                        buf.push(b']');
+                        Ok(())
                     }
                     Field::Whole(_) => unreachable!(),
                 }
