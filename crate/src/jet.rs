@@ -173,10 +173,12 @@ impl Scalar for Jet {
         self.re
     }
     fn sin(self) -> Self {
-        self.chain(math::sin(self.re), math::cos(self.re))
+        let (s, c) = math::sincos(self.re);
+        self.chain(s, c)
     }
     fn cos(self) -> Self {
-        self.chain(math::cos(self.re), -math::sin(self.re))
+        let (s, c) = math::sincos(self.re);
+        self.chain(c, -s)
     }
     fn tanh(self) -> Self {
         let t = math::tanh(self.re);

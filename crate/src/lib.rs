@@ -38,6 +38,7 @@ pub mod export;
 pub mod fuzz;
 pub mod identify;
 pub mod jet;
+pub mod jet2;
 pub mod math;
 pub mod metrics;
 #[cfg(not(target_arch = "wasm32"))]

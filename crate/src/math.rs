@@ -18,6 +18,11 @@ pub fn sin(x: f64) -> f64 {
 pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
+/// (sin x, cos x) with one argument reduction; the same bits as [`sin`] and [`cos`] (libm
+/// shares their kernels), for the derivative rules that need both.
+pub fn sincos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
 pub fn tanh(x: f64) -> f64 {
     libm::tanh(x)
 }
@@ -129,10 +134,12 @@ impl Scalar for Dual64 {
         self.re
     }
     fn sin(self) -> Self {
-        d1(self, sin(self.re), cos(self.re))
+        let (s, c) = sincos(self.re);
+        d1(self, s, c)
     }
     fn cos(self) -> Self {
-        d1(self, cos(self.re), -sin(self.re))
+        let (s, c) = sincos(self.re);
+        d1(self, c, -s)
     }
     fn tanh(self) -> Self {
         let t = tanh(self.re);
@@ -182,11 +189,11 @@ impl Scalar for Dual2_64 {
         self.re
     }
     fn sin(self) -> Self {
-        let (s, c) = (sin(self.re), cos(self.re));
+        let (s, c) = sincos(self.re);
         d2(self, s, c, -s)
     }
     fn cos(self) -> Self {
-        let (s, c) = (sin(self.re), cos(self.re));
+        let (s, c) = sincos(self.re);
         d2(self, c, -s, -c)
     }
     fn tanh(self) -> Self {
@@ -299,6 +306,38 @@ mod tests {
             let x = -10.0 + 0.0213 * k as f64;
             assert!((sin(x) - x.sin()).abs() <= 2.0 * f64::EPSILON);
             assert!((exp(x) - x.exp()).abs() <= 4.0 * f64::EPSILON * x.exp());
+        }
+    }
+
+    /// The derivative rules take sin and cos from one `sincos`: it must give the bits the
+    /// models' own `sin` and `cos` give, or a Jet's value would leave the f64 model's.
+    #[test]
+    fn sincos_is_sin_and_cos_bit_for_bit() {
+        use rand::{rngs::StdRng, Rng, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(2);
+        let special = [
+            0.0,
+            -0.0,
+            1e-300,
+            1e-9,
+            0.785398,
+            std::f64::consts::FRAC_PI_4,
+            3.14159,
+            1e6,
+            -7e15,
+            1e300,
+        ];
+        let random = (0..20_000).map(|k| {
+            let scale = [1.0, 10.0, 1e3, 1e9][k % 4];
+            rng.random_range(-scale..scale)
+        });
+        for x in special.into_iter().chain(random) {
+            let (s, c) = sincos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(x).to_bits(), cos(x).to_bits()),
+                "x = {x}"
+            );
         }
     }
 }

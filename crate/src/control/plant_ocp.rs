@@ -27,6 +27,7 @@
 //! once from the model.
 
 use crate::jet::{Jet, JET_DIRS};
+use crate::jet2::{Jet2, JET2_DIRS};
 use crate::plant::Plant;
 use crate::sim::RefSample;
 use crate::solve::ilqg::{CostDerivs, Problem};
@@ -127,6 +128,9 @@ pub struct PlantOcp {
     x2: Vec<Dual2_64>,
     u2: Vec<Dual2_64>,
     tau2: Vec<Dual2_64>,
+    xj2: Vec<Jet2>,
+    uj2: Vec<Jet2>,
+    tauj2: Vec<Jet2>,
     tau: Vec<f64>,
     tau_g: Vec<Vec<f64>>,
     hess: Vec<f64>,
@@ -181,6 +185,9 @@ impl PlantOcp {
             x2: vec![Dual2_64::from(0.0); nx],
             u2: vec![Dual2_64::from(0.0); nu],
             tau2: vec![Dual2_64::from(0.0); nt],
+            xj2: vec![Jet2::constant(0.0); nx],
+            uj2: vec![Jet2::constant(0.0); nu],
+            tauj2: vec![Jet2::constant(0.0); nt],
             tau: vec![0.0; nt],
             tau_g: vec![vec![0.0; xmap.len() + umap.len()]; nt],
             hess: vec![],
@@ -580,8 +587,59 @@ impl Problem for PlantOcp {
 
 impl PlantOcp {
     /// Adds the derivatives of w Σ τ² at the embedded (x, u): gradient 2w Σ τ g, Hessian
-    /// 2w Σ (g gᵀ + τ ∇²τ), ∇²τ from directional second derivatives along e_j and e_j + e_k.
+    /// 2w Σ (g gᵀ + τ ∇²τ) — in one [`Jet2`] pass when the torques depend on at most
+    /// [`JET2_DIRS`] decision variables, else by directional passes.
     fn torque_derivs(&mut self, nxr: usize, w_tau: f64, d: &mut CostDerivs) {
+        if self.tau_vars.len() <= JET2_DIRS {
+            self.torque_derivs_jet2(nxr, w_tau, d)
+        } else {
+            self.torque_derivs_directional(nxr, w_tau, d)
+        }
+    }
+
+    /// [`Self::torque_derivs`] in one pass: direction k of the [`Jet2`]s is decision
+    /// variable `tau_vars[k]`.
+    fn torque_derivs_jet2(&mut self, nxr: usize, w_tau: f64, d: &mut CostDerivs) {
+        for (j, &v) in self.xj2.iter_mut().zip(&self.xf) {
+            *j = Jet2::constant(v);
+        }
+        for (j, &v) in self.uj2.iter_mut().zip(&self.uf) {
+            *j = Jet2::constant(v);
+        }
+        for (k, &j) in self.tau_vars.iter().enumerate() {
+            if j < nxr {
+                self.xj2[self.xmap[j]].g[k] = 1.0;
+            } else {
+                self.uj2[self.umap[j - nxr]].g[k] = 1.0;
+            }
+        }
+        self.model
+            .torques_jet2(&self.xj2, &self.uj2, &mut self.tauj2);
+        let w2 = 2.0 * w_tau;
+        for t in &self.tauj2 {
+            for (a, &ja) in self.tau_vars.iter().enumerate() {
+                let g = w2 * t.re * t.g[a];
+                if ja < nxr {
+                    d.lx[ja] += g;
+                } else {
+                    d.lu[ja - nxr] += g;
+                }
+                for (b, &jb) in self.tau_vars.iter().enumerate() {
+                    let h = w2 * (t.g[a] * t.g[b] + t.re * t.hess(a, b));
+                    match (ja < nxr, jb < nxr) {
+                        (true, true) => d.lxx[(ja, jb)] += h,
+                        (false, false) => d.luu[(ja - nxr, jb - nxr)] += h,
+                        (false, true) => d.lux[(ja - nxr, jb)] += h,
+                        (true, false) => {} // the (u, x) block is lux's transpose
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Self::torque_derivs`] by second-order duals along e_j and e_j + e_k (a pass per
+    /// variable and per pair that shares a torque).
+    fn torque_derivs_directional(&mut self, nxr: usize, w_tau: f64, d: &mut CostDerivs) {
         let nv = self.nvar();
         let nt = self.tau.len();
         let mut hess = std::mem::take(&mut self.hess);
@@ -815,5 +873,70 @@ mod tests {
         // The bound on v is the motor's range less the base input.
         let (lo, hi) = o.input_bounds(0);
         assert_eq!((lo[0], hi[0]), (-5.0 - 1.2, 5.0 - 1.2));
+    }
+
+    /// The one-pass torque derivatives equal the directional passes' (which the central
+    /// differences above check independently), on the full forearm, its fast subsystem and
+    /// the soft joint (torques of three variables each); the soft arm's six take the
+    /// directional path.
+    #[test]
+    fn one_jet2_pass_gives_the_directional_passes_torque_derivatives() {
+        use rand::{rngs::StdRng, Rng, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(5);
+        let soft = {
+            let model = crate::plant::build("soft-joint", &[]).unwrap();
+            let info = model.info().clone();
+            let cost = OcpCost {
+                w_y: vec![1.0; info.ny()],
+                w_rate: 0.0,
+                w_u: vec![0.0; info.nu()],
+                u_ref: vec![0.0; info.nu()],
+                w_tau: 0.3,
+                w_p: 0.0,
+                pressure_states: vec![],
+                p0: 0.0,
+                gamma: 0.1,
+                p_scale: 1.0,
+                terminal: 1.0,
+            };
+            let (lo, hi) = model.input_limits();
+            let (lo, hi) = (lo.to_vec(), hi.to_vec());
+            PlantOcp::new(model, 0.01, 1, 3, cost, None, lo, hi)
+        };
+        let mut hessian_terms = 0;
+        for mut o in [paper1_ocp(false), paper1_ocp(true), soft] {
+            assert!(o.tau_vars.len() <= JET2_DIRS && o.tau_vars.len() >= 2);
+            let (nx, nu) = (o.nx(), o.nu());
+            let (x0, u0) = o.model.operating_point();
+            for _ in 0..20 {
+                let x: Vec<f64> = (0..nx)
+                    .map(|k| x0[o.xmap[k]] + rng.random_range(-0.05..0.05))
+                    .collect();
+                let u: Vec<f64> = (0..nu)
+                    .map(|k| u0[o.umap[k]] + rng.random_range(-1.0..1.0))
+                    .collect();
+                o.embed(1, &x, &u);
+                let (mut a, mut b) = (CostDerivs::zeros(nx, nu), CostDerivs::zeros(nx, nu));
+                o.torque_derivs_jet2(nx, 0.7, &mut a);
+                o.torque_derivs_directional(nx, 0.7, &mut b);
+                let pairs = [
+                    (a.lx.as_slice(), b.lx.as_slice()),
+                    (a.lu.as_slice(), b.lu.as_slice()),
+                    (a.lxx.as_slice(), b.lxx.as_slice()),
+                    (a.luu.as_slice(), b.luu.as_slice()),
+                    (a.lux.as_slice(), b.lux.as_slice()),
+                ];
+                for (p, q) in pairs {
+                    for (v, w) in p.iter().zip(q) {
+                        assert!((v - w).abs() <= 1e-10 * (1.0 + w.abs()), "{a:?}\nvs {b:?}");
+                        hessian_terms += (*w != 0.0) as usize;
+                    }
+                }
+            }
+        }
+        assert!(
+            hessian_terms > 300,
+            "the derivatives are not all zero ({hessian_terms})"
+        );
     }
 }

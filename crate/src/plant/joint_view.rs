@@ -152,6 +152,17 @@ impl Plant for JointView {
             .torques_dual2(x, &self.full(u)[..self.held.len()], &mut all);
         out[0] = all[self.joint];
     }
+    fn torques_jet2(
+        &self,
+        x: &[crate::jet2::Jet2],
+        u: &[crate::jet2::Jet2],
+        out: &mut [crate::jet2::Jet2],
+    ) {
+        let mut all = vec![crate::jet2::Jet2::constant(0.0); self.plant.info().ntau()];
+        self.plant
+            .torques_jet2(x, &self.full(u)[..self.held.len()], &mut all);
+        out[0] = all[self.joint];
+    }
     fn input_limits(&self) -> (&[f64], &[f64]) {
         (&self.lo, &self.hi)
     }

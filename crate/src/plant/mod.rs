@@ -155,6 +155,13 @@ pub trait Plant: Send {
         u: &[num_dual::Dual2_64],
         out: &mut [num_dual::Dual2_64],
     );
+    /// The same in [`crate::jet2::Jet2`]s: value, gradient and Hessian in one pass.
+    fn torques_jet2(
+        &self,
+        x: &[crate::jet2::Jet2],
+        u: &[crate::jet2::Jet2],
+        out: &mut [crate::jet2::Jet2],
+    );
     /// Lower and upper actuator limits.
     fn input_limits(&self) -> (&[f64], &[f64]);
     /// Default operating point (x, u): an equilibrium of f with d = 0.
@@ -213,7 +220,7 @@ macro_rules! impl_dynamics {
 }
 pub(crate) use impl_dynamics;
 
-/// Implements `torques` and `torques_dual2` of [`Plant`] by the type's generic
+/// Implements `torques`, `torques_dual2` and `torques_jet2` of [`Plant`] by the type's generic
 /// `actuator_torques`.
 macro_rules! impl_torques {
     () => {
@@ -225,6 +232,14 @@ macro_rules! impl_torques {
             x: &[num_dual::Dual2_64],
             u: &[num_dual::Dual2_64],
             out: &mut [num_dual::Dual2_64],
+        ) {
+            self.actuator_torques(x, u, out)
+        }
+        fn torques_jet2(
+            &self,
+            x: &[crate::jet2::Jet2],
+            u: &[crate::jet2::Jet2],
+            out: &mut [crate::jet2::Jet2],
         ) {
             self.actuator_torques(x, u, out)
         }
