@@ -82,6 +82,38 @@ impl BoxQp {
     ) -> BoxQpStatus {
         let n = g.len();
         self.resize(n);
+        // Most of DDP's stages have their unconstrained minimiser −H⁻¹g strictly inside the
+        // box: then it is the convex QP's solution, every variable free, and one Cholesky
+        // gives it (the projected Newton iteration would reach the same point in two).
+        // Compiled for one and two inputs (paper 1's subsystems and arms) and in general.
+        let inside = match n {
+            1 => self.interior(h, g, lo, hi, 1),
+            2 => self.interior(h, g, lo, hi, 2),
+            _ => self.interior(h, g, lo, hi, n),
+        };
+        if inside {
+            return BoxQpStatus::Converged;
+        }
+        match n {
+            1 => self.projected_newton(h, g, lo, hi, x0, 1),
+            2 => self.projected_newton(h, g, lo, hi, x0, 2),
+            _ => self.projected_newton(h, g, lo, hi, x0, n),
+        }
+    }
+
+    /// The projected Newton iteration from the warm start (see the module docs).
+    #[inline(always)]
+    fn projected_newton(
+        &mut self,
+        h: &[f64],
+        g: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        x0: &[f64],
+        n: usize,
+    ) -> BoxQpStatus {
+        // Cut to their sizes: with n constant the loops unroll.
+        let (h, g, lo, hi) = (&h[..n * n], &g[..n], &lo[..n], &hi[..n]);
         for i in 0..n {
             self.x[i] = x0[i].clamp(lo[i], hi[i]);
         }
@@ -178,6 +210,31 @@ impl BoxQp {
         self.n_free = self.free.iter().filter(|f| **f).count();
     }
 
+    /// x = −H⁻¹g if H is positive definite and x lies strictly inside the box: then the
+    /// solution, every variable free, `chol` the factor of the whole H.
+    #[inline(always)]
+    fn interior(&mut self, h: &[f64], g: &[f64], lo: &[f64], hi: &[f64], n: usize) -> bool {
+        let h = &h[..n * n];
+        if !cholesky(n, |r, c| h[r + c * n], &mut self.chol[..n * n]) {
+            return false;
+        }
+        let x = &mut self.rhs[..n];
+        for i in 0..n {
+            x[i] = -g[i];
+        }
+        chol_solve(&self.chol[..n * n], n, x);
+        if !(0..n).all(|i| x[i] > lo[i] && x[i] < hi[i]) {
+            return false;
+        }
+        self.x.copy_from_slice(x);
+        self.free.fill(true);
+        self.idx.clear();
+        self.idx.extend(0..n);
+        self.n_free = n;
+        self.iterations = 1;
+        true
+    }
+
     /// Cholesky of H over the free set into `chol`; false if not positive definite.
     fn factor(&mut self, h: &[f64]) -> bool {
         let n = self.n;
@@ -185,23 +242,8 @@ impl BoxQp {
         self.idx.extend((0..n).filter(|&i| self.free[i]));
         let m = self.idx.len();
         self.n_free = m;
-        for r in 0..m {
-            for c in 0..=r {
-                let mut s = h[self.idx[r] + self.idx[c] * n];
-                for k in 0..c {
-                    s -= self.chol[r * m + k] * self.chol[c * m + k];
-                }
-                if r == c {
-                    if !(s > 0.0) || !s.is_finite() {
-                        return false;
-                    }
-                    self.chol[r * m + r] = s.sqrt();
-                } else {
-                    self.chol[r * m + c] = s / self.chol[c * m + c];
-                }
-            }
-        }
-        true
+        let idx = &self.idx;
+        cholesky(m, |r, c| h[idx[r] + idx[c] * n], &mut self.chol[..m * m])
     }
 
     /// Indices of the free variables (in order), matching the rows of `chol`.
@@ -225,8 +267,32 @@ fn quad(h: &[f64], g: &[f64], x: &[f64]) -> f64 {
     v
 }
 
+/// Lower-triangular L (row-major m × m) with L Lᵀ = A, A's entries given by `a(r, c)`; false
+/// if A is not positive definite.
+#[inline(always)]
+fn cholesky(m: usize, a: impl Fn(usize, usize) -> f64, l: &mut [f64]) -> bool {
+    for r in 0..m {
+        for c in 0..=r {
+            let mut s = a(r, c);
+            for k in 0..c {
+                s -= l[r * m + k] * l[c * m + k];
+            }
+            if r == c {
+                if !(s > 0.0) || !s.is_finite() {
+                    return false;
+                }
+                l[r * m + r] = s.sqrt();
+            } else {
+                l[r * m + c] = s / l[c * m + c];
+            }
+        }
+    }
+    true
+}
+
 /// Solve L Lᵀ y = b in place (L row-major m × m, lower).
-fn chol_solve(l: &[f64], m: usize, b: &mut [f64]) {
+#[inline(always)]
+pub(crate) fn chol_solve(l: &[f64], m: usize, b: &mut [f64]) {
     for r in 0..m {
         let mut s = b[r];
         for k in 0..r {
@@ -307,16 +373,22 @@ mod tests {
     fn matches_exhaustive_active_set_search_and_satisfies_kkt() {
         let mut rng = StdRng::seed_from_u64(7);
         let mut qp = BoxQp::default();
-        let mut clamped_seen = 0;
+        let (mut clamped_seen, mut interior) = (0, 0);
         for trial in 0..400 {
             let n = 1 + trial % 4;
-            let (h, g, lo, hi) = random_problem(&mut rng, n);
+            let (h, g, mut lo, mut hi) = random_problem(&mut rng, n);
+            if trial % 3 == 0 {
+                // A wide box: mostly interior solutions.
+                lo.iter_mut().for_each(|l| *l -= 20.0);
+                hi.iter_mut().for_each(|h| *h += 20.0);
+            }
             let x0: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             let st = qp.solve(&h, &g, &lo, &hi, &x0);
             assert!(
                 matches!(st, BoxQpStatus::Converged | BoxQpStatus::AllClamped),
                 "{st:?}"
             );
+            interior += qp.free.iter().all(|f| *f) as usize;
             let (xb, vb) = brute(&h, &g, &lo, &hi);
             let v = quad(&h, &g, &qp.x);
             assert!(
@@ -345,9 +417,11 @@ mod tests {
                 }
             }
         }
+        // Both ways to the solution: an interior one by one Cholesky, the rest by projected
+        // Newton.
         assert!(
-            clamped_seen > 200,
-            "the sample must exercise the bounds ({clamped_seen})"
+            clamped_seen > 200 && interior > 30,
+            "the sample must exercise the bounds ({clamped_seen}) and the interior ({interior})"
         );
     }
 

@@ -21,7 +21,7 @@
 //! It stops when the relative cost reduction of an accepted step falls below `tol` (paper 1:
 //! 5e-4), at `max_iter` iterations (paper 1: 50), or when μ exceeds `reg_max`.
 
-use super::box_qp::{BoxQp, BoxQpStatus};
+use super::box_qp::{chol_solve, BoxQp, BoxQpStatus};
 use nalgebra::{DMatrix, DVector};
 
 /// Derivatives of a stage cost (u-parts empty for the terminal cost).
@@ -46,11 +46,15 @@ impl CostDerivs {
         }
     }
     pub fn clear(&mut self) {
-        self.lx.fill(0.0);
-        self.lu.fill(0.0);
-        self.lxx.fill(0.0);
-        self.luu.fill(0.0);
-        self.lux.fill(0.0);
+        for v in [
+            self.lx.as_mut_slice(),
+            self.lu.as_mut_slice(),
+            self.lxx.as_mut_slice(),
+            self.luu.as_mut_slice(),
+            self.lux.as_mut_slice(),
+        ] {
+            v.fill(0.0);
+        }
     }
 }
 
@@ -355,25 +359,51 @@ impl Ilqg {
     /// written out over the column-major slices: at these sizes (a handful of states) a
     /// general gemm's set-up costs more than the arithmetic.
     fn backward(&mut self, p: &dyn Problem, mu: f64) -> Option<(f64, f64)> {
-        let (nx, nu) = (self.nx, self.nu);
+        // The same body compiled for paper 1's sizes (the forearm's 3 states and 2 inputs, its
+        // fast subsystem's 2 and 1) and the 2-DoF arms' (4, 2), where the constant sizes let
+        // every product unroll; the arithmetic and its order are the general version's.
+        match (self.nx, self.nu) {
+            (3, 2) => self.backward_sized(p, mu, 3, 2),
+            (2, 1) => self.backward_sized(p, mu, 2, 1),
+            (4, 2) => self.backward_sized(p, mu, 4, 2),
+            (nx, nu) => self.backward_sized(p, mu, nx, nu),
+        }
+    }
+
+    #[inline(always)]
+    fn backward_sized(
+        &mut self,
+        p: &dyn Problem,
+        mu: f64,
+        nx: usize,
+        nu: usize,
+    ) -> Option<(f64, f64)> {
         let last = self.n - 1;
         self.vx.copy_from(&self.derivs[last].lx);
         self.vxx.copy_from(&self.derivs[last].lxx);
         let (mut dv1, mut dv2) = (0.0, 0.0);
         for i in (0..last).rev() {
+            // Every slice cut to its exact length: with constant sizes the bounds are known.
             let (fx, fu, d) = (
-                self.fx[i].as_slice(),
-                self.fu[i].as_slice(),
+                &self.fx[i].as_slice()[..nx * nx],
+                &self.fu[i].as_slice()[..nx * nu],
                 &self.derivs[i],
             );
-            let (vx, vxx) = (self.vx.as_slice(), self.vxx.as_slice());
-            let (lxx, lux, luu) = (d.lxx.as_slice(), d.lux.as_slice(), d.luu.as_slice());
-            let (qxx, qux, qux_r) = (
-                self.qxx.as_mut_slice(),
-                self.qux.as_mut_slice(),
-                self.qux_r.as_mut_slice(),
+            let (vx, vxx) = (&self.vx.as_slice()[..nx], &self.vxx.as_slice()[..nx * nx]);
+            let (lxx, lux, luu) = (
+                &d.lxx.as_slice()[..nx * nx],
+                &d.lux.as_slice()[..nu * nx],
+                &d.luu.as_slice()[..nu * nu],
             );
-            let (quu, quu_r) = (self.quu.as_mut_slice(), self.quu_r.as_mut_slice());
+            let (qxx, qux, qux_r) = (
+                &mut self.qxx.as_mut_slice()[..nx * nx],
+                &mut self.qux.as_mut_slice()[..nu * nx],
+                &mut self.qux_r.as_mut_slice()[..nu * nx],
+            );
+            let (quu, quu_r) = (
+                &mut self.quu.as_mut_slice()[..nu * nu],
+                &mut self.quu_r.as_mut_slice()[..nu * nu],
+            );
             // Q_x = l_x + f_xᵀV_x, Q_u = l_u + f_uᵀV_x.
             for r in 0..nx {
                 self.qx[r] = d.lx[r] + (0..nx).map(|k| fx[k + r * nx] * vx[k]).sum::<f64>();
@@ -383,7 +413,10 @@ impl Ilqg {
             }
             // T = V_xx [f_x f_u], then Q_xx = l_xx + f_xᵀT_x, Q_uu = l_uu + f_uᵀT_u,
             // Q_ux = l_ux + f_uᵀT_x, and the regularised Q̃ with μ f_uᵀ[f_x f_u].
-            let (txx, txu) = (self.t_xx.as_mut_slice(), self.t_xu.as_mut_slice());
+            let (txx, txu) = (
+                &mut self.t_xx.as_mut_slice()[..nx * nx],
+                &mut self.t_xu.as_mut_slice()[..nx * nu],
+            );
             for c in 0..nx {
                 for k in 0..nx {
                     txx[k + c * nx] = (0..nx).map(|m| vxx[k + m * nx] * fx[m + c * nx]).sum();
@@ -446,8 +479,21 @@ impl Ilqg {
             self.ff[i].copy_from_slice(&self.qp.x);
             // K = −Q̃_ff⁻¹ Q̃_ux,f on the free rows, zero on the clamped ones.
             let k_gain = &mut self.gains[i];
-            k_gain.fill(0.0);
-            if self.qp.n_free > 0 {
+            if self.qp.n_free == nu {
+                // Every input free (most stages): K = −Q̃_uu⁻¹Q̃_ux column by column, in place.
+                let (kg, qux_r) = (
+                    &mut k_gain.as_mut_slice()[..nu * nx],
+                    &self.qux_r.as_slice()[..nu * nx],
+                );
+                for c in 0..nx {
+                    let col = &mut kg[c * nu..(c + 1) * nu];
+                    for r in 0..nu {
+                        col[r] = -qux_r[r + c * nu];
+                    }
+                    chol_solve(&self.qp.chol, nu, col);
+                }
+            } else if self.qp.n_free > 0 {
+                k_gain.fill(0.0);
                 self.free.clear();
                 self.free.extend(self.qp.free_indices());
                 let nf = self.free.len();
@@ -460,33 +506,42 @@ impl Ilqg {
                         k_gain[(fi, c)] = self.col[r];
                     }
                 }
+            } else {
+                k_gain.fill(0.0);
             }
-            let (k, kg) = (self.ff[i].as_slice(), self.gains[i].as_slice());
-            let (quu, qux) = (self.quu.as_slice(), self.qux.as_slice());
+            let (k, kg) = (
+                &self.ff[i].as_slice()[..nu],
+                &self.gains[i].as_slice()[..nu * nx],
+            );
+            let (quu, qux) = (
+                &self.quu.as_slice()[..nu * nu],
+                &self.qux.as_slice()[..nu * nx],
+            );
+            let (qu, qx) = (&self.qu.as_slice()[..nu], &self.qx.as_slice()[..nx]);
+            let quu_k = &mut self.quu_k[..nu];
             // ΔV and the value update with the unregularised Q (Tassa et al. 2012, eq. 11):
             // V_x = Q_x + KᵀQ_uu k + KᵀQ_u + Q_uxᵀk, V_xx = Q_xx + KᵀQ_uuK + KᵀQ_ux + Q_uxᵀK.
             for r in 0..nu {
-                self.quu_k[r] = (0..nu).map(|c| quu[r + c * nu] * k[c]).sum();
+                quu_k[r] = (0..nu).map(|c| quu[r + c * nu] * k[c]).sum();
             }
-            dv1 += (0..nu).map(|r| k[r] * self.qu[r]).sum::<f64>();
-            dv2 += 0.5 * (0..nu).map(|r| k[r] * self.quu_k[r]).sum::<f64>();
+            dv1 += (0..nu).map(|r| k[r] * qu[r]).sum::<f64>();
+            dv2 += 0.5 * (0..nu).map(|r| k[r] * quu_k[r]).sum::<f64>();
+            let vx = &mut self.vx.as_mut_slice()[..nx];
             for c in 0..nx {
-                self.vx[c] = self.qx[c]
+                vx[c] = qx[c]
                     + (0..nu)
-                        .map(|r| {
-                            kg[r + c * nu] * (self.quu_k[r] + self.qu[r]) + qux[r + c * nu] * k[r]
-                        })
+                        .map(|r| kg[r + c * nu] * (quu_k[r] + qu[r]) + qux[r + c * nu] * k[r])
                         .sum::<f64>();
             }
             // KX = Q_uu K (nu × nx).
-            let kx = self.kx.as_mut_slice();
+            let kx = &mut self.kx.as_mut_slice()[..nu * nx];
             for c in 0..nx {
                 for r in 0..nu {
                     kx[r + c * nu] = (0..nu).map(|m| quu[r + m * nu] * kg[m + c * nu]).sum();
                 }
             }
-            let vxx = self.vxx.as_mut_slice();
-            let qxx = self.qxx.as_slice();
+            let vxx = &mut self.vxx.as_mut_slice()[..nx * nx];
+            let qxx = &self.qxx.as_slice()[..nx * nx];
             for c in 0..nx {
                 for r in 0..=c {
                     let v = qxx[r + c * nx]
