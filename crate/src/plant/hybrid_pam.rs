@@ -11,9 +11,11 @@
 //! State x = [θ, θ̇, P] (P in MPa), input u = [v_m, v_p] (V), disturbance d = [τ_d] (N·m).
 
 use super::{
-    angle, check_joints, impl_dynamics, impl_torques, rate, sig, Joint, Plant, PlantEntry,
-    PlantInfo, Scalar, TimeScales,
+    angle, check_joints, impl_torques, rate, sig, Joint, Plant, PlantEntry, PlantInfo, Scalar,
+    TimeScales,
 };
+use crate::jet::{Jet, JET_DIRS};
+use crate::math;
 use crate::params::{ConfigError, Params};
 use nalgebra::DMatrix;
 
@@ -145,6 +147,61 @@ impl HybridPam {
         dx[2] = (u[1] - x[2] * p.kvp) / p.tp;
     }
 
+    /// [`Self::deriv`] in [`Jet`]s with the chain rule through f written out: f's value by the
+    /// very operations of `deriv::<f64>` (the same bits), then each direction's derivative as
+    /// ∂f/∂x · ẋ_ε + ∂f/∂u · u_ε from the partials of eq. (10) at that value. iLQG's rollouts
+    /// evaluate this four times per RK4 step (paper 1's Fine 4 ms: 200 per pass); the generic
+    /// Jet evaluation carried every one of the ~40 operations across all directions, this
+    /// carries only the final combination. Checked against the generic evaluation by test.
+    fn deriv_jet(&self, x: &[Jet], u: &[Jet], d: &[Jet], dx: &mut [Jet]) {
+        let p = &self.p;
+        let (th, w, pr, vm, vp, td) = (x[0].re, x[1].re, x[2].re, u[0].re, u[1].re, d[0].re);
+        // Values, operation for operation as in `deriv`, `friction` and `pam_torque`.
+        let (sin, cos) = math::sincos(th);
+        let grav = cos * (-p.m * p.g * p.lc);
+        let t2 = math::tanh(w * p.gamma2);
+        let t3 = math::tanh(w * p.gamma3);
+        let t5 = if p.gamma5 == p.gamma2 {
+            t2
+        } else {
+            math::tanh(w * p.gamma5)
+        };
+        let fric = (t2 - t3) * p.gamma1 + t5 * p.gamma4 + w * p.gamma6;
+        let kappa = th * (p.r / p.l0) + p.kappa0;
+        let stiff = -(kappa * p.fb) + p.fa;
+        let force = pr * stiff;
+        let ts = math::tanh((pr - p.p0) / p.slack_width);
+        let taut = (ts + 1.0) * 0.5;
+        let torque = grav - fric + force * taut * p.r + vm * p.km + td;
+        // Partials of the torque.
+        let d_th = -sin * (-p.m * p.g * p.lc) + pr * (-(p.r / p.l0) * p.fb) * taut * p.r;
+        let d_w = -((p.gamma2 * (1.0 - t2 * t2) - p.gamma3 * (1.0 - t3 * t3)) * p.gamma1
+            + p.gamma5 * (1.0 - t5 * t5) * p.gamma4
+            + p.gamma6);
+        let d_p = (stiff * taut + force * (0.5 * (1.0 - ts * ts) / p.slack_width)) * p.r;
+        let (inv_i, inv_tp) = (1.0 / p.inertia, 1.0 / p.tp);
+        let mut e1 = [0.0; JET_DIRS];
+        let mut e2 = [0.0; JET_DIRS];
+        for k in 0..JET_DIRS {
+            e1[k] = (d_th * x[0].eps[k]
+                + d_w * x[1].eps[k]
+                + d_p * x[2].eps[k]
+                + p.km * u[0].eps[k]
+                + d[0].eps[k])
+                * inv_i;
+            e2[k] = (u[1].eps[k] - p.kvp * x[2].eps[k]) * inv_tp;
+        }
+        dx[0] = x[1];
+        dx[1] = Jet {
+            re: torque / p.inertia,
+            eps: e1,
+        };
+        dx[2] = Jet {
+            re: (vp - pr * p.kvp) / p.tp,
+            eps: e2,
+        };
+    }
+
     /// Pressure holding θ at rest against gravity (bisection; τ_p is monotone in P there).
     pub fn holding_pressure(&self, theta: f64) -> f64 {
         let need = self.p.m * self.p.g * self.p.lc * crate::math::cos(theta);
@@ -162,7 +219,12 @@ impl HybridPam {
 }
 
 impl Plant for HybridPam {
-    impl_dynamics!();
+    fn f(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64]) {
+        self.deriv(x, u, d, dx)
+    }
+    fn f_jet(&self, x: &[Jet], u: &[Jet], d: &[Jet], dx: &mut [Jet]) {
+        self.deriv_jet(x, u, d, dx)
+    }
     impl_torques!();
     fn info(&self) -> &PlantInfo {
         &self.info
@@ -256,6 +318,62 @@ mod tests {
         let p = plant();
         assert!(jacobian_fd_error(&p, &[0.3, 0.4, 0.2], &[1.0, 2.0]) < 1e-6);
         assert!(jacobian_fd_error(&p, &[-0.2, -1.0, 0.052], &[-1.0, 0.5]) < 1e-5);
+    }
+
+    /// The hand-differentiated Jet model against the generic one (`deriv` in Jets): the same
+    /// value bit for bit (iLQG requires the Jet rollout to be the f64 one), the same
+    /// derivatives to rounding — across the slack switch and the friction's corner, with
+    /// γ5 ≠ γ2 too, and every direction seeded.
+    #[test]
+    fn the_hand_differentiated_jet_model_is_the_generic_one() {
+        use rand::{rngs::StdRng, Rng, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(9);
+        let mut other = HybridPamParams::default();
+        other.gamma5 = 60.0;
+        other.kappa0 = 0.05;
+        for p in [plant(), HybridPam::new(other).unwrap()] {
+            for k in 0..2000 {
+                let xv = [
+                    rng.random_range(-1.5..1.5),
+                    rng.random_range(-3.0..3.0) * if k % 3 == 0 { 0.01 } else { 1.0 },
+                    rng.random_range(0.0..0.6) * if k % 3 == 1 { 0.15 } else { 1.0 },
+                ];
+                let uv = [rng.random_range(-5.0..5.0), rng.random_range(0.0..5.0)];
+                let dv = [rng.random_range(-0.5..0.5)];
+                let mut seed = |v: &[f64], first: usize| -> Vec<Jet> {
+                    v.iter()
+                        .enumerate()
+                        .map(|(i, &re)| {
+                            let mut j = Jet::constant(re);
+                            for e in j.eps.iter_mut() {
+                                *e = rng.random_range(-1.0..1.0);
+                            }
+                            j.eps[(first + i) % JET_DIRS] += 1.0;
+                            j
+                        })
+                        .collect()
+                };
+                let (x, u, d) = (seed(&xv, 0), seed(&uv, 3), seed(&dv, 5));
+                let (mut mine, mut generic) = ([Jet::constant(0.0); 3], [Jet::constant(0.0); 3]);
+                p.deriv_jet(&x, &u, &d, &mut mine);
+                p.deriv(&x, &u, &d, &mut generic);
+                let mut f = [0.0; 3];
+                p.f(&xv, &uv, &dv, &mut f);
+                for i in 0..3 {
+                    assert_eq!(mine[i].re.to_bits(), f[i].to_bits(), "value {i} at {xv:?}");
+                    assert_eq!(generic[i].re.to_bits(), f[i].to_bits());
+                    for e in 0..JET_DIRS {
+                        let (a, b) = (mine[i].eps[e], generic[i].eps[e]);
+                        let scale =
+                            1.0 + generic[i].eps.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                        assert!(
+                            (a - b).abs() <= 1e-12 * scale,
+                            "d f{i} dir {e} at {xv:?}: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
