@@ -22,9 +22,10 @@
 //! smoothness γ, and c the factor from MPa to the cost's pressure unit. The terminal cost
 //! keeps the state terms (eq. (12b)), times a factor (1 in paper 1; larger for unstable plants,
 //! where a short horizon's end must be held near the reference). Gradients and Hessians are exact: the quadratic and
-//! smin terms analytically, the torque term by second-order duals along each variable the
-//! torques depend on (and their pairwise sums, for the mixed terms), the dependency found
-//! once from the model.
+//! smin terms analytically, the torque term by one pass of second-order duals
+//! ([`crate::jet2`]) over the variables the torques depend on (found once from the model), or
+//! — for more than [`JET2_DIRS`] of them — by directional second-order duals along each and
+//! their pairwise sums.
 
 use crate::jet::{Jet, JET_DIRS};
 use crate::jet2::{Jet2, JET2_DIRS};
