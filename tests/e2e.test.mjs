@@ -481,6 +481,11 @@ test('a pause of the page is drawn apart from the solve times and is no deadline
   assert.match(await page.textContent('#timing-note'), /wall clock per solve/);
   assert.ok(st.max_us >= 30000, `the pause's reading is kept: max ${st.max_us} µs`);
   assert.ok(st.pauses >= 1, JSON.stringify(st));
+  // The solver's own worst case leaves the pause out, and the metrics table says so.
+  assert.ok(st.max_unpaused_us > 0 && st.max_unpaused_us < 30000, JSON.stringify(st));
+  const shown = await tableMetrics(page);
+  assert.equal(shown['solve_time.max_unpaused_us'], st.max_unpaused_us);
+  assert.match(await page.textContent('#metrics'), /without the \d+ pauses?/);
   // Drawn apart (magenta crosses, outside the palette); that it is no deadline miss is the
   // runner's unit test (the page's summary has no per-step misses).
   assert.ok(await colorPixels(page, 'chart-solve', '#be00be') > 10, 'the pause is drawn');

@@ -589,6 +589,10 @@ function renderMetrics(s) {
   row(['solve time [µs]', 'mean', 'p50', 'p99', 'max', 'misses', 'budget'], true);
   row([meta ? meta.timing : '', { k: 'solve_time.mean_us', v: st.mean_us }, { k: 'solve_time.p50_us', v: st.p50_us }, { k: 'solve_time.p99_us', v: st.p99_us },
     { k: 'solve_time.max_us', v: st.max_us }, String(st.deadline_misses), num(st.budget_us, 0)]);
+  // A pause (the machine, not the solver) sets the max; say what the solver's own was.
+  if (st.pauses > 0) {
+    row([`without the ${st.pauses} pause${st.pauses > 1 ? 's' : ''}`, '', '', '', { k: 'solve_time.max_unpaused_us', v: st.max_unpaused_us }, '', ''], false);
+  }
   row(['∫u² per input', ...s.metrics.input_energy.map((v, i) => ({ k: `input_energy.${i}`, v }))], false);
   row(['accumulated cost', { k: 'cost', v: s.metrics.cost }], false);
 }

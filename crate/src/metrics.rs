@@ -72,6 +72,10 @@ pub struct SolveTimeStats {
     /// (shown; not deadline misses: [`crate::sim::runner`]).
     #[serde(default)]
     pub pauses: usize,
+    /// The longest solve that is not a pause: the controller's own worst case, where `max_us`
+    /// also holds what stopped the machine (equal to it when there was no pause).
+    #[serde(default)]
+    pub max_unpaused_us: f64,
 }
 
 /// Cartesian tracking of a planar arm's tip (paper 3): the distance between the tip and the
@@ -290,6 +294,11 @@ pub fn solve_time_stats(trace: &Trace, period: f64) -> SolveTimeStats {
         budget_us: period * 1e6,
         unsolved: trace.unsolved.iter().filter(|&&m| m).count(),
         pauses: trace.paused.iter().filter(|&&m| m).count(),
+        max_unpaused_us: (0..trace.solve_time_us.len())
+            .filter(|&k| trace.iterations[k] > 0 && !trace.paused.get(k).copied().unwrap_or(false))
+            .map(|k| trace.solve_time_us[k])
+            .max_by(f64::total_cmp)
+            .unwrap_or(0.0),
     }
 }
 
@@ -597,7 +606,17 @@ mod tests {
                 tr.solve_time_us
                     .push((rng.random_range(0.0..50.0f64) * 4.0).floor() / 4.0);
                 tr.iterations.push(rng.random_range(0..3));
+                // A pause now and then, and its long reading.
+                let pause = rng.random_range(0..10) == 0;
+                tr.paused.push(pause);
+                if pause {
+                    *tr.solve_time_us.last_mut().unwrap() += 5000.0;
+                }
             }
+            let unpaused = (0..n)
+                .filter(|&k| tr.iterations[k] > 0 && !tr.paused[k])
+                .map(|k| tr.solve_time_us[k])
+                .fold(0.0, f64::max);
             let mut sorted: Vec<f64> = (0..n)
                 .filter(|&k| tr.iterations[k] > 0)
                 .map(|k| tr.solve_time_us[k])
@@ -613,6 +632,8 @@ mod tests {
             assert_eq!(st.p50_us, at(0.5), "n = {n}");
             assert_eq!(st.p99_us, at(0.99), "n = {n}");
             assert_eq!(st.max_us, *sorted.last().unwrap());
+            assert_eq!(st.max_unpaused_us, unpaused, "n = {n}");
+            assert!(st.max_unpaused_us < 50.0, "a pause's reading is left out");
             let mean = sorted.iter().sum::<f64>() / sorted.len() as f64;
             assert!((st.mean_us - mean).abs() < 1e-12 * mean.max(1.0));
         }
