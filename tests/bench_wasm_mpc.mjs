@@ -57,6 +57,20 @@ for (const solver of ['active-set', 'admm']) {
     ['Two-stage', 'two-stage-mpc', []],
     ['PAM-only', 'ilqg-mpc', [['controller.strategy', 'coarse-20ms'], ['controller.input_off', '1,0']]],
   ];
+  // V8 runs a module's functions first in its baseline compiler and moves the hot ones to its
+  // optimising one as they run: the first solves after loading are several times slower (the
+  // 8–16 ms readings of one Fine 4 ms run's first 100 steps, then ~1.3 ms at most). One cold
+  // run first, its max printed, so that the figures below are the solver's, not the tiers'.
+  {
+    const run = new WebRun({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'sine', set: [['controller.strategy', 'fine-4ms'], ['scenario.frequency', '1'], ['sim.duration', '2']] });
+    run.use_wall_timing(0.001);
+    while (run.advance(1000)) { /* run to the end */ }
+    run.finish();
+    const t = JSON.parse(run.result_json()).solve_time_us;
+    const worst = t.reduce((a, b) => Math.max(a, b), 0);
+    const at = t.indexOf(worst);
+    console.log(`ilqg Fine 4ms, the module's first run (cold, V8's baseline tier): max ${worst.toFixed(0)} µs at step ${at}`);
+  }
   for (const [name, controller, set] of strategies) {
     const run = new WebRun({ plant: 'hybrid-pam', controller, scenario: 'sine', set: [...set, ['scenario.frequency', '1'], ['sim.duration', '10']] });
     run.use_wall_timing(0.001);
@@ -68,6 +82,10 @@ for (const solver of ['active-set', 'admm']) {
     const it = r.iterations.reduce((a, b) => a + b, 0) / r.iterations.length;
     const max = s[s.length - 1];
     const goal = name === 'Two-stage' ? 400 : 4000;
-    console.log(`ilqg ${name.padEnd(12)} 1 Hz (wasm in Node): p50 ${q(50).toFixed(1)} µs, p99 ${q(99).toFixed(1)} µs, max ${max.toFixed(0)} µs, ${it.toFixed(2)} iterations/solve (goal max < ${goal} µs: ${max < goal ? 'met' : 'NOT met'})`);
+    // Judged on the solver's own worst case: readings the runner marked as pauses (the
+    // process stopped by the machine) are counted and shown, not judged.
+    const st = r.metrics.solve_time;
+    const own = st.max_unpaused_us;
+    console.log(`ilqg ${name.padEnd(12)} 1 Hz (wasm in Node): p50 ${q(50).toFixed(1)} µs, p99 ${q(99).toFixed(1)} µs, max ${max.toFixed(0)} µs, ${st.pauses} pauses, max without them ${own.toFixed(0)} µs, ${it.toFixed(2)} iterations/solve (goal max < ${goal} µs: ${own < goal ? 'met' : 'NOT met'})`);
   }
 }
