@@ -55,7 +55,7 @@ try {
   console.log(`  speed-up ${(pso[1] / pso[2]).toFixed(2)}× over one worker`);
 
   // Paper 1's strategies as the page runs them (one worker, single-threaded wasm, the page's
-  // clock — 5 µs resolution, cross-origin isolated): 1 Hz ±30° sinusoid, 10 s.
+  // clock — 5 µs resolution, cross-origin isolated): 1 Hz ±30° sinusoid, 10 s, run twice.
   console.log('paper 1 strategies in the page (Chromium, wasm, one worker; hybrid-pam, 1 Hz sinusoid, 10 s)');
   const strategies = [
     ['Fine 4ms', 'ilqg-mpc', { 'controller.strategy': 'fine-4ms' }],
@@ -70,9 +70,17 @@ try {
     const qs = new URLSearchParams({ plant: 'hybrid-pam', controller, scenario: 'sine', 'scenario.frequency': '1', 'sim.duration': '10', ...set, autorun: '1' });
     await page.goto(`http://127.0.0.1:${port}/?${qs}`);
     await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
+    // The page's first run is partly V8's baseline tier (a fresh page compiles the module
+    // anew; hot functions move to the optimising tier as they run, shared by the workers):
+    // its max is printed, the same run again is measured.
+    const cold = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
+    await page.evaluate(() => { window.__coldSummary = __app.summary; });
+    await page.click('#run');
+    await page.waitForFunction(() => (__app.summary !== window.__coldSummary && __app.state === 'done') || __app.error, null, { timeout: 300000 });
     const st = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
     const timing = await page.evaluate(() => document.getElementById('timing-note').textContent);
     await page.close();
+    console.log(`  ${name.padEnd(12)} the page's first run: max ${cold.max_us.toFixed(0)} µs, without its ${cold.pauses} pauses ${cold.max_unpaused_us.toFixed(0)} µs; the same run again:`);
     const goal = name === 'Two-stage' ? 400 : 4000;
     // The goal is the solver's: a reading the runner marked as a pause (the worker stopped
     // by the machine, ≥ 20× the recent time per unit of work) is shown, not judged.
