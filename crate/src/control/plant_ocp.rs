@@ -366,29 +366,42 @@ impl PlantOcp {
     /// The same in Jets, on `xj` / `uj`.
     fn integrate_jet(&mut self) {
         let h = self.dt / self.substeps as f64;
-        let nx = self.xj.len();
+        // x + c k, state by state (iterators: no index checks in the hottest loop).
+        fn shifted(tmp: &mut [Jet], x: &[Jet], k: &[Jet], c: f64) {
+            for ((t, x), k) in tmp.iter_mut().zip(x).zip(k) {
+                *t = *x + *k * c;
+            }
+        }
+        let frozen = self.frozen.iter().any(|&f| f);
         for _ in 0..self.substeps {
             let [k1, k2, k3, k4, tmp] = &mut self.rkj;
             self.model.f_jet(&self.xj, &self.uj, &self.dj, k1);
-            freeze(k1, &self.frozen, Jet::constant(0.0));
-            for i in 0..nx {
-                tmp[i] = self.xj[i] + k1[i] * (0.5 * h);
+            if frozen {
+                freeze(k1, &self.frozen, Jet::constant(0.0));
             }
+            shifted(tmp, &self.xj, k1, 0.5 * h);
             self.model.f_jet(tmp, &self.uj, &self.dj, k2);
-            freeze(k2, &self.frozen, Jet::constant(0.0));
-            for i in 0..nx {
-                tmp[i] = self.xj[i] + k2[i] * (0.5 * h);
+            if frozen {
+                freeze(k2, &self.frozen, Jet::constant(0.0));
             }
+            shifted(tmp, &self.xj, k2, 0.5 * h);
             self.model.f_jet(tmp, &self.uj, &self.dj, k3);
-            freeze(k3, &self.frozen, Jet::constant(0.0));
-            for i in 0..nx {
-                tmp[i] = self.xj[i] + k3[i] * h;
+            if frozen {
+                freeze(k3, &self.frozen, Jet::constant(0.0));
             }
+            shifted(tmp, &self.xj, k3, h);
             self.model.f_jet(tmp, &self.uj, &self.dj, k4);
-            freeze(k4, &self.frozen, Jet::constant(0.0));
-            for i in 0..nx {
-                if !self.frozen[i] {
-                    self.xj[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (h / 6.0);
+            if frozen {
+                freeze(k4, &self.frozen, Jet::constant(0.0));
+            }
+            let it = self.xj.iter_mut().zip(&self.frozen);
+            for ((((x, &f), a), b), (c, d)) in it
+                .zip(k1.iter())
+                .zip(k2.iter())
+                .zip(k3.iter().zip(k4.iter()))
+            {
+                if !f {
+                    *x += (*a + *b * 2.0 + *c * 2.0 + *d) * (h / 6.0);
                 }
             }
         }
