@@ -7,7 +7,9 @@
 //! the projection of that step onto the box (Armijo). It ends when the free gradient
 //! vanishes or the step no longer improves. The result carries the free set and the
 //! Cholesky factor of H_ff, from which box-DDP builds its feedback gain: only free directions
-//! get feedback, a clamped input stays on its bound whatever the state does.
+//! get feedback, a clamped input stays on its bound whatever the state does. When the
+//! unconstrained minimiser −H⁻¹g lies strictly inside the box (most of a DDP pass's stages)
+//! it is the solution and is taken at once, with the factor of the whole H.
 //!
 //! Sized for DDP's per-stage problems (a handful of inputs): dense, allocation-free after the
 //! first call of a given size.
