@@ -67,7 +67,10 @@ try {
   ];
   for (const [name, controller, set] of strategies) {
     const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-    const qs = new URLSearchParams({ plant: 'hybrid-pam', controller, scenario: 'sine', 'scenario.frequency': '1', 'sim.duration': '10', ...set, autorun: '1' });
+    // debug_wall_clock: every solve read by the 5 µs clock (a warm solve at rest, the
+    // calibration's, can fall under the page's ten-clock-step threshold, and the page would
+    // then charge the calibrated model: no measurement of a max).
+    const qs = new URLSearchParams({ plant: 'hybrid-pam', controller, scenario: 'sine', 'scenario.frequency': '1', 'sim.duration': '10', ...set, autorun: '1', debug_wall_clock: '1' });
     await page.goto(`http://127.0.0.1:${port}/?${qs}`);
     await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 300000 });
     // The page's first run is partly V8's baseline tier (a fresh page compiles the module
