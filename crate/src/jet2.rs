@@ -246,14 +246,7 @@ impl Scalar for Jet2 {
     }
     fn atan2(self, x: Self) -> Self {
         let (y0, x0) = (self.re, x.re);
-        let r2 = x0 * x0 + y0 * y0;
-        let (gy, gx) = (x0 / r2, -y0 / r2);
-        let r4 = r2 * r2;
-        let (hyy, hxx, hxy) = (
-            -2.0 * x0 * y0 / r4,
-            2.0 * x0 * y0 / r4,
-            (y0 * y0 - x0 * x0) / r4,
-        );
+        let ((gy, gx), (hyy, hxx, hxy)) = math::atan2_partials(y0, x0);
         let mut out = Jet2::lin(math::atan2(y0, x0), &self, gy, &x, gx);
         for (k, &(r, c)) in PAIRS.iter().enumerate() {
             out.h[k] += hyy * self.g[r] * self.g[c]

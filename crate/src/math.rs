@@ -60,6 +60,17 @@ pub fn exp10(x: f64) -> f64 {
     libm::pow(10.0, x)
 }
 
+/// Partial derivatives of atan2(y, x): the gradient (∂/∂y, ∂/∂x) and the Hessian's
+/// (∂²/∂y², ∂²/∂x², ∂²/∂y∂x), for the dual numbers' atan2.
+pub(crate) fn atan2_partials(y: f64, x: f64) -> ((f64, f64), (f64, f64, f64)) {
+    let r2 = x * x + y * y;
+    let r4 = r2 * r2;
+    (
+        (x / r2, -y / r2),
+        (-2.0 * x * y / r4, 2.0 * x * y / r4, (y * y - x * x) / r4),
+    )
+}
+
 /// The number types the models are written over.
 pub trait Scalar:
     Copy
@@ -229,14 +240,7 @@ impl Scalar for Dual2_64 {
     }
     fn atan2(self, x: Self) -> Self {
         let (y0, x0) = (self.re, x.re);
-        let r2 = x0 * x0 + y0 * y0;
-        let (gy, gx) = (x0 / r2, -y0 / r2);
-        let r4 = r2 * r2;
-        let (hyy, hxx, hxy) = (
-            -2.0 * x0 * y0 / r4,
-            2.0 * x0 * y0 / r4,
-            (y0 * y0 - x0 * x0) / r4,
-        );
+        let ((gy, gx), (hyy, hxx, hxy)) = atan2_partials(y0, x0);
         let v1 = gy * self.v1 + gx * x.v1;
         let v2 = gy * self.v2
             + gx * x.v2

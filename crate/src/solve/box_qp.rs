@@ -84,23 +84,31 @@ impl BoxQp {
     ) -> BoxQpStatus {
         let n = g.len();
         self.resize(n);
+        // Compiled for one and two inputs (paper 1's subsystems and arms) and in general.
+        match n {
+            1 => self.solve_sized(h, g, lo, hi, x0, 1),
+            2 => self.solve_sized(h, g, lo, hi, x0, 2),
+            _ => self.solve_sized(h, g, lo, hi, x0, n),
+        }
+    }
+
+    #[inline(always)]
+    fn solve_sized(
+        &mut self,
+        h: &[f64],
+        g: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        x0: &[f64],
+        n: usize,
+    ) -> BoxQpStatus {
         // Most of DDP's stages have their unconstrained minimiser −H⁻¹g strictly inside the
         // box: then it is the convex QP's solution, every variable free, and one Cholesky
         // gives it (the projected Newton iteration would reach the same point in two).
-        // Compiled for one and two inputs (paper 1's subsystems and arms) and in general.
-        let inside = match n {
-            1 => self.interior(h, g, lo, hi, 1),
-            2 => self.interior(h, g, lo, hi, 2),
-            _ => self.interior(h, g, lo, hi, n),
-        };
-        if inside {
+        if self.interior(h, g, lo, hi, n) {
             return BoxQpStatus::Converged;
         }
-        match n {
-            1 => self.projected_newton(h, g, lo, hi, x0, 1),
-            2 => self.projected_newton(h, g, lo, hi, x0, 2),
-            _ => self.projected_newton(h, g, lo, hi, x0, n),
-        }
+        self.projected_newton(h, g, lo, hi, x0, n)
     }
 
     /// The projected Newton iteration from the warm start (see the module docs).
