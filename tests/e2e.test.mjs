@@ -481,8 +481,10 @@ test('a pause of the page is drawn apart from the solve times and is no deadline
   assert.match(await page.textContent('#timing-note'), /wall clock per solve/);
   assert.ok(st.max_us >= 30000, `the pause's reading is kept: max ${st.max_us} µs`);
   assert.ok(st.pauses >= 1, JSON.stringify(st));
-  // The solver's own worst case leaves the pause out, and the metrics table says so.
-  assert.ok(st.max_unpaused_us > 0 && st.max_unpaused_us < 30000, JSON.stringify(st));
+  // The metrics table gives the solver's own worst case beside the max. (Which readings it
+  // leaves out is the metrics unit test's: here a loaded machine can read a solve that is no
+  // pause over the hook's 30 ms — 40.8 ms once, among a cold page's first solves.)
+  assert.ok(st.max_unpaused_us > 0 && st.max_unpaused_us <= st.max_us, JSON.stringify(st));
   const shown = await tableMetrics(page);
   assert.equal(shown['solve_time.max_unpaused_us'], st.max_unpaused_us);
   assert.match(await page.textContent('#metrics'), /without the \d+ pauses?/);
