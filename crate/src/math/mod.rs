@@ -3,11 +3,14 @@
 //! `f64::sin` and friends call the platform's maths library natively (glibc here) but a
 //! compiled-in port of musl's in wasm; the two differ in the last bit now and then, and a
 //! closed loop amplifies that into visibly different runs. Every transcendental function
-//! that can reach a result goes through the pure-Rust `libm` crate instead, so a run in the
-//! browser is bit-identical to the CLI's. Models are generic over [`Scalar`]: f64, and the
+//! that can reach a result goes through the pure-Rust `libm` crate instead, or for tanh
+//! (the models' smooth switches, in iLQG's hottest loop) through our own in [`mod@tanh`],
+//! so a run in the browser is bit-identical to the CLI's. Models are generic over [`Scalar`]: f64, and the
 //! num-dual numbers used for exact derivatives (Dual64 for Jacobians, Dual2_64 for the
 //! reference's first and second time derivatives), whose derivative parts are formed here
 //! from the same libm values.
+
+mod tanh;
 
 use num_dual::{Dual2_64, Dual64};
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -23,8 +26,9 @@ pub fn cos(x: f64) -> f64 {
 pub fn sincos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
+/// Our own (see [`tanh`](mod@tanh)): libm's was a third of an iLQG solve of the forearm.
 pub fn tanh(x: f64) -> f64 {
-    libm::tanh(x)
+    tanh::tanh(x)
 }
 pub fn exp(x: f64) -> f64 {
     libm::exp(x)
