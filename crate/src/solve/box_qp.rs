@@ -8,8 +8,13 @@
 //! vanishes or the step no longer improves. The result carries the free set and the
 //! Cholesky factor of H_ff, from which box-DDP builds its feedback gain: only free directions
 //! get feedback, a clamped input stays on its bound whatever the state does. When the
-//! unconstrained minimiser −H⁻¹g lies strictly inside the box (most of a DDP pass's stages)
-//! it is the solution and is taken at once, with the factor of the whole H.
+//! unconstrained minimiser −H⁻¹g lies strictly inside the box it is the solution and is
+//! taken at once, with the factor of the whole H. With one or two variables and H positive
+//! definite, a minimiser outside the box is followed directly to the solution on the
+//! boundary (fix a bound it violates, minimise over the other variable, check the KKT sign):
+//! paper 1's forearm (2 inputs) and its fast subsystem (1) clamp a voltage in about half of
+//! their stages, where projected Newton took 2.1 iterations. The rest (more variables, or H
+//! indefinite with a positive definite free block) goes to projected Newton.
 //!
 //! Sized for DDP's per-stage problems (a handful of inputs): dense, allocation-free after the
 //! first call of a given size.
@@ -105,10 +110,65 @@ impl BoxQp {
         // Most of DDP's stages have their unconstrained minimiser −H⁻¹g strictly inside the
         // box: then it is the convex QP's solution, every variable free, and one Cholesky
         // gives it (the projected Newton iteration would reach the same point in two).
-        if self.interior(h, g, lo, hi, n) {
-            return BoxQpStatus::Converged;
+        match self.interior(h, g, lo, hi, n) {
+            Some(true) => return BoxQpStatus::Converged,
+            // Outside, H positive definite, one or two variables: the active set directly
+            // (paper 1's forearm clamps a voltage in about half its stages, where projected
+            // Newton took 2.1 iterations).
+            Some(false) if n <= 2 => {
+                if let Some(st) = self.on_the_boundary(h, g, lo, hi, n) {
+                    return st;
+                }
+            }
+            _ => {}
         }
         self.projected_newton(h, g, lo, hi, x0, n)
+    }
+
+    /// The minimiser of a strictly convex QP in one or two variables whose unconstrained
+    /// minimiser x* (in `rhs`) lies outside the box. The solution then has a bound active
+    /// that x* violates (else the segment towards x* would stay feasible and descend), so for
+    /// each variable i beyond a bound b: fix x_i = b, minimise over the other variable (a
+    /// clamped 1-D Newton step, exact), and keep the point if the gradient in i pushes
+    /// outwards (the KKT condition; the other variable's holds by construction). None if
+    /// rounding left no candidate satisfying it: projected Newton decides then.
+    #[inline(always)]
+    fn on_the_boundary(
+        &mut self,
+        h: &[f64],
+        g: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        n: usize,
+    ) -> Option<BoxQpStatus> {
+        for i in 0..n {
+            let xs = self.rhs[i];
+            let b = if xs <= lo[i] {
+                lo[i]
+            } else if xs >= hi[i] {
+                hi[i]
+            } else {
+                continue;
+            };
+            let mut x = [b; 2];
+            if n == 2 {
+                let j = 1 - i;
+                x[j] = (-(g[j] + h[j + i * 2] * b) / h[j + j * 2]).clamp(lo[j], hi[j]);
+            }
+            let gi = g[i] + (0..n).map(|k| h[i + k * n] * x[k]).sum::<f64>();
+            if (b == lo[i] && gi >= 0.0) || (b == hi[i] && gi <= 0.0) {
+                self.x.copy_from_slice(&x[..n]);
+                self.iterations = 1;
+                self.refresh_free(h, g, lo, hi);
+                if self.n_free == 0 {
+                    return Some(BoxQpStatus::AllClamped);
+                }
+                // A positive definite H has positive definite principal blocks.
+                self.factor(h);
+                return Some(BoxQpStatus::Converged);
+            }
+        }
+        None
     }
 
     /// The projected Newton iteration from the warm start (see the module docs).
@@ -220,13 +280,14 @@ impl BoxQp {
         self.n_free = self.free.iter().filter(|f| **f).count();
     }
 
-    /// x = −H⁻¹g if H is positive definite and x lies strictly inside the box: then the
-    /// solution, every variable free, `chol` the factor of the whole H.
+    /// x* = −H⁻¹g into `rhs` if H is positive definite (else None); Some(true) if x* lies
+    /// strictly inside the box: then it is the solution, every variable free, `chol` the
+    /// factor of the whole H.
     #[inline(always)]
-    fn interior(&mut self, h: &[f64], g: &[f64], lo: &[f64], hi: &[f64], n: usize) -> bool {
+    fn interior(&mut self, h: &[f64], g: &[f64], lo: &[f64], hi: &[f64], n: usize) -> Option<bool> {
         let h = &h[..n * n];
         if !cholesky(n, |r, c| h[r + c * n], &mut self.chol[..n * n]) {
-            return false;
+            return None;
         }
         let x = &mut self.rhs[..n];
         for i in 0..n {
@@ -234,7 +295,7 @@ impl BoxQp {
         }
         chol_solve(&self.chol[..n * n], n, x);
         if !(0..n).all(|i| x[i] > lo[i] && x[i] < hi[i]) {
-            return false;
+            return Some(false);
         }
         self.x.copy_from_slice(x);
         self.free.fill(true);
@@ -242,7 +303,7 @@ impl BoxQp {
         self.idx.extend(0..n);
         self.n_free = n;
         self.iterations = 1;
-        true
+        Some(true)
     }
 
     /// Cholesky of H over the free set into `chol`; false if not positive definite.
@@ -383,7 +444,9 @@ mod tests {
     fn matches_exhaustive_active_set_search_and_satisfies_kkt() {
         let mut rng = StdRng::seed_from_u64(7);
         let mut qp = BoxQp::default();
-        let (mut clamped_seen, mut interior) = (0, 0);
+        // Clamped variables seen at n ≤ 2 (solved on the boundary directly) and n > 2
+        // (projected Newton), and all-free solutions.
+        let (mut clamped_small, mut clamped_seen, mut interior) = (0, 0, 0);
         for trial in 0..400 {
             let n = 1 + trial % 4;
             let (h, g, mut lo, mut hi) = random_problem(&mut rng, n);
@@ -417,6 +480,7 @@ mod tests {
                     assert!(gi.abs() < 1e-7, "trial {trial}: free gradient {gi}");
                 } else {
                     clamped_seen += 1;
+                    clamped_small += (n <= 2) as usize;
                     let at_lo = qp.x[i] == lo[i] && gi >= 0.0;
                     let at_hi = qp.x[i] == hi[i] && gi <= 0.0;
                     assert!(
@@ -427,11 +491,12 @@ mod tests {
                 }
             }
         }
-        // Both ways to the solution: an interior one by one Cholesky, the rest by projected
-        // Newton.
+        // Every way to the solution: an interior one by one Cholesky, a boundary one at
+        // n ≤ 2 directly, the rest by projected Newton.
         assert!(
-            clamped_seen > 200 && interior > 30,
-            "the sample must exercise the bounds ({clamped_seen}) and the interior ({interior})"
+            clamped_small > 100 && clamped_seen - clamped_small > 100 && interior > 30,
+            "the sample must exercise the bounds ({clamped_small} at n ≤ 2, {clamped_seen} in \
+             all) and the interior ({interior})"
         );
     }
 
