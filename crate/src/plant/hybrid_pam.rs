@@ -77,6 +77,11 @@ pub struct HybridPam {
     info: PlantInfo,
     lo: [f64; 2],
     hi: [f64; 2],
+    /// 1/I, 1/T_p and 1/w: eq. (10) multiplies by them (a division on RK4's dependency chain
+    /// takes several times a product's latency, four per evaluation in iLQG's hottest loop).
+    inv_inertia: f64,
+    inv_tp: f64,
+    inv_width: f64,
 }
 
 impl HybridPam {
@@ -106,6 +111,9 @@ impl HybridPam {
             },
             lo: [-p.vm_max, 0.0],
             hi: [p.vm_max, p.vp_max],
+            inv_inertia: 1.0 / p.inertia,
+            inv_tp: 1.0 / p.tp,
+            inv_width: 1.0 / p.slack_width,
             p,
         })
     }
@@ -115,7 +123,7 @@ impl HybridPam {
         let p = &self.p;
         let kappa = theta * (p.r / p.l0) + p.kappa0;
         let force = pressure * (-(kappa * p.fb) + p.fa);
-        let taut = (((pressure - p.p0) / p.slack_width).tanh() + 1.0) * 0.5;
+        let taut = (((pressure - p.p0) * self.inv_width).tanh() + 1.0) * 0.5;
         force * taut * p.r
     }
 
@@ -143,8 +151,8 @@ impl HybridPam {
         let grav = x[0].cos() * (-p.m * p.g * p.lc);
         let torque = grav - self.friction(x[1]) + self.pam_torque(x[2], x[0]) + u[0] * p.km + d[0];
         dx[0] = x[1];
-        dx[1] = torque / p.inertia;
-        dx[2] = (u[1] - x[2] * p.kvp) / p.tp;
+        dx[1] = torque * self.inv_inertia;
+        dx[2] = (u[1] - x[2] * p.kvp) * self.inv_tp;
     }
 
     /// [`Self::deriv`] in [`Jet`]s with the chain rule through f written out: f's value by the
@@ -170,7 +178,7 @@ impl HybridPam {
         let kappa = th * (p.r / p.l0) + p.kappa0;
         let stiff = -(kappa * p.fb) + p.fa;
         let force = pr * stiff;
-        let ts = math::tanh((pr - p.p0) / p.slack_width);
+        let ts = math::tanh((pr - p.p0) * self.inv_width);
         let taut = (ts + 1.0) * 0.5;
         let torque = grav - fric + force * taut * p.r + vm * p.km + td;
         // Partials of the torque.
@@ -178,8 +186,8 @@ impl HybridPam {
         let d_w = -((p.gamma2 * (1.0 - t2 * t2) - p.gamma3 * (1.0 - t3 * t3)) * p.gamma1
             + p.gamma5 * (1.0 - t5 * t5) * p.gamma4
             + p.gamma6);
-        let d_p = (stiff * taut + force * (0.5 * (1.0 - ts * ts) / p.slack_width)) * p.r;
-        let (inv_i, inv_tp) = (1.0 / p.inertia, 1.0 / p.tp);
+        let d_p = (stiff * taut + force * (0.5 * (1.0 - ts * ts) * self.inv_width)) * p.r;
+        let (inv_i, inv_tp) = (self.inv_inertia, self.inv_tp);
         let mut e1 = [0.0; JET_DIRS];
         let mut e2 = [0.0; JET_DIRS];
         for k in 0..JET_DIRS {
@@ -193,11 +201,11 @@ impl HybridPam {
         }
         dx[0] = x[1];
         dx[1] = Jet {
-            re: torque / p.inertia,
+            re: torque * inv_i,
             eps: e1,
         };
         dx[2] = Jet {
-            re: (vp - pr * p.kvp) / p.tp,
+            re: (vp - pr * p.kvp) * inv_tp,
             eps: e2,
         };
     }
