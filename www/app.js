@@ -221,16 +221,27 @@ function sizeCanvas(c) {
 }
 const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence']) sizeCanvas($(id)); };
 
+// While a run streams on a machine of two cores or fewer, the charts redraw at most every
+// LIVE_DRAW_MS: each repaint is CPU the worker does not get, and the solve times it measures
+// would be the page's. Measured on this project's 2-core machine (paper 1's Fine 4 ms, the
+// threads' scheduler statistics): redrawn at every frame, the page's main thread ran 538 ms
+// of a 1.43 s run and the worker waited 114 ms for a core, max solve 4.7 ms; at 10 Hz,
+// 209 ms and 31 ms, the run took 0.66 s, max 3.0 ms. Outside a run every draw is at once.
+const LIVE_DRAW_MS = (navigator.hardwareConcurrency || 2) <= 2 ? 100 : 0;
+let streaming = false, lastDraw = 0, drawTimer = null;
+const drawFrame = () => requestAnimationFrame(() => {
+  drawPending = false;
+  const t = (lastDraw = performance.now());
+  try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
+  if (samples && meta) drawRobot($('robot'), meta, ...track.last);
+  app.frameTimes.push(performance.now() - t);
+});
 function scheduleDraw() {
   if (drawPending) return;
   drawPending = true;
-  requestAnimationFrame(() => {
-    drawPending = false;
-    const t = performance.now();
-    try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
-    if (samples && meta) drawRobot($('robot'), meta, ...track.last);
-    app.frameTimes.push(performance.now() - t);
-  });
+  const wait = streaming ? Math.max(0, lastDraw + LIVE_DRAW_MS - performance.now()) : 0;
+  if (wait > 0) drawTimer = setTimeout(() => { drawTimer = null; drawFrame(); }, wait);
+  else drawFrame();
 }
 
 function freeColor(preferred) {
@@ -393,6 +404,13 @@ function onRunEnd(m) {
 }
 
 function setIdle(keepState) {
+  streaming = false;
+  // A run's last samples are drawn at the next frame, not at the throttle's next turn.
+  if (drawTimer !== null) {
+    clearTimeout(drawTimer);
+    drawTimer = null;
+    drawFrame();
+  }
   $('run').disabled = false;
   $('stop').disabled = true;
   $('tune-start').disabled = false;
@@ -408,6 +426,7 @@ function busyUi(state) {
   $('tune-start').disabled = true;
   $('keep').disabled = true;
   app.state = state;
+  streaming = true;
   app.error = null;
   app.frameTimes = [];
   $('progress-fill').style.width = '0%';
