@@ -355,6 +355,19 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   figures.frames = ft.length;
   figures.frame_p95_ms = ft[Math.floor(0.95 * (ft.length - 1))];
   assert.ok(figures.frame_p95_ms <= 400, `p95 frame ${figures.frame_p95_ms} ms while streaming (CI: ~42 ms)`);
+  // On two cores the live redraw is throttled (the worker gets the CPU): no two frames of a
+  // streaming run closer than the throttle's interval. A run of paper 1's Fine 4 ms, whose
+  // batches arrive ~30 times a second.
+  await page.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'sine', set: [['controller.strategy', 'fine-4ms'], ['sim.duration', '10']] }, { autorun: '1' }));
+  assert.equal((await waitEnd(page)).state, 'done');
+  const { starts, live, cores } = await page.evaluate(() => ({ starts: __app.frameStarts, live: __app.liveDrawMs, cores: navigator.hardwareConcurrency }));
+  const gaps = starts.slice(1).map((t, i) => t - starts[i]);
+  figures.live_draw = { cores, interval_ms: live, frames: starts.length, min_gap_ms: gaps.length ? Math.min(...gaps) : null };
+  assert.equal(live, cores <= 2 ? 100 : 0, `throttle for ${cores} cores`);
+  if (live) {
+    assert.ok(starts.length >= 2, `only ${starts.length} live frames`);
+    assert.ok(Math.min(...gaps) >= live - 1, `live frames ${JSON.stringify(gaps.map(Math.round))} ms apart`);
+  }
   // The linear MPC on paper 4's problem in the browser: solve times as the page measures them.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence' }, { autorun: '1' }));
   const mpc = await waitEnd(page, 120000);

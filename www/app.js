@@ -21,7 +21,7 @@ const embed = query.get('embed') === '1';
 if (embed) document.body.classList.add('embed');
 
 // Exposed for the end-to-end tests and for curious students (open the console).
-const app = (window.__app = { state: 'loading', frameTimes: [], summary: null, json: null, error: null, urlErrors: [], experiment: null, tune: null });
+const app = (window.__app = { state: 'loading', frameTimes: [], frameStarts: [], liveDrawMs: 0, summary: null, json: null, error: null, urlErrors: [], experiment: null, tune: null });
 
 const byId = (list, id) => list.find((e) => e.id === id);
 const controllersFor = (plant) => CAT.controllers.filter((c) => c.plants.includes(plant));
@@ -228,6 +228,7 @@ const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence'])
 // of a 1.43 s run and the worker waited 114 ms for a core, max solve 4.7 ms; at 10 Hz,
 // 209 ms and 31 ms, the run took 0.66 s, max 3.0 ms. Outside a run every draw is at once.
 const LIVE_DRAW_MS = (navigator.hardwareConcurrency || 2) <= 2 ? 100 : 0;
+app.liveDrawMs = LIVE_DRAW_MS;
 let streaming = false, lastDraw = 0, drawTimer = null;
 const drawFrame = () => requestAnimationFrame(() => {
   drawPending = false;
@@ -235,6 +236,7 @@ const drawFrame = () => requestAnimationFrame(() => {
   try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
   if (samples && meta) drawRobot($('robot'), meta, ...track.last);
   app.frameTimes.push(performance.now() - t);
+  if (streaming) app.frameStarts.push(t);
 });
 function scheduleDraw() {
   if (drawPending) return;
@@ -429,6 +431,7 @@ function busyUi(state) {
   streaming = true;
   app.error = null;
   app.frameTimes = [];
+  app.frameStarts = [];
   $('progress-fill').style.width = '0%';
 }
 
