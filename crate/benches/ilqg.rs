@@ -80,33 +80,38 @@ fn main() {
     // whose full step brings the next Jacobians): time R + k·I. Closed-loop runs whose every
     // solve makes one iteration (`max_iter` = 1, `tol` = 0) give R + I, with two R + 2I;
     // I is their difference over the iterations made, R + I the one-iteration solve. The
-    // mean over the run's solves, the best of five runs (the least disturbed by the machine).
+    // mean over the run's solves, the best of seven runs of each (the least disturbed by the
+    // machine), the two kinds interleaved so that a change of the machine's speed (it drifts
+    // within seconds here) reaches both alike.
     let mean_solve = |iters: &str| {
-        let mut best = (f64::INFINITY, 0.0);
-        for _ in 0..5 {
-            let mut sim = config(
-                "ilqg-mpc",
-                &[
-                    ("controller.strategy", "fine-4ms"),
-                    ("controller.max_iter", iters),
-                    ("controller.tol", "0"),
-                ],
-            )
-            .with("sim.duration", "2")
-            .build()
-            .unwrap();
-            sim.run();
-            let tr = sim.trace();
-            let n = tr.len() as f64;
-            let mean = tr.solve_time_us.iter().sum::<f64>() / n;
-            let k = tr.iterations.iter().map(|&i| i as f64).sum::<f64>() / n;
-            if mean < best.0 {
-                best = (mean, k);
+        let mut sim = config(
+            "ilqg-mpc",
+            &[
+                ("controller.strategy", "fine-4ms"),
+                ("controller.max_iter", iters),
+                ("controller.tol", "0"),
+            ],
+        )
+        .with("sim.duration", "2")
+        .build()
+        .unwrap();
+        sim.run();
+        let tr = sim.trace();
+        let n = tr.len() as f64;
+        let mean = tr.solve_time_us.iter().sum::<f64>() / n;
+        let k = tr.iterations.iter().map(|&i| i as f64).sum::<f64>() / n;
+        (mean, k)
+    };
+    let (mut best1, mut best2) = ((f64::INFINITY, 0.0), (f64::INFINITY, 0.0));
+    for _ in 0..7 {
+        for (iters, best) in [("1", &mut best1), ("2", &mut best2)] {
+            let r = mean_solve(iters);
+            if r.0 < best.0 {
+                *best = r;
             }
         }
-        best
-    };
-    let ((t1, k1), (t2, k2)) = (mean_solve("1"), mean_solve("2"));
+    }
+    let ((t1, k1), (t2, k2)) = (best1, best2);
     let per = (t2 - t1) / (k2 - k1);
     println!(
         "ilqg Fine 4ms (N = 50, 3 states, 2 inputs): one iteration (derivatives, backward pass, line search) {per:.1} µs (goal < 40 µs: {}); a solve of one iteration (with the rollout of the warm start) {t1:.1} µs, of two {t2:.1} µs ({k1:.2} and {k2:.2} iterations per solve)",
