@@ -629,23 +629,41 @@ impl PlantOcp {
         }
         self.model
             .torques_jet2(&self.xj2, &self.uj2, &mut self.tauj2);
-        let w2 = 2.0 * w_tau;
+        // Σ over the torques of τ ∇τ and of ∇τ∇τᵀ + τ ∇²τ (upper triangle) on the torque
+        // variables first, then each entry once into its block.
+        let m = self.tau_vars.len();
+        let mut grad = [0.0; JET2_DIRS];
+        let mut hess = [[0.0; JET2_DIRS]; JET2_DIRS];
         for t in &self.tauj2 {
-            for (a, &ja) in self.tau_vars.iter().enumerate() {
-                let g = w2 * t.re * t.g[a];
-                if ja < nxr {
-                    d.lx[ja] += g;
-                } else {
-                    d.lu[ja - nxr] += g;
+            for a in 0..m {
+                grad[a] += t.re * t.g[a];
+                for b in a..m {
+                    hess[a][b] += t.g[a] * t.g[b] + t.re * t.hess(a, b);
                 }
-                for (b, &jb) in self.tau_vars.iter().enumerate() {
-                    let h = w2 * (t.g[a] * t.g[b] + t.re * t.hess(a, b));
-                    match (ja < nxr, jb < nxr) {
-                        (true, true) => d.lxx[(ja, jb)] += h,
-                        (false, false) => d.luu[(ja - nxr, jb - nxr)] += h,
-                        (false, true) => d.lux[(ja - nxr, jb)] += h,
-                        (true, false) => {} // the (u, x) block is lux's transpose
-                    }
+            }
+        }
+        let w2 = 2.0 * w_tau;
+        let nu = d.lu.len();
+        let (lx, lu) = (d.lx.as_mut_slice(), d.lu.as_mut_slice());
+        let (lxx, luu, lux) = (
+            d.lxx.as_mut_slice(),
+            d.luu.as_mut_slice(),
+            d.lux.as_mut_slice(),
+        );
+        for (a, &ja) in self.tau_vars.iter().enumerate() {
+            if ja < nxr {
+                lx[ja] += w2 * grad[a];
+            } else {
+                lu[ja - nxr] += w2 * grad[a];
+            }
+            for (b, &jb) in self.tau_vars.iter().enumerate() {
+                let h = w2 * hess[a.min(b)][a.max(b)];
+                // Column-major blocks: lxx nx × nx, luu nu × nu, lux nu × nx.
+                match (ja < nxr, jb < nxr) {
+                    (true, true) => lxx[ja + jb * nxr] += h,
+                    (false, false) => luu[(ja - nxr) + (jb - nxr) * nu] += h,
+                    (false, true) => lux[(ja - nxr) + jb * nu] += h,
+                    (true, false) => {} // the (u, x) block is lux's transpose
                 }
             }
         }
