@@ -32,17 +32,18 @@ pub const ITERATION_COST_US: f64 = 0.06;
 /// that of the coarse and two-stage strategies did not. On the work clock (deterministic:
 /// `sim.timing = iterations`), the smallest of Fine 8 ms's maxima over the three frequencies
 /// is 4 750 units (1 Hz; Fine 4 ms's are larger) and the largest of Coarse 20 ms's,
-/// Coarse 40 ms's and Two-stage's is 4 400 (Coarse 20 ms at 0.25 Hz; Two-stage's there is
-/// 3 580, the hardest problems being those at a velocity reversal, where the rounded Coulomb
-/// friction makes them stiff). Any factor in (4000 / (4 750 c), 4000 / (4 400 c)) = (14.0,
-/// 15.2), c = [`ITERATION_COST_US`], reproduces the statement at every frequency; we take the
-/// bracket's geometric mean. The bracket is narrow and moves with the solver's rounding: the
-/// maxima are single solves. Coarse 20 ms's at 0.25 Hz was 3 750 before the changes of
-/// 2026-12-22, which perturbed every trajectory in the last bits (tanh to within 1.5 ulp
-/// instead of 2, a product for a division) and with it the iterations of that one solve;
-/// the factor was 6.7 at c = 0.14 and 10.5 at c = 0.09 (the paper's µs per unit of work,
-/// their product, 0.94 then and 0.88 now). The test `the_papers_hardware_factor…` watches it.
-pub const PAPER_SLOWDOWN: f64 = 14.6;
+/// Coarse 40 ms's and Two-stage's is 3 910 (Two-stage at 0.25 Hz; Coarse 20 ms's there is
+/// 3 550, the hardest problems being those at a velocity reversal, where the rounded Coulomb
+/// friction makes them stiff). Any factor in (4000 / (4 750 c), 4000 / (3 910 c)) = (14.0,
+/// 17.1), c = [`ITERATION_COST_US`], reproduces the statement at every frequency; we take the
+/// bracket's geometric mean. Its upper end moves with the solver's rounding, the maxima being
+/// single solves: the changes of 2026-12-22 perturbed every trajectory in the last bits (tanh
+/// within 1.5 ulp instead of 2, products for divisions, another order of summation in the
+/// torque cost's Hessian) and the largest of those maxima went from 3 750 (Coarse 20 ms at
+/// 0.25 Hz) to 4 400 and back to 3 910 as they landed. The factor was 6.7 at c = 0.14 and
+/// 10.5 at c = 0.09; their product, the paper's µs per unit of work, was 0.94 and is 0.93
+/// now. The test `the_papers_hardware_factor…` watches it.
+pub const PAPER_SLOWDOWN: f64 = 15.5;
 
 /// The strategies of Table 1 and the PAM-only baseline, as the benchmark runs them.
 pub struct Strategy {
@@ -108,13 +109,13 @@ fine model steps, Coarse 20ms (N = 10) and Coarse 40ms (N = 5) on coarse ones, a
 followed by a fine 4 ms problem (N_f = 20) over the fast subsystem eq. (11) only — θ and θ̇ with the pressure frozen \
 at the coarse optimum, the motor's correction v as the only input — applied as eq. (9). A solve longer than 4 ms \
 takes effect late (deadline emulation). The cost column is eq. (12a) summed over the 2 500 control steps at the \
-true state and the applied input. Solve times are this machine's; sim.slowdown=14.6 stands for the paper's 10-thread \
+true state and the applied input. Solve times are this machine's; sim.slowdown=15.5 stands for the paper's 10-thread \
 Xeon (derived in experiments::paper1 from Fig. 3a's statement that both fine strategies overran 4 ms and the others \
 did not) and sim.timing=iterations gives a reproducible clock (each solve charged its work × 0.06 µs, our measured \
 cost). What holds on our model: the two-stage cost is below Coarse 20ms's at every frequency, the coarse costs rise \
 with frequency, the two-stage tracking error is the smallest. What does not: the paper finds Fine 4ms the worst \
-because its late solves ruin its tracking; on our forearm, even at the paper's slowdown (1–109 late solves per run, \
-taking effect up to 18 ms late) Fine 4ms costs no more than Coarse 20ms — a command 4–18 ms late barely matters to a joint whose \
+because its late solves ruin its tracking; on our forearm, even at the paper's slowdown (1–104 late solves per run, \
+taking effect up to 17 ms late) Fine 4ms costs no more than Coarse 20ms — a command 4–17 ms late barely matters to a joint whose \
 pressure answers in 150 ms and whose motor torque is a fifth of the total. The paper's overruns must have been far \
 longer, or its hardware far more delay-sensitive, for the fine strategies to fail as in its Figs. 5 and 7.",
     set: COMMON,
@@ -154,7 +155,7 @@ longer, or its hardware far more delay-sensitive, for the fine strategies to fai
         PaperValue { variant: "Two-stage @ 1 Hz", column: "solve_max", value: 4000.0, text: "< 4000", source: "Fig. 3a, section 5.1",
             note: "the coarse and two-stage strategies stayed within the period" },
         PaperValue { variant: "Fine 4ms @ 1 Hz", column: "cost", value: f64::NAN, text: "largest at every frequency", source: "Fig. 3b",
-            note: "because its solves miss the deadline on the paper's hardware; on ours they miss only with sim.slowdown=14.6, and even then by at most 18 ms (4.5 periods), which costs little (see the explanation)" },
+            note: "because its solves miss the deadline on the paper's hardware; on ours they miss only with sim.slowdown=15.5, and even then by at most 17 ms (4.1 periods), which costs little (see the explanation)" },
         PaperValue { variant: "Two-stage @ 1 Hz", column: "cost", value: f64::NAN, text: "below Coarse 20ms at every frequency", source: "Fig. 3b, section 5.1",
             note: MODEL_NOTE },
         PaperValue { variant: "Coarse 20ms @ 1 Hz", column: "cost", value: f64::NAN, text: "rises with frequency", source: "Fig. 3b",
