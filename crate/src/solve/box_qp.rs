@@ -107,14 +107,12 @@ impl BoxQp {
         x0: &[f64],
         n: usize,
     ) -> BoxQpStatus {
-        // Most of DDP's stages have their unconstrained minimiser −H⁻¹g strictly inside the
-        // box: then it is the convex QP's solution, every variable free, and one Cholesky
-        // gives it (the projected Newton iteration would reach the same point in two).
+        // An unconstrained minimiser −H⁻¹g strictly inside the box is the convex QP's
+        // solution, every variable free, and one Cholesky gives it (the projected Newton
+        // iteration would reach the same point in two).
         match self.interior(h, g, lo, hi, n) {
             Some(true) => return BoxQpStatus::Converged,
-            // Outside, H positive definite, one or two variables: the active set directly
-            // (paper 1's forearm clamps a voltage in about half its stages, where projected
-            // Newton took 2.1 iterations).
+            // Outside, H positive definite, one or two variables: the active set directly.
             Some(false) if n <= 2 => {
                 if let Some(st) = self.on_the_boundary(h, g, lo, hi, n) {
                     return st;
