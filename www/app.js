@@ -225,8 +225,9 @@ const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence'])
 // LIVE_DRAW_MS: each repaint is CPU the worker does not get, and the solve times it measures
 // would be the page's. Measured on this project's 2-core machine (paper 1's Fine 4 ms, the
 // threads' scheduler statistics): redrawn at every frame, the page's main thread ran 538 ms
-// of a 1.43 s run and the worker waited 114 ms for a core, max solve 4.7 ms; at 10 Hz,
-// 209 ms and 31 ms, the run took 0.66 s, max 3.0 ms. Outside a run every draw is at once.
+// of a 1.43 s run and the worker waited 114 ms for a core; at 10 Hz, 209 ms and 31 ms, and
+// the run took 0.66 s (its maxima, 3–6 ms either way, are the waits that remain). Outside a
+// run every draw is at once.
 const LIVE_DRAW_MS = (navigator.hardwareConcurrency || 2) <= 2 ? 100 : 0;
 app.liveDrawMs = LIVE_DRAW_MS;
 let streaming = false, lastDraw = 0, drawTimer = null;
