@@ -3,7 +3,39 @@
 // server; then paper 2's whole PSO as an experiment with 1 and 2 workers; then paper 1's
 // iLQG strategies' and paper 4's MPC QP's solve times as the page measures them. Run by `cargo xtask bench` after it builds www/pkg; CP_XTASK names the xtask binary.
 import { spawn } from 'node:child_process';
+import { readFileSync, readdirSync } from 'node:fs';
 import { chromium } from 'playwright-core';
+
+// Scheduler statistics of Chromium's dedicated-worker threads (Linux: /proc/PID/task/TID/
+// schedstat = time on a CPU, time runnable but waiting for one, timeslices; in ns): how long
+// the solver's worker waited for a core while it ran, which a wall-clock solve time includes.
+function workerSched() {
+  const out = new Map();
+  let pids = [];
+  try { pids = readdirSync('/proc').filter((p) => /^\d+$/.test(p)); } catch (_) { return out; }
+  for (const pid of pids) {
+    let tids = [];
+    try { tids = readdirSync(`/proc/${pid}/task`); } catch (_) { continue; }
+    for (const tid of tids) {
+      try {
+        if (!readFileSync(`/proc/${pid}/task/${tid}/comm`, 'utf8').startsWith('DedicatedWorker')) continue;
+        const [run, wait, slices] = readFileSync(`/proc/${pid}/task/${tid}/schedstat`, 'utf8').trim().split(' ').map(Number);
+        out.set(`${pid}/${tid}`, { run, wait, slices });
+      } catch (_) { /* gone */ }
+    }
+  }
+  return out;
+}
+/** The busiest worker thread's CPU and waiting time (ms) between two readings. */
+function schedDelta(before, after) {
+  let best = null;
+  for (const [id, a] of after) {
+    const b = before.get(id) || { run: 0, wait: 0, slices: 0 };
+    const d = { run: (a.run - b.run) / 1e6, wait: (a.wait - b.wait) / 1e6, slices: a.slices - b.slices };
+    if (!best || d.run > best.run) best = d;
+  }
+  return best;
+}
 
 const XTASK = process.env.CP_XTASK;
 const port = 20000 + Math.floor(Math.random() * 20000);
@@ -78,8 +110,10 @@ try {
     // its max is printed, the same run again is measured.
     const cold = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
     await page.evaluate(() => { window.__coldSummary = __app.summary; });
+    const before = workerSched();
     await page.click('#run');
     await page.waitForFunction(() => (__app.summary !== window.__coldSummary && __app.state === 'done') || __app.error, null, { timeout: 300000 });
+    const sched = schedDelta(before, workerSched());
     const st = await page.evaluate(() => __app.summary && __app.summary.metrics.solve_time);
     const timing = await page.evaluate(() => document.getElementById('timing-note').textContent);
     await page.close();
@@ -89,6 +123,10 @@ try {
     // by the machine, ≥ 20× the recent time per unit of work) is shown, not judged.
     const own = st.max_unpaused_us;
     console.log(`  ${name.padEnd(12)} p50 ${st.p50_us.toFixed(1)} µs, p99 ${st.p99_us.toFixed(1)} µs, max ${st.max_us.toFixed(0)} µs, ${st.pauses} pauses, max without them ${own.toFixed(0)} µs (goal max < ${goal} µs: ${own < goal ? 'met' : 'NOT met'}) — ${timing}`);
+    // A wall-clock max includes the worker's waits for a core (the page's own threads, the
+    // machine): on a 2-core machine they, not the solver, set it (in Node the same module's
+    // maxima are tests/bench_wasm_mpc.mjs's).
+    if (sched) console.log(`  ${''.padEnd(12)} the worker's thread meanwhile: ${sched.run.toFixed(0)} ms on a core, ${sched.wait.toFixed(0)} ms runnable but waiting for one, over ${sched.slices} timeslices`);
   }
 
   // Paper 4's QP as the page measures it (issue goal: p99 ≤ 100 µs in wasm in Chromium): the
