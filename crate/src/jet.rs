@@ -172,41 +172,8 @@ impl Scalar for Jet {
     fn re(&self) -> f64 {
         self.re
     }
-    fn sin(self) -> Self {
-        let (s, c) = math::sincos(self.re);
-        self.chain(s, c)
-    }
-    fn cos(self) -> Self {
-        let (s, c) = math::sincos(self.re);
-        self.chain(c, -s)
-    }
-    fn tanh(self) -> Self {
-        let t = math::tanh(self.re);
-        self.chain(t, 1.0 - t * t)
-    }
-    fn exp(self) -> Self {
-        let e = math::exp(self.re);
-        self.chain(e, e)
-    }
-    fn ln(self) -> Self {
-        self.chain(math::ln(self.re), 1.0 / self.re)
-    }
-    fn sqrt(self) -> Self {
-        let s = f64::sqrt(self.re);
-        self.chain(s, 0.5 / s)
-    }
-    fn abs(self) -> Self {
-        if self.re < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
-    fn acos(self) -> Self {
-        self.chain(
-            math::acos(self.re),
-            -1.0 / f64::sqrt(1.0 - self.re * self.re),
-        )
+    fn chain_rule(self, f: f64, df: f64, _: f64) -> Self {
+        self.chain(f, df)
     }
     fn atan2(self, x: Self) -> Self {
         let r2 = x.re * x.re + self.re * self.re;

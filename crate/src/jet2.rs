@@ -205,44 +205,8 @@ impl Scalar for Jet2 {
     fn re(&self) -> f64 {
         self.re
     }
-    fn sin(self) -> Self {
-        let (s, c) = math::sincos(self.re);
-        self.chain(s, c, -s)
-    }
-    fn cos(self) -> Self {
-        let (s, c) = math::sincos(self.re);
-        self.chain(c, -s, -c)
-    }
-    fn tanh(self) -> Self {
-        let t = math::tanh(self.re);
-        let dt = 1.0 - t * t;
-        self.chain(t, dt, -2.0 * t * dt)
-    }
-    fn exp(self) -> Self {
-        let e = math::exp(self.re);
-        self.chain(e, e, e)
-    }
-    fn ln(self) -> Self {
-        self.chain(math::ln(self.re), 1.0 / self.re, -1.0 / (self.re * self.re))
-    }
-    fn sqrt(self) -> Self {
-        let s = f64::sqrt(self.re);
-        self.chain(s, 0.5 / s, -0.25 / (s * s * s))
-    }
-    fn abs(self) -> Self {
-        if self.re < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
-    fn acos(self) -> Self {
-        let q = 1.0 - self.re * self.re;
-        self.chain(
-            math::acos(self.re),
-            -1.0 / f64::sqrt(q),
-            -self.re / (q * f64::sqrt(q)),
-        )
+    fn chain_rule(self, f: f64, df: f64, ddf: f64) -> Self {
+        self.chain(f, df, ddf)
     }
     fn atan2(self, x: Self) -> Self {
         let (y0, x0) = (self.re, x.re);

@@ -95,20 +95,99 @@ pub trait Scalar:
 {
     /// The value (real part).
     fn re(&self) -> f64;
-    fn sin(self) -> Self;
-    fn cos(self) -> Self;
-    fn tanh(self) -> Self;
-    fn exp(self) -> Self;
-    fn ln(self) -> Self;
-    fn sqrt(self) -> Self;
-    fn abs(self) -> Self;
-    fn acos(self) -> Self;
+    /// g(self) for an elementary g with value f, g′ = df and g″ = ddf at `self.re()`: each
+    /// number type's chain rule (first-order types ignore ddf).
+    fn chain_rule(self, f: f64, df: f64, ddf: f64) -> Self;
     fn atan2(self, x: Self) -> Self;
+    // The elementary functions, one table of partials ([`partials`]) for every derivative
+    // type; f64 calls libm directly.
+    fn sin(self) -> Self {
+        self.elementary(Elementary::Sin)
+    }
+    fn cos(self) -> Self {
+        self.elementary(Elementary::Cos)
+    }
+    fn tanh(self) -> Self {
+        self.elementary(Elementary::Tanh)
+    }
+    fn exp(self) -> Self {
+        self.elementary(Elementary::Exp)
+    }
+    fn ln(self) -> Self {
+        self.elementary(Elementary::Ln)
+    }
+    fn sqrt(self) -> Self {
+        self.elementary(Elementary::Sqrt)
+    }
+    fn acos(self) -> Self {
+        self.elementary(Elementary::Acos)
+    }
+    fn abs(self) -> Self {
+        if self.re() < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    #[inline(always)]
+    fn elementary(self, g: Elementary) -> Self {
+        let (f, df, ddf) = partials(g, self.re());
+        self.chain_rule(f, df, ddf)
+    }
+}
+
+/// The elementary functions the models use besides atan2.
+#[derive(Clone, Copy, Debug)]
+pub enum Elementary {
+    Sin,
+    Cos,
+    Tanh,
+    Exp,
+    Ln,
+    Sqrt,
+    Acos,
+}
+
+/// (g(x), g′(x), g″(x)) from the libm values (sin and cos from one `sincos`): the partials
+/// every dual number's chain rule uses, so Dual64, Dual2_64, Jet and Jet2 agree bit for bit.
+#[inline(always)]
+pub fn partials(g: Elementary, x: f64) -> (f64, f64, f64) {
+    match g {
+        Elementary::Sin => {
+            let (s, c) = sincos(x);
+            (s, c, -s)
+        }
+        Elementary::Cos => {
+            let (s, c) = sincos(x);
+            (c, -s, -c)
+        }
+        Elementary::Tanh => {
+            let t = tanh(x);
+            let dt = 1.0 - t * t;
+            (t, dt, -2.0 * t * dt)
+        }
+        Elementary::Exp => {
+            let e = exp(x);
+            (e, e, e)
+        }
+        Elementary::Ln => (ln(x), 1.0 / x, -1.0 / (x * x)),
+        Elementary::Sqrt => {
+            let s = f64::sqrt(x);
+            (s, 0.5 / s, -0.25 / (s * s * s))
+        }
+        Elementary::Acos => {
+            let q = 1.0 - x * x;
+            (acos(x), -1.0 / f64::sqrt(q), -x / (q * f64::sqrt(q)))
+        }
+    }
 }
 
 impl Scalar for f64 {
     fn re(&self) -> f64 {
         *self
+    }
+    fn chain_rule(self, f: f64, _: f64, _: f64) -> Self {
+        f
     }
     fn sin(self) -> Self {
         sin(self)
@@ -148,42 +227,8 @@ impl Scalar for Dual64 {
     fn re(&self) -> f64 {
         self.re
     }
-    fn sin(self) -> Self {
-        let (s, c) = sincos(self.re);
-        d1(self, s, c)
-    }
-    fn cos(self) -> Self {
-        let (s, c) = sincos(self.re);
-        d1(self, c, -s)
-    }
-    fn tanh(self) -> Self {
-        let t = tanh(self.re);
-        d1(self, t, 1.0 - t * t)
-    }
-    fn exp(self) -> Self {
-        let e = exp(self.re);
-        d1(self, e, e)
-    }
-    fn ln(self) -> Self {
-        d1(self, ln(self.re), 1.0 / self.re)
-    }
-    fn sqrt(self) -> Self {
-        let s = f64::sqrt(self.re);
-        d1(self, s, 0.5 / s)
-    }
-    fn abs(self) -> Self {
-        if self.re < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
-    fn acos(self) -> Self {
-        d1(
-            self,
-            acos(self.re),
-            -1.0 / f64::sqrt(1.0 - self.re * self.re),
-        )
+    fn chain_rule(self, f: f64, df: f64, _: f64) -> Self {
+        d1(self, f, df)
     }
     fn atan2(self, x: Self) -> Self {
         let r2 = x.re * x.re + self.re * self.re;
@@ -203,44 +248,8 @@ impl Scalar for Dual2_64 {
     fn re(&self) -> f64 {
         self.re
     }
-    fn sin(self) -> Self {
-        let (s, c) = sincos(self.re);
-        d2(self, s, c, -s)
-    }
-    fn cos(self) -> Self {
-        let (s, c) = sincos(self.re);
-        d2(self, c, -s, -c)
-    }
-    fn tanh(self) -> Self {
-        let t = tanh(self.re);
-        d2(self, t, 1.0 - t * t, -2.0 * t * (1.0 - t * t))
-    }
-    fn exp(self) -> Self {
-        let e = exp(self.re);
-        d2(self, e, e, e)
-    }
-    fn ln(self) -> Self {
-        d2(self, ln(self.re), 1.0 / self.re, -1.0 / (self.re * self.re))
-    }
-    fn sqrt(self) -> Self {
-        let s = f64::sqrt(self.re);
-        d2(self, s, 0.5 / s, -0.25 / (s * s * s))
-    }
-    fn abs(self) -> Self {
-        if self.re < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
-    fn acos(self) -> Self {
-        let q = 1.0 - self.re * self.re;
-        d2(
-            self,
-            acos(self.re),
-            -1.0 / f64::sqrt(q),
-            -self.re / (q * f64::sqrt(q)),
-        )
+    fn chain_rule(self, f: f64, df: f64, ddf: f64) -> Self {
+        d2(self, f, df, ddf)
     }
     fn atan2(self, x: Self) -> Self {
         let (y0, x0) = (self.re, x.re);
