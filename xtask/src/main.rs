@@ -8,6 +8,10 @@
 //!   tuning throughput natively (1 and 2 threads) and in the page (1 and 2 workers).
 //! - `web`   — builds the release wasm module and its JS bindings into `www/pkg`.
 //! - `serve` — `web`, then serves `www/` on http://127.0.0.1:8080 (cross-origin isolated).
+//! - `digests [--write FILE | --check FILE]` — the SHA-256 of every experiment's and every
+//!   default run's JSON (see `digests.rs`): a restructuring must leave them unchanged.
+
+mod digests;
 
 use std::path::{Path, PathBuf};
 use std::process::{exit, Command};
@@ -379,7 +383,11 @@ fn bench() {
     // page times them; then the coarse clock's solve-time estimates (page not cross-origin
     // isolated) against the isolated page's, every plant × controller; an hour at 1 kHz in
     // the page and its 1.25 GB download.
-    for script in ["bench_tune_page.mjs", "bench_clock_page.mjs", "bench_long_run.mjs"] {
+    for script in [
+        "bench_tune_page.mjs",
+        "bench_clock_page.mjs",
+        "bench_long_run.mjs",
+    ] {
         let mut c = Command::new("node");
         c.arg(script)
             .current_dir(&tests)
@@ -586,6 +594,49 @@ fn main() {
             }
         }
         "bench" => bench(),
+        "digests" => {
+            let mut c = cargo();
+            c.args([
+                "build",
+                "--release",
+                "-p",
+                "control-playground",
+                "--bin",
+                "control-playground",
+            ]);
+            run(c);
+            let text = digests::compute(&root().join("target/release/control-playground"));
+            let file = |flag: &str| {
+                args.iter()
+                    .position(|a| a == flag)
+                    .and_then(|i| args.get(i + 1))
+                    .map(PathBuf::from)
+            };
+            if let Some(f) = file("--write") {
+                std::fs::write(&f, &text).expect("write the digests");
+            } else if let Some(f) = file("--check") {
+                let want = std::fs::read_to_string(&f).expect("read the digests");
+                let differ: Vec<_> = want
+                    .lines()
+                    .zip(text.lines())
+                    .filter(|(a, b)| a != b)
+                    .collect();
+                for (a, b) in &differ {
+                    eprintln!("digests: was {a}\ndigests: now {b}");
+                }
+                if !differ.is_empty() || want.lines().count() != text.lines().count() {
+                    eprintln!(
+                        "digests: {} of {} differ",
+                        differ.len(),
+                        text.lines().count()
+                    );
+                    exit(1);
+                }
+                eprintln!("digests: all {} match", text.lines().count());
+            } else {
+                print!("{text}");
+            }
+        }
         "web" => {
             build_web("wasm-release");
         }
@@ -599,7 +650,7 @@ fn main() {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <serve [--port N] [--no-build] [--no-isolation] | test | bench | web>"
+                "usage: cargo xtask <serve [--port N] [--no-build] [--no-isolation] | test | bench | web | digests [--write FILE | --check FILE]>"
             );
             exit(2);
         }
