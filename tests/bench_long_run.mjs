@@ -11,7 +11,7 @@ await new Promise((resolve) => server.stdout.on('data', (d) => { if (String(d).i
 const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ['--no-sandbox', '--disable-gpu'] });
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  await page.goto(`http://127.0.0.1:${port}/?plant=direct-drive&controller=ctc-pd&scenario=multi-step&sim.duration=3600&autorun=1`);
+  await page.goto(`http://127.0.0.1:${port}/?plant=direct-drive&controller=ctc-pd&scenario=multi-step&sim.duration=3600&sim.control_period=0.001&autorun=1`);
   await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 600000 });
   const mem = await page.evaluate(() => __app.memory);
   console.log(`an hour at 1 kHz in the page: ${mem.samples} samples, worker ${(mem.worker / 2 ** 20).toFixed(0)} MB (${(mem.worker / mem.samples).toFixed(0)} B/sample), page wasm ${(mem.page / 2 ** 20).toFixed(1)} MB, JS heap ${(mem.heap / 2 ** 20).toFixed(1)} MB`);

@@ -86,6 +86,19 @@ try {
   }
   console.log(`  speed-up ${(pso[1] / pso[2]).toFixed(2)}× over one worker`);
 
+  // Paper 4's chapter-6 tuning as an experiment from a link, at the thesis's settings: two
+  // Nelder–Mead searches of 60 iterations (side by side), then the five variants. Goal: under
+  // 30 s in the page on this 2-core machine.
+  console.log("paper 4's tuning in the page (paper4-tuning: two Nelder–Mead searches, then 5 runs; goal < 30 s)");
+  for (const workers of [1, 2]) {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    await page.goto(`http://127.0.0.1:${port}/?experiment=paper4-tuning&tune.workers=${workers}&autorun=1`);
+    await page.waitForFunction(() => window.__app && (window.__app.state === 'done' || window.__app.error), null, { timeout: 900000 });
+    const s = await page.evaluate(() => ({ total: __app.experimentTotal, tunings: __app.expTuning.map((t) => ({ evaluations: t.evaluations, cost: t.best.cost })) }));
+    await page.close();
+    console.log(`  ${workers} worker${workers > 1 ? 's' : ''}: ${s.total.toFixed(1)} s in all, ${s.tunings.map((t) => `${t.evaluations} runs to ${t.cost.toFixed(3)}`).join(' and ')} (goal < 30 s: ${s.total < 30 ? 'met' : 'NOT met'})`);
+  }
+
   // Paper 1's strategies as the page runs them (one worker, single-threaded wasm, the page's
   // clock — 5 µs resolution, cross-origin isolated): 1 Hz ±30° sinusoid, 10 s, run twice.
   console.log('paper 1 strategies in the page (Chromium, wasm, one worker; hybrid-pam, 1 Hz sinusoid, 10 s)');

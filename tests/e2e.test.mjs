@@ -196,7 +196,7 @@ test('Stop ends a long run promptly', async () => {
 
 test('an hour at 1 kHz: the worker keeps every sample, the page a bounded decimation, and the charts stay usable', async () => {
   const page = await newPage();
-  await page.goto(base + '/?plant=direct-drive&controller=ctc-pd&scenario=multi-step&sim.duration=3600&autorun=1');
+  await page.goto(base + '/?plant=direct-drive&controller=ctc-pd&scenario=multi-step&sim.duration=3600&sim.control_period=0.001&autorun=1');
   const r = await waitEnd(page, 300000);
   assert.equal(r.state, 'done', JSON.stringify(r.error));
   const mem = await page.evaluate(() => __app.memory);
@@ -383,8 +383,10 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   // papers' controllers: 1267 / 458 KB before paper 1, 1438 / 514 KB with its iLQG MPCs (+90 KB
   // of solver code, +19 KB of text), 1737 / 625 KB with paper 4's models and tuning, 1803 / 653 KB
   // with its learned model (the network generic over three number types, its trainer, its
-  // JSON). What a student waits for is asserted in the first test (ready < 6 s).
-  assert.ok(wasm.length <= 2 * 1024 * 1024 && figures.wasm_gzip_kb <= 700, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
+  // JSON), 2064 / 747 KB with the papers' claims (their quoted words and reasons), the sweeps
+  // and their heatmap, the calibration experiments. What a student waits for is asserted in
+  // the first test (ready < 6 s).
+  assert.ok(wasm.length <= 2.1 * 1024 * 1024 && figures.wasm_gzip_kb <= 760, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
   // The screenshot in README.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'pid', scenario: 'step-sequence' }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
@@ -409,7 +411,7 @@ const colorPixels = (page, id, hex) => page.evaluate(([id, hex]) => {
   return n;
 }, [id, hex]);
 
-test('an experiment link runs every variant, overlays them and shows the paper beside ours (= CLI)', async () => {
+test('an experiment link runs every variant, overlays them and shows its summary (= CLI)', async () => {
   const page = await newPage();
   await page.goto(base + '/?experiment=paper4-pid-vs-mpc&sim.duration=20&autorun=1');
   const r = await waitEnd(page, 120000);
@@ -437,13 +439,60 @@ test('an experiment link runs every variant, overlays them and shows the paper b
     assert.equal(value, want, `${variant} ${column}`);
     compared++;
   }
-  assert.ok(compared >= 14, `compared ${compared} cells`);
-  const paperCells = await page.$$eval('#exp-summary td.paper', (tds) => tds.map((td) => td.textContent));
-  assert.ok(paperCells.includes('3.711'), paperCells.join('|'));
-  assert.match(await page.textContent('#exp-summary'), /paper: avg\. overshoot/);
+  assert.ok(compared >= 12, `compared ${compared} cells`);
+  // The thesis has no counterpart of this comparison: no thesis column, no claims panel.
+  assert.equal(await page.$$eval('#exp-summary td.paper', (tds) => tds.length), 0);
+  assert.equal(await page.isVisible('#exp-claims-panel'), false);
   // The bar charts (overshoot; max solve time against the 300 Hz period) are drawn.
   assert.equal(await page.$$eval('#exp-bars canvas', (c) => c.length), 2);
   assert.ok(await colorPixels(page, 'bars-solve_max', '#d62728') > 100, 'control-period line');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('claims from links: an experiment\'s panel, the scoreboard of one paper and a sweep\'s heatmap (= CLI)', async () => {
+  const page = await newPage();
+  // An experiment's claims panel: every claim with the CLI's verdict and number, a failing one
+  // with its reason and a link to its sweep.
+  await page.goto(base + '/?experiment=paper5-pi-vs-mpc&autorun=1');
+  let r = await waitEnd(page, 120000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const cli = cliJson(['experiment', 'run', 'paper5-pi-vs-mpc']);
+  const shown = await page.$$eval('#exp-claims tr.claim', (trs) => trs.map((tr) => [tr.dataset.claim, tr.dataset.verdict, tr.querySelector('.why').textContent]));
+  assert.deepEqual(shown.map(([id, v]) => [id, v]), cli.claims.map((c) => [c.id, c.verdict]));
+  assert.ok(shown.length >= 10, `${shown.length} claims`);
+  for (const [id, v, why] of shown) if (v !== 'holds') assert.ok(why.length > 20, `${id}: no reason shown`);
+  assert.equal(await page.$$eval('#exp-claims a[href*="sweep=paper5.fig3.pi.stable"]', (a) => a.length), 1);
+  assert.match(await page.textContent('#exp-claims-line'), /claims: \d+ hold, \d+ fail/);
+  // The scoreboard, limited to paper 5: pending rows from the catalogue, then every verdict
+  // computed in the workers, the CLI's.
+  await page.goto(base + '/?claims=1&paper=5');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  const pending = await page.$$eval('#board-papers tr.claim', (trs) => trs.map((tr) => tr.dataset.verdict));
+  const board = cliJson(['claims', '--paper', '5']);
+  assert.equal(pending.length, board.claims.length);
+  assert.ok(pending.every((v) => v === 'pending'));
+  assert.deepEqual(await page.$$eval('#board-papers section', (s) => s.map((x) => x.dataset.paper)), ['5']);
+  await page.click('#run');
+  r = await waitEnd(page, 180000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const verdicts = await page.$$eval('#board-papers tr.claim', (trs) => trs.map((tr) => [tr.dataset.claim, tr.dataset.verdict]));
+  assert.deepEqual(verdicts, board.claims.map((c) => [c.id, c.verdict]));
+  assert.match(await page.textContent('#board-line'), /All papers: \d+ claims/);
+  // A claim's sweep from its link: the grid the CLI prints, drawn with the holding region.
+  await page.goto(base + '/?sweep=paper5.fig10.mpc.ise_q1&grid=3&autorun=1');
+  r = await waitEnd(page, 180000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const grid = await page.evaluate(() => window.__app.sweep);
+  const want = cliJson(['sweep', 'paper5.fig10.mpc.ise_q1', '--grid', '3']);
+  assert.deepEqual(grid.holds, want.holds);
+  assert.deepEqual(grid.params.map((p) => p.values), want.params.map((p) => p.values));
+  if (want.holds.flat().some(Boolean)) assert.ok(await colorPixels(page, 'chart-sweep', '#2ca02c') > 200, 'holding cells drawn');
+  assert.ok(await colorPixels(page, 'chart-sweep', '#d62728') > 10, 'the default marked');
+  // A bad link names its field.
+  await page.goto(base + '/?sweep=paper5.fig10.mpc.ise_q1&grid=1');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  assert.match(await page.textContent('#error'), /grid/);
   assert.deepEqual(page.errors, []);
   await page.close();
 });
@@ -538,11 +587,13 @@ test('solve times below the clock\'s resolution are drawn as such, never as valu
 
 test('Keep pins a run; the next run is drawn over it; pinned runs survive a controller change', async () => {
   const page = await newPage();
-  await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2']] }, { autorun: '1' }));
+  // At a 1 ms loop: 2 001 samples a run.
+  await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2'], ['sim.control_period', '0.001']] }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
   await page.click('#keep');
   await page.selectOption('#controller', 'pid');
   await page.fill('input[data-key="sim.duration"]', '2');
+  await page.fill('input[data-key="sim.control_period"]', '0.001');
   const before = await page.evaluate(() => __app.runCount);
   await page.click('#run');
   await page.waitForFunction((n) => window.__app.runCount > n, before);

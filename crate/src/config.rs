@@ -39,6 +39,8 @@ pub struct Resolved {
     pub controller: Vec<(String, String)>,
     pub scenario: Vec<(String, String)>,
     pub sim: Vec<(String, String)>,
+    /// The plant's preset in force (`plant.preset`, or its default), if it has presets.
+    pub preset: Option<&'static str>,
 }
 
 fn has(specs: &[crate::params::ParamSpec], k: &str) -> bool {
@@ -67,7 +69,7 @@ impl RunConfig {
         let ce = control::entry(&self.controller)?;
         let se = scenario::entry(&self.scenario)?;
         let (pspecs, cspecs, sspecs, mspecs) = (
-            (pe.specs)(),
+            pe.all_specs(),
             (ce.specs)(),
             (se.specs)(),
             SimSettings::specs(),
@@ -84,6 +86,9 @@ impl RunConfig {
             };
             dest.push((k.to_string(), v.to_string()));
         }
+        // Where a preset's values go: after the defaults, before the user's overrides.
+        let at_defaults = (r.controller.len(), r.scenario.len(), r.sim.len());
+        let mut preset = pe.presets.first();
         for (key, v) in &self.set {
             if key.trim().is_empty() {
                 return Err(ConfigError::new(
@@ -138,7 +143,33 @@ impl RunConfig {
             if !has(specs, &k) {
                 return Err(ConfigError::new(key.clone(), "unknown parameter"));
             }
+            if k == "preset" {
+                if ns != "plant" {
+                    return Err(ConfigError::new(
+                        key.clone(),
+                        "a preset sets the true plant and the controller's model together: write plant.preset (and true.K or model.K for one of them)",
+                    ));
+                }
+                preset = Some(pe.preset(v).map_err(|m| ConfigError::new(key.clone(), m))?);
+                continue;
+            }
             dest.push((k, v.clone()));
+        }
+        if let Some(p) = preset {
+            r.preset = Some(p.name);
+            let (mut c, mut s, mut m, mut pl) = (at_defaults.0, at_defaults.1, at_defaults.2, 0);
+            for (key, v) in p.set {
+                let (ns, k) = key.split_once('.').expect("preset keys are namespaced");
+                let (dest, at) = match ns {
+                    "plant" => (&mut r.plant, &mut pl),
+                    "sim" => (&mut r.sim, &mut m),
+                    _ if ns == ce.id => (&mut r.controller, &mut c),
+                    _ if ns == se.id => (&mut r.scenario, &mut s),
+                    _ => continue,
+                };
+                dest.insert(*at, (k.to_string(), v.to_string()));
+                *at += 1;
+            }
         }
         Ok(r)
     }
@@ -175,7 +206,7 @@ impl RunConfig {
             }
         };
         let specs = match ns.as_str() {
-            "plant" | "true" | "model" => (plant::entry(&self.plant)?.specs)(),
+            "plant" | "true" | "model" => plant::entry(&self.plant)?.all_specs(),
             "controller" => (control::entry(&self.controller)?.specs)(),
             "scenario" => (scenario::entry(&self.scenario)?.specs)(),
             _ => SimSettings::specs(),
@@ -209,6 +240,22 @@ impl RunConfig {
             v => v.to_string(),
         });
         Ok((format!("{ns}.{k}"), spec, value))
+    }
+
+    /// The controller's model as the run resolves it (the plant's overrides, then `model.*`),
+    /// and the preset in force: what the controller believes, for the run's record.
+    pub fn model_params(
+        &self,
+    ) -> Result<
+        (
+            serde_json::Map<String, serde_json::Value>,
+            Option<&'static str>,
+        ),
+        ConfigError,
+    > {
+        let r = self.resolve()?;
+        let model_o: Vec<_> = r.plant.iter().chain(&r.model).cloned().collect();
+        Ok((plant::build(&self.plant, &model_o)?.params_json(), r.preset))
     }
 
     /// Validate everything and build the simulation.
@@ -318,7 +365,10 @@ mod tests {
                 .collect();
             c.build().map(|s| s.settings().steps())
         };
-        assert_eq!(with(&[("sim.duration", "3600")]).unwrap(), 3_600_000);
+        assert_eq!(
+            with(&[("sim.duration", "3600"), ("sim.control_period", "0.001")]).unwrap(),
+            3_600_000
+        );
         let e = with(&[("sim.duration", "3600"), ("sim.control_period", "1e-5")]).unwrap_err();
         assert_eq!(e.field, "sim.duration");
         assert!(e.message.contains("360000000 control steps"), "{e}");
@@ -331,7 +381,12 @@ mod tests {
         assert_eq!(e.field, "sim.dt");
         assert!(e.message.contains("3.000e8 integration steps"), "{e}");
         // Just inside both limits.
-        assert!(with(&[("sim.duration", "1000"), ("sim.dt", "1e-5")]).is_ok());
+        assert!(with(&[
+            ("sim.duration", "1000"),
+            ("sim.dt", "1e-5"),
+            ("sim.control_period", "0.001")
+        ])
+        .is_ok());
     }
 
     #[test]

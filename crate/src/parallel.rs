@@ -39,6 +39,15 @@ pub fn map<T: Sync, R: Send>(jobs: &[T], threads: usize, f: impl Fn(&T) -> R + S
         .collect()
 }
 
+/// [`map`] on `n` threads, as a [`crate::tune::Batch`].
+pub struct Threads(pub usize);
+
+impl crate::tune::Batch for Threads {
+    fn map<T: Sync, R: Send>(&self, jobs: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+        map(jobs, self.0, f)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

@@ -41,8 +41,21 @@ impl RunResult {
             "rk4_step".into(),
             json!(s.control_period / s.substeps() as f64),
         );
+        // The true plant and the controller's model (they differ under `true.*` / `model.*`
+        // overrides: paper 2's parameter variation, paper 3's unknown tip force), each with
+        // the preset in force, so that the record says what the controller believed.
+        let mut plant = sim.plant().params_json();
+        let mut model = plant.clone();
+        if let Ok((m, preset)) = config.model_params() {
+            model = m;
+            if let Some(p) = preset {
+                plant.insert("preset".into(), json!(p));
+                model.insert("preset".into(), json!(p));
+            }
+        }
         let params = json!({
-            "plant": sim.plant().params_json(),
+            "plant": plant,
+            "model": model,
             "controller": sim.controller().info_json(),
             "scenario": sim.scenario().params_json(),
             "sim": simj,

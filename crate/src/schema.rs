@@ -25,7 +25,8 @@ pub fn catalog() -> Value {
                 "disturbances": info.disturbances,
                 "input_limits": { "min": p.input_limits().0, "max": p.input_limits().1 },
                 "has_tip": p.forward_kinematics(&vec![0.0; info.nx()]).is_some(),
-                "params": (e.specs)(),
+                "params": e.all_specs(),
+                "presets": e.presets,
                 "defaults": e.defaults.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
             })
         })

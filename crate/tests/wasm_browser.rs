@@ -54,7 +54,8 @@ fn colougreen(c: &web_sys::HtmlCanvasElement) -> usize {
 
 fn run_cfg(controller: &str) -> wasm_bindgen::JsValue {
     serde::Serialize::serialize(&serde_json::json!({
-        "plant": "direct-drive", "controller": controller, "scenario": "multi-step", "set": [["sim.duration", "1"]]
+        // At a 1 ms loop: 1 001 samples.
+        "plant": "direct-drive", "controller": controller, "scenario": "multi-step", "set": [["sim.duration", "1"], ["sim.control_period", "0.001"]]
     }), &serde_wasm_bindgen::Serializer::json_compatible())
     .unwrap()
 }

@@ -1207,8 +1207,12 @@ pub fn build(
         (ctx.model, None, None, None)
     } else {
         let (lo, hi) = ctx.model.input_limits();
-        let mut id =
-            soft_models::identify_joint(ctx.model.as_ref(), p.map_grid, p.id_noise, p.id_seed)?;
+        let mut id = soft_models::identify_joint_cached(
+            ctx.model.as_ref(),
+            p.map_grid,
+            p.id_noise,
+            p.id_seed,
+        )?;
         if p.model == ModelKind::Learned {
             id.learned = Some(match ctx.learned.take() {
                 Some(net) => net,
@@ -1371,6 +1375,7 @@ mod tests {
     #[test]
     fn control_horizon_and_per_output_bounds() {
         let cfg = RunConfig::new("direct-drive", "mpc-linear", "multi-step")
+            .with("sim.control_period", "0.001")
             .with("controller.control_horizon", "4")
             .with("controller.y_max", "1.02,0")
             .with("sim.duration", "1.5");

@@ -501,7 +501,9 @@ mod tests {
     #[test]
     fn every_qp_of_a_constrained_run_matches_clarabel() {
         for solver in QpMethod::OPTIONS {
+            // At the 1 ms loop this test was sized for (400 control steps).
             let mut sim = RunConfig::new("direct-drive", "nmpc-sl", "multi-step")
+                .with("sim.control_period", "0.001")
                 .with("controller.solver", solver)
                 .with("controller.max_iter", "20000")
                 .with("controller.du_max", "60,10")

@@ -116,6 +116,8 @@ pub fn identify_joint(
     let pressure = identify::pressure::identify(&mut rig).ok_or_else(|| {
         fail("no first-order pressure response (eq. 3.4) fits the pressure steps")
     })?;
+    // The other experiments wait for the pressures the rig has just measured to settle.
+    rig.pressure_lag = 1.0 / pressure.a;
     let raw = identify::steady_map::identify(&mut rig, map_grid);
     let map =
         SmoothMap::new(&raw).ok_or_else(|| fail("the steady-state map could not be smoothed"))?;
@@ -130,6 +132,50 @@ pub fn identify_joint(
         link,
         learned: None,
     })
+}
+
+/// Identifications already run, newest last, keyed by everything the bench experiments
+/// depend on: the bench plant's id and parameters and the rig's settings. They are a pure
+/// function of those (seeded noise), and a tuner's candidates — paper 4's search over the MPC
+/// weights, the variants of one experiment on one joint — all identify the same joint: each
+/// identification is about half of such a run. A few entries: one search at a time per
+/// worker or thread.
+static IDENTIFIED: std::sync::Mutex<Vec<(String, Identification)>> =
+    std::sync::Mutex::new(Vec::new());
+const IDENTIFIED_KEPT: usize = 4;
+
+/// [`identify_joint`], remembered: the same bench gives the same identification, bit for
+/// bit. The bench's `params_json` must hold everything its dynamics depend on (the
+/// registry's plants record all their parameters, a joint view its held inputs too).
+pub fn identify_joint_cached(
+    bench: &dyn Plant,
+    map_grid: usize,
+    noise_scale: f64,
+    seed: u64,
+) -> Result<Identification, ConfigError> {
+    let key = format!(
+        "{}|{}|{map_grid}|{:016x}|{seed}",
+        bench.info().id,
+        serde_json::Value::Object(bench.params_json()),
+        noise_scale.to_bits()
+    );
+    let hit = |c: &mut Vec<(String, Identification)>| {
+        let i = c.iter().position(|(k, _)| *k == key)?;
+        let e = c.remove(i);
+        c.push(e.clone());
+        Some(e.1)
+    };
+    if let Some(id) = IDENTIFIED.lock().ok().as_deref_mut().and_then(hit) {
+        return Ok(id);
+    }
+    let id = identify_joint(bench, map_grid, noise_scale, seed)?;
+    if let Ok(mut c) = IDENTIFIED.lock() {
+        if c.len() >= IDENTIFIED_KEPT {
+            c.remove(0);
+        }
+        c.push((key, id.clone()));
+    }
+    Ok(id)
 }
 
 /// Factors on an identified model's inertia I, damping K_d and stiffness K_s: paper 4

@@ -12,11 +12,13 @@
 //!
 //! One file per paper holds its experiments; [`EXPERIMENTS`] lists them all.
 
+pub mod claims;
 pub mod paper1;
 pub mod paper2;
 pub mod paper3;
 pub mod paper4;
 pub mod paper5;
+pub mod sweep;
 
 use crate::config::RunConfig;
 use crate::metrics::Metrics;
@@ -112,6 +114,9 @@ pub struct Tuning {
     pub initial_step: f64,
     /// The optimiser's seed.
     pub seed: u64,
+    /// Overrides of the search's runs only (a calibration of a parameter that the controller's
+    /// design reads needs no closed loop: `sim.duration` short), after the base variant's.
+    pub set: &'static [(&'static str, &'static str)],
     /// Labels of the variants that run at the optimum.
     pub apply_to: &'static [&'static str],
     /// What the paper reports of its own search (shown beside the convergence chart; its
@@ -137,6 +142,9 @@ pub struct Experiment {
     pub bars: &'static [Bars],
     /// Searches to run first, in order (usually none).
     pub tuning: &'static [Tuning],
+    /// The paper's claims that this experiment tests, each with a verdict computed from its
+    /// runs (see [`claims`]).
+    pub claims: &'static [claims::Claim],
 }
 
 /// Every registered experiment.
@@ -153,8 +161,10 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper4::STIFFNESS,
     paper4::TUNING,
     paper4::KING_LOUIE,
+    paper4::CALIBRATE,
     paper5::PI_VS_CTC,
     paper5::PI_VS_MPC,
+    paper5::CALIBRATE,
 ];
 
 pub fn find(id: &str) -> Result<&'static Experiment, ConfigError> {
@@ -254,7 +264,16 @@ pub fn tune_requests(
                 .ok_or_else(|| {
                     ConfigError::new("experiment", format!("no base variant '{}'", t.base))
                 })?;
-            let config = variant_config(exp, v, extra);
+            let mut config = variant_config(exp, v, extra);
+            // The search's own overrides go before the user's, which still win.
+            let at = config.set.len()
+                - extra
+                    .iter()
+                    .filter(|(k, _)| !k.starts_with(SEARCH_PREFIX))
+                    .count();
+            for (k, val) in t.set.iter().rev() {
+                config.set.insert(at, (k.to_string(), val.to_string()));
+            }
             config.resolve().map_err(for_variant(v))?;
             let method = <crate::tune::Method as crate::params::ParamValue>::parse(t.method)
                 .map_err(|m| ConfigError::new("tune.method", m))?;
@@ -287,9 +306,23 @@ pub fn jobs_tuned(
     extra: &[(String, String)],
     tuned: &[Vec<(String, String)>],
 ) -> Result<Vec<Job>, ConfigError> {
+    jobs_of(exp, extra, tuned, &|_| true)
+}
+
+/// [`jobs_tuned`] for the variants `keep` accepts only (a sweep runs the variants a claim
+/// reads, so an override only they have is fine).
+pub fn jobs_of(
+    exp: &Experiment,
+    extra: &[(String, String)],
+    tuned: &[Vec<(String, String)>],
+    keep: &dyn Fn(&Variant) -> bool,
+) -> Result<Vec<Job>, ConfigError> {
     search_iterations(exp, extra)?;
     let mut out = Vec::new();
     for (i, v) in exp.variants.iter().enumerate() {
+        if !keep(v) {
+            continue;
+        }
         let mut c = variant_config(exp, v, extra);
         for (t, best) in exp.tuning.iter().zip(tuned) {
             if t.apply_to.contains(&v.label) {
@@ -314,6 +347,36 @@ pub fn jobs_tuned(
         }
     }
     Ok(out)
+}
+
+/// An experiment's report as `experiment run` prints it: its searches first (side by side:
+/// [`crate::tune::run_together`]; each optimum goes to the variants its search applies to,
+/// each report — the convergence history — into the experiment's), then every run, each
+/// batch evaluated by `batch`, results in job order.
+pub fn run_report(
+    exp: &Experiment,
+    set: &[(String, String)],
+    traces: bool,
+    batch: &impl crate::tune::Batch,
+) -> Result<Value, ConfigError> {
+    let mut tuners = tune_requests(exp, set)?
+        .into_iter()
+        .map(crate::tune::Tuner::new)
+        .collect::<Result<Vec<_>, _>>()?;
+    crate::tune::run_together(&mut tuners, batch);
+    let tuned: Vec<Vec<(String, String)>> = tuners
+        .iter()
+        .map(|t| t.space().assignments(&t.best().0))
+        .collect();
+    let tunings: Vec<Value> = tuners.iter().map(|t| t.report()).collect();
+    let jobs = jobs_tuned(exp, set, &tuned)?;
+    let outcomes = batch
+        .map(&jobs, |j| run_job(exp, j).map(|r| Outcome::of(&r, traces)))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut report = summarise(exp, &jobs, &outcomes);
+    attach_tunings(&mut report, exp, tunings);
+    Ok(report)
 }
 
 /// Run one job to the end (errors name the variant).
@@ -385,7 +448,7 @@ pub fn column_value(c: &Column, o: &Outcome) -> Result<Option<f64>, String> {
         // A tuning objective (paper 2's eq. (49)) evaluated on the run.
         let obj = crate::tune::objective::Objective::parse(spec).map_err(|e| e.message)?;
         let inputs: Vec<&str> = o.inputs.iter().map(|s| s.as_str()).collect();
-        Some(obj.value(&o.metrics, &inputs)?)
+        Some(obj.value(&o.metrics, &inputs, &o.params)?)
     } else {
         let inputs: Vec<&str> = o.inputs.iter().map(|s| s.as_str()).collect();
         Some(Selector::parse(c.value)?.value(&o.metrics, &inputs)?)
@@ -448,7 +511,7 @@ fn fmt_status(s: &Value) -> String {
 /// The experiment's report from its jobs' outcomes (in job order): `{id, title, paper,
 /// reproduces, explanation, variants: [{label, plant, controller, scenario, set, seeds,
 /// params, metrics, values, status, run?}], summary: {columns, rows}, paper_values, charts,
-/// bars}`. A column that a run cannot give (no steps to measure) is `null` with the reason
+/// bars, claims}`, `claims` as [`claims::to_json`] gives each. A column that a run cannot give (no steps to measure) is `null` with the reason
 /// in `notes`.
 pub fn summarise(exp: &Experiment, jobs: &[Job], outcomes: &[Outcome]) -> Value {
     assert_eq!(jobs.len(), outcomes.len(), "one outcome per job");
@@ -553,7 +616,7 @@ pub fn summarise(exp: &Experiment, jobs: &[Job], outcomes: &[Outcome]) -> Value 
         }
     }
     columns.push(json!({"key": "status", "label": "status", "unit": "", "kind": "status"}));
-    json!({
+    let mut report = json!({
         "id": exp.id,
         "title": exp.title,
         "paper": exp.paper,
@@ -564,7 +627,9 @@ pub fn summarise(exp: &Experiment, jobs: &[Job], outcomes: &[Outcome]) -> Value 
         "paper_values": exp.paper_values,
         "charts": exp.charts,
         "bars": exp.bars,
-    })
+    });
+    report["claims"] = Value::Array(claims::evaluate(exp, &report));
+    report
 }
 
 /// Put the searches' reports (tuners' reports, in search order) into the experiment's
@@ -787,6 +852,7 @@ mod tests {
         charts: &[],
         bars: &[],
         tuning: &[],
+        claims: &[],
     };
 
     #[test]

@@ -167,6 +167,7 @@ longer, or its hardware far more delay-sensitive, for the fine strategies to fai
         Bars { column: "cost", line: None },
     ],
     tuning: &[],
+    claims: &[],
 };
 
 /// Fig. 4: the voltage weight w_v at 1 Hz.
@@ -218,6 +219,7 @@ emulation on; sim.slowdown and sim.timing as in paper1-fig3.",
     charts: &[],
     bars: &[Bars { column: "cost", line: None }],
     tuning: &[],
+    claims: &[],
 };
 
 /// Fig. 8: torque split, and PAM-only against the hybrid two-stage control.
@@ -255,4 +257,5 @@ emulation on.",
     charts: &[],
     bars: &[Bars { column: "rms", line: None }, Bars { column: "share_m", line: None }],
     tuning: &[],
+    claims: &[],
 };

@@ -169,6 +169,7 @@ SMC's equivalent control, computed from the nominal model, carries the mismatch 
         Bars { column: "mean_err", line: None },
     ],
     tuning: &[],
+    claims: &[],
 };
 
 /// Section 4's PSO over η (Table 2, Fig. 7) on the nominal case.
@@ -217,7 +218,9 @@ switching's chattering energy grows with η: the optimum sits at the lower bound
         agents: 10,
         initial_step: 0.0,
         seed: 1,
+        set: &[],
         apply_to: &["PSO optimum (ours)"],
         paper: "PSO converged at iteration 59 to J_O = 1488.76 with η = (168.4755, 1017.3) (section 5, Fig. 7); mostly within 16 iterations (section 6)",
     }],
+    claims: &[],
 };

@@ -43,4 +43,5 @@ the line and that the force needs larger torques; the XY chart shows the paths."
     charts: &[ChartKind::Xy],
     bars: &[],
     tuning: &[],
+    claims: &[],
 };

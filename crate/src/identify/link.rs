@@ -94,12 +94,17 @@ pub fn fit(
     })
 }
 
-/// Run the driven experiment on the rig (see the module docs).
+/// Run the driven experiment on the rig (see the module docs). On valves slower than the
+/// design's, the commanded swing grows so that the bladders still swing by about ±3 psi in
+/// each 0.7 s half-period (a first-order lag τ reaches tanh(0.35 s / τ) of a square wave's
+/// amplitude), within the valves' range.
 pub fn identify(rig: &mut Rig, torque: &TorqueModel) -> Option<LinkModel> {
     let (lo, hi) = rig.limits();
     let mid = 0.5 * (lo + hi);
-    let dp = 3.0f64.min(0.5 * (hi - lo));
-    rig.hold(mid, mid, 2.0);
+    let reach = |lag: f64| crate::math::tanh(0.35 / lag);
+    let gain = reach(super::DESIGN_LAG) / reach(rig.pressure_lag.max(super::DESIGN_LAG));
+    let dp = (3.0 * gain).min(0.5 * (hi - lo));
+    rig.hold(mid, mid, 2.0 + rig.extra_settle());
     let mut s = Vec::new();
     for i in 0..10 {
         let sgn = if i % 2 == 0 { 1.0 } else { -1.0 };
@@ -134,14 +139,47 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_bench_finds_the_simulated_joints_inertia_and_damping() {
-        // The default joint: I = 0.025 kg·m², K_d = 0.08 N·m·s/rad; its hysteresis (a
-        // disturbance to this linear fit) and the rig's noise move the estimates a little.
-        let plant = crate::plant::build("soft-joint", &[]).unwrap();
+    /// The bench as identify_joint runs it: the pressure experiment first, whose lag the
+    /// link experiment then allows for.
+    fn bench(set: &[(&str, &str)]) -> (TorqueModel, LinkModel) {
+        let o: Vec<(String, String)> = set
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let plant = crate::plant::build("soft-joint", &o).unwrap();
         let mut rig = Rig::new(plant.as_ref(), 1.0 / 300.0, Noise::default(), 5).unwrap();
+        let pm = crate::identify::pressure::identify(&mut rig).unwrap();
+        rig.pressure_lag = 1.0 / pm.a;
         let tm = crate::identify::torque::identify(&mut rig).unwrap();
-        let m = identify(&mut rig, &tm).unwrap();
+        (tm, identify(&mut rig, &tm).unwrap())
+    }
+
+    /// On the calibrated joint's slow valves (a = 1.47 /s, a 0.68 s lag) the swing is raised
+    /// so that the bladders still swing by ±3 psi; without that (the design's ±3 psi
+    /// commanded) the fit read I = 0.017 for 0.050. The hysteresis weighs more against the
+    /// slower torque swings: within 15 % and 50 %.
+    #[test]
+    fn the_bench_finds_the_calibrated_joints_inertia_and_damping() {
+        let p = crate::plant::build("soft-joint", &[])
+            .unwrap()
+            .params_json();
+        let (i, kd) = (p["inertia"].as_f64().unwrap(), p["k_d"].as_f64().unwrap());
+        let (_, m) = bench(&[]);
+        assert!((m.inertia - i).abs() < 0.15 * i, "{m:?} against I = {i}");
+        assert!((m.k_d - kd).abs() < 0.5 * kd, "{m:?} against K_d = {kd}");
+    }
+
+    #[test]
+    fn the_bench_finds_the_plausible_joints_inertia_and_damping() {
+        // The joint before calibration: I = 0.025 kg·m², K_d = 0.08 N·m·s/rad, valves of
+        // 125 ms; its hysteresis (a disturbance to this linear fit) and the rig's noise move
+        // the estimates a little.
+        let (tm, m) = bench(&[
+            ("a", "8"),
+            ("b", "8"),
+            ("inertia", "0.025"),
+            ("k_d", "0.08"),
+        ]);
         assert!((m.inertia - 0.025).abs() < 0.1 * 0.025, "{m:?}");
         assert!((m.k_d - 0.08).abs() < 0.5 * 0.08, "{m:?}");
         // The rig's K_sm (≈ 1.0: the average over its one-bladder fills, the joint's

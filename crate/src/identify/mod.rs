@@ -136,7 +136,16 @@ pub struct Rig<'a> {
     /// The states held while the link is clamped (load-cell rig): (index, value) — the
     /// link's angle and rate, and on a multi-joint plant every other joint's too.
     clamp: Vec<(usize, f64)>,
+    /// The bladders' pressure time constant 1/a the experiments wait for: the design value
+    /// [`DESIGN_LAG`] until the pressure experiment has measured it
+    /// ([`crate::control::soft_models::identify_joint`] sets it).
+    pub pressure_lag: f64,
 }
+
+/// The pressure lag the bench's hold times were designed for (a = 8 /s). A slower valve
+/// lengthens every wait that needs settled pressures by five of its extra time constants
+/// ([`Rig::extra_settle`]); a faster one keeps the design's waits.
+pub const DESIGN_LAG: f64 = 0.125;
 
 impl<'a> Rig<'a> {
     /// A rig on `plant` at rest at its operating point, sampling every `h` seconds.
@@ -156,7 +165,14 @@ impl<'a> Rig<'a> {
             noise,
             rng: StdRng::seed_from_u64(seed),
             clamp: Vec::new(),
+            pressure_lag: DESIGN_LAG,
         })
+    }
+
+    /// Seconds to add to a wait designed for [`DESIGN_LAG`] so that the pressures settle as
+    /// far on this rig's valves: five time constants of the excess lag.
+    pub fn extra_settle(&self) -> f64 {
+        5.0 * (self.pressure_lag - DESIGN_LAG).max(0.0)
     }
 
     fn gauss(&mut self, std: f64) -> f64 {

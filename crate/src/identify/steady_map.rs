@@ -50,16 +50,18 @@ pub fn identify_with(grid: &[f64], mut measure: impl FnMut(f64, f64) -> f64) -> 
 }
 
 /// Drain 1.5 s, hold the pair 3 s (five decay times of the default joint's ring-down, 24 of
-/// the pressure pole), average the angle over the last 0.5 s; on an `n` × `n` grid spanning
-/// the valves' range.
+/// the pressure pole at the design lag), both longer on slower valves
+/// ([`Rig::extra_settle`]); average the angle over the last 0.5 s; on an `n` × `n` grid
+/// spanning the valves' range.
 pub fn identify(rig: &mut Rig, n: usize) -> SteadyMap {
     let (lo, hi) = rig.limits();
     let grid: Vec<f64> = (0..n)
         .map(|i| lo + (hi - lo) * i as f64 / (n - 1).max(1) as f64)
         .collect();
     identify_with(&grid, |a, b| {
-        rig.drain(1.5);
-        let s = rig.hold(a, b, 3.0);
+        let extra = rig.extra_settle();
+        rig.drain(1.5 + extra);
+        let s = rig.hold(a, b, 3.0 + extra);
         let tail = &s[s.len() - (0.5 / rig.h).round() as usize..];
         tail.iter().map(|x| x.theta).sum::<f64>() / tail.len() as f64
     })
@@ -279,6 +281,8 @@ mod tests {
         // (≤ τ_h = 0.05 N·m: ≤ 0.05 / 1.2 rad ≈ 2.4° of offset at most).
         let plant = crate::plant::build("soft-joint", &[]).unwrap();
         let mut rig = Rig::new(plant.as_ref(), 1.0 / 300.0, Noise::NONE, 1).unwrap();
+        // The lag the pressure experiment would have measured: the joint's own 1/a.
+        rig.pressure_lag = 1.0 / plant.params_json()["a"].as_f64().unwrap();
         let map = identify(&mut rig, 6);
         let j = crate::plant::soft_joint::SoftJoint::new(Default::default()).unwrap();
         let act = j.actuator();

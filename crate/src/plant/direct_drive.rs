@@ -162,9 +162,14 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("ilqg-mpc.w_theta", "10000"),
         ("ilqg-mpc.w_rate", "1"),
         ("ilqg-mpc.w_v", "1e-6"),
-        // Paper 5 does not state its sampling period; 1 ms puts the Ziegler–Nichols ultimate
-        // gain of joint 1 near the paper's K_u = 2080 (see control::pi_zn).
-        ("sim.control_period", "0.001"),
+        // Paper 5 does not state its sampling period: calibrated on Fig. 2's K_u and T_u
+        // (paper5-calibrate; plausible range 0.2–10 ms, 1 ms before calibration).
+        ("sim.control_period", "0.0026222737190731435"),
+        // Eq. (7) as the paper writes it: ΔU bounds and predicted-angle bounds on. The paper
+        // gives no values; ours: half the torque range per 10 ms move (a full reversal of
+        // either joint in four moves) and ±3 rad (±172°, a horizontal arm's joint stops).
+        ("nmpc-sl.du_max", "112.7,18.1"),
+        ("nmpc-sl.q_bounds", "true"),
         ("step.size", "1.0"),
         ("multi-step.from", "0,0"),
         ("multi-step.to", "1,1"),
@@ -173,6 +178,18 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("pid.kp", "900,150"),
         ("pid.ki", "1000,150"),
         ("pid.kd", "110,10"),
+    ],
+    presets: &[
+        super::Preset {
+            name: "calibrated",
+            doc: "the loop's sample time as paper5-calibrate fits it to Fig. 2's K_u and T_u",
+            set: &[],
+        },
+        super::Preset {
+            name: "plausible",
+            doc: "the value picked before calibration: a 1 ms loop",
+            set: &[("sim.control_period", "0.001")],
+        },
     ],
 };
 

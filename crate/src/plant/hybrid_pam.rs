@@ -287,6 +287,7 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("ilqg-mpc.strategy", "coarse-20ms"),
         ("two-stage-mpc.cost", "paper1"),
     ],
+    presets: &[],
 };
 
 #[cfg(test)]

@@ -177,8 +177,11 @@ impl Plant for JointView {
         DMatrix::from_column_slice(2, 1, &[1.0, -1.0])
     }
     fn params_json(&self) -> serde_json::Map<String, serde_json::Value> {
+        // Everything the view's dynamics depend on (bench identifications are remembered by
+        // these: control::soft_models::identify_joint_cached).
         let mut m = self.plant.params_json();
         m.insert("view_of_joint".into(), self.joint.into());
+        m.insert("held_inputs".into(), self.held.clone().into());
         m
     }
 }

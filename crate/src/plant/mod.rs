@@ -447,6 +447,64 @@ pub struct PlantEntry {
     /// Per-plant defaults for other namespaces (`sim.*`, `<controller>.*`, `<scenario>.*`):
     /// the paper's settings for that plant, applied before user overrides.
     pub defaults: &'static [(&'static str, &'static str)],
+    /// Named alternatives to the values of the parameters its paper does not state, chosen
+    /// with `plant.preset=NAME` (empty: the plant has no unstated parameter that was
+    /// calibrated). The first is the default and sets nothing: it names the values in the
+    /// code, which a calibration fitted (`paperN-calibrate`).
+    pub presets: &'static [Preset],
+}
+
+/// A named set of values for a plant's unstated parameters. Keys are namespaced as in
+/// [`PlantEntry::defaults`], plus `plant.K` for the plant's own parameters (applied to the
+/// true plant and the controller's model alike); they sit between the plant's defaults and
+/// the user's overrides, so an override still wins.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Preset {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub set: &'static [(&'static str, &'static str)],
+}
+
+impl PlantEntry {
+    /// The plant's parameters, with `preset` among them when it has presets.
+    pub fn all_specs(&self) -> Vec<ParamSpec> {
+        let mut s = (self.specs)();
+        if let Some(first) = self.presets.first() {
+            let mut doc = String::from("Values of the parameters the paper does not state:");
+            for p in self.presets {
+                doc.push_str(&format!(" '{}': {}", p.name, p.doc));
+            }
+            s.push(ParamSpec {
+                key: "preset",
+                kind: crate::params::ParamKind::Choice {
+                    options: self.presets.iter().map(|p| p.name).collect(),
+                },
+                default: serde_json::Value::String(first.name.into()),
+                unit: "",
+                doc,
+            });
+        }
+        s
+    }
+
+    /// The preset called `name`; the error lists the plant's presets.
+    pub fn preset(&self, name: &str) -> Result<&'static Preset, String> {
+        let name = name.trim().trim_matches('"');
+        self.presets.iter().find(|p| p.name == name).ok_or_else(|| {
+            if self.presets.is_empty() {
+                format!("'{}' has no presets", self.id)
+            } else {
+                format!(
+                    "expected one of {}, got '{name}'",
+                    self.presets
+                        .iter()
+                        .map(|p| p.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        })
+    }
 }
 
 /// The plant registry: adding a plant is one file plus one line here.
@@ -467,6 +525,22 @@ pub fn entry(id: &str) -> Result<&'static PlantEntry, ConfigError> {
             format!("unknown plant '{id}' (known: {})", ids.join(", ")),
         )
     })
+}
+
+/// The plant parameters a preset sets (keys without the `plant.` prefix; its other
+/// namespaces are the run configuration's business), for building a plant directly.
+pub fn preset_overrides(id: &str, preset: &str) -> Result<Vec<(String, String)>, ConfigError> {
+    let e = entry(id)?;
+    let p = e
+        .preset(preset)
+        .map_err(|m| ConfigError::new("plant.preset", m))?;
+    Ok(p.set
+        .iter()
+        .filter_map(|(k, v)| {
+            k.strip_prefix("plant.")
+                .map(|k| (k.to_string(), v.to_string()))
+        })
+        .collect())
 }
 
 /// Build a plant by id with parameter overrides (keys without the `plant.` prefix).

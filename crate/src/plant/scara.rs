@@ -211,6 +211,7 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("pid.ki", "500,6"),
         ("pid.kd", "12.7,0.15"),
     ],
+    presets: &[],
 };
 
 #[cfg(test)]

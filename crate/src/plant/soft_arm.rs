@@ -233,6 +233,7 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("mpc-linear.ki", "2"),
         ("mpc-linear.slew_max", "0.05"),
     ],
+    presets: &[],
 };
 
 #[cfg(test)]

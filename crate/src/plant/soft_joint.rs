@@ -11,7 +11,10 @@
 //! - mild hysteresis, a Dahl friction state z: ż = σ (θ̇ − |θ̇| z / τ_h), torque −z.
 //!
 //! Link: I θ̈ + K_d θ̇ = τ − z + d (eq. 3.5, gravity negligible as the thesis found).
-//! The thesis gives none of I, K_d, K_s, β, a, b; the defaults are ours (see each field).
+//! The thesis gives none of I, K_d, K_s, β, a, b; the defaults are ours (see each field):
+//! a = b, I and K_d calibrated on Table 4.1's 2-state row (experiment `paper4-calibrate`),
+//! the others plausible values; `plant.preset=plausible` restores the values picked before
+//! calibration.
 //! State x = [θ, θ̇, P0, P1, z], input u = [P_D0, P_D1] (psig), disturbance d = [τ_d].
 
 use super::{
@@ -72,11 +75,14 @@ impl SoftActuator {
 crate::params! {
     /// Parameters of the Grub soft joint (paper 4; the thesis gives none, values are ours).
     pub struct SoftJointParams {
-        /// Link inertia about the joint. Ours: an inflatable link of a few hundred grams.
-        inertia: f64 = 0.025, "kg·m²", [1e-5, 10.0];
-        /// Joint damping K_d. Ours: with I and K_sm gives damping ratio ≈ 0.23, underdamped as
-        /// the thesis's step responses are.
-        k_d: f64 = 0.08, "N·m·s/rad", [0.0, 100.0];
+        /// Link inertia about the joint. Calibrated (paper4-calibrate, on Table 4.1's 2-state
+        /// row); plausible range 0.005–0.1 kg·m² (an inflatable link of 0.2–1 kg and 0.2–0.4 m);
+        /// the value picked before calibration (`plant.preset=plausible`) was 0.025.
+        inertia: f64 = 0.0666009715850364, "kg·m²", [1e-5, 10.0];
+        /// Joint damping K_d. Calibrated with I and a (paper4-calibrate): damping ratio 0.26
+        /// at K_sm, underdamped as the thesis's step responses are; plausible range 0.01–0.5
+        /// N·m·s/rad; 0.08 before calibration.
+        k_d: f64 = 0.1484335151220966, "N·m·s/rad", [0.0, 100.0];
         /// Base stiffness K_sm within ±15° (eq. 3.15). Ours.
         k_sm: f64 = 1.2, "N·m/rad", [0.0, 100.0];
         /// Stiffening slope m of eq. (3.15) beyond ±15°. Ours.
@@ -90,10 +96,13 @@ crate::params! {
         beta0: f64 = 0.09, "N·m/psi", [0.0, 10.0];
         /// Torque coefficient β1 of bladder 1 (eq. 3.14). Ours.
         beta1: f64 = 0.09, "N·m/psi", [0.0, 10.0];
-        /// Pressure pole a of eq. (3.4). Ours: 8 s⁻¹ (125 ms time constant).
-        a: f64 = 8.0, "1/s", [1e-3, 1e4];
-        /// Pressure input gain b of eq. (3.4); b = a gives unit static gain. Ours.
-        b: f64 = 8.0, "1/s", [0.0, 1e4];
+        /// Pressure pole a of eq. (3.4). Calibrated with b = a, I and K_d on Table 4.1's
+        /// 2-state row (paper4-calibrate): 1.37 s⁻¹, a 0.73 s pressure lag. Plausible range
+        /// 0.5–80 s⁻¹ (lags of 12 ms to 2 s: proportional valves filling bladders of a few
+        /// hundred millilitres); 8 s⁻¹ (125 ms) before calibration.
+        a: f64 = 1.3669210137800485, "1/s", [1e-3, 1e4];
+        /// Pressure input gain b of eq. (3.4); b = a gives unit static gain (calibrated with a).
+        b: f64 = 1.3669210137800485, "1/s", [0.0, 1e4];
         /// Hysteresis stiffness σ of the Dahl state. Ours: loop width τ_h/σ ≈ 0.6°.
         hyst_sigma: f64 = 5.0, "N·m/rad", [1e-6, 1e4];
         /// Hysteresis torque level τ_h. Ours: 0.05 N·m, about 2 % of the torque range (mild).
@@ -241,6 +250,18 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("mpc-linear.slew_max", "0.05"),
         ("mpc-linear.y_max", "1.2217304763960306"),
     ],
+    presets: &[
+        super::Preset {
+            name: "calibrated",
+            doc: "a = b, I and K_d as paper4-calibrate fits them to Table 4.1's 2-state row (the values in this file)",
+            set: &[],
+        },
+        super::Preset {
+            name: "plausible",
+            doc: "the values picked before calibration: a = b = 8 s⁻¹ (a 125 ms pressure lag), I = 0.025 kg·m², K_d = 0.08 N·m·s/rad",
+            set: &[("plant.a", "8"), ("plant.b", "8"), ("plant.inertia", "0.025"), ("plant.k_d", "0.08")],
+        },
+    ],
 };
 
 #[cfg(test)]
@@ -329,7 +350,8 @@ mod tests {
             }
             acc * h / 3.0
         };
-        let energy = |x: &[f64]| 0.5 * 0.025 * x[1] * x[1] + v(x[0]);
+        let inertia = SoftJointParams::default().inertia;
+        let energy = |x: &[f64]| 0.5 * inertia * x[1] * x[1] + v(x[0]);
         let x1 = integrate(&p, &x0, &u0, 3.0, 1e-4);
         // The residual hysteresis (σ = 1e-6) still dissipates a few ppm.
         assert!(

@@ -301,6 +301,7 @@ pub const ENTRY: PlantEntry = PlantEntry {
             "0.008726646259971648,0.017453292519943295,0.03490658503988659",
         ),
     ],
+    presets: &[],
 };
 
 #[cfg(test)]

@@ -107,7 +107,7 @@ pub fn evaluate(cfg: &RunConfig, objective: &Objective) -> Evaluation {
             penalty: Some(format!("diverged at t = {t:.4} s: {reason}")),
         };
     }
-    match objective.value(&r.metrics, &r.names.input) {
+    match objective.value(&r.metrics, &r.names.input, &r.params) {
         Ok(c) if c.is_finite() => Evaluation {
             cost: c,
             penalty: None,
@@ -120,6 +120,50 @@ pub fn evaluate(cfg: &RunConfig, objective: &Objective) -> Evaluation {
             cost: PENALTY_UNMEASURABLE,
             penalty: Some(m),
         },
+    }
+}
+
+/// How a caller evaluates a batch of independent jobs, results in job order: threads natively
+/// ([`crate::parallel`]), in order where there are none ([`InOrder`]). The core hands out
+/// batches and takes results back in order, so the numbers do not depend on it.
+pub trait Batch {
+    fn map<T: Sync, R: Send>(&self, jobs: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R>;
+}
+
+/// Every job in turn on this thread.
+pub struct InOrder;
+
+impl Batch for InOrder {
+    fn map<T: Sync, R: Send>(&self, jobs: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+        jobs.iter().map(f).collect()
+    }
+}
+
+/// Several searches side by side: each round asks every unfinished tuner for its candidates,
+/// evaluates them all as one batch, and tells each tuner its own costs. Each tuner sees only
+/// its candidates' costs, in its order, so every search ends as it would alone (paper 4's
+/// two Nelder–Mead searches, one candidate or two a round each, keep two threads busy).
+pub fn run_together(tuners: &mut [Tuner], batch: &impl Batch) {
+    loop {
+        let asks: Vec<(usize, Vec<RunConfig>)> = tuners
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(i, t)| t.ask().map(|c| (i, c)))
+            .collect();
+        if asks.is_empty() {
+            break;
+        }
+        let jobs: Vec<(usize, &RunConfig)> = asks
+            .iter()
+            .flat_map(|(i, cs)| cs.iter().map(move |c| (*i, c)))
+            .collect();
+        let objectives: Vec<Objective> = tuners.iter().map(|t| t.objective().clone()).collect();
+        let evals = batch.map(&jobs, |(i, c)| evaluate(c, &objectives[*i]));
+        let mut at = 0;
+        for (i, cs) in &asks {
+            tuners[*i].tell(&evals[at..at + cs.len()]);
+            at += cs.len();
+        }
     }
 }
 
@@ -472,7 +516,10 @@ mod tests {
             let rep = t.report();
             let cfg = t.best_config();
             let r = crate::report::run(cfg).unwrap();
-            let again = t.objective().value(&r.metrics, &r.names.input).unwrap();
+            let again = t
+                .objective()
+                .value(&r.metrics, &r.names.input, &r.params)
+                .unwrap();
             assert_eq!(rep["best"]["cost"].as_f64().unwrap(), again, "{m:?}");
             // The history's best never increases and ends at best.
             let h = t.history();

@@ -7,6 +7,9 @@
 //! — the natural scale for weights that span decades (paper 4's Q = 6.5, R = 0.01,
 //! S = 0.0005). Integer parameters (horizons) are rounded to the nearest integer.
 //!
+//! `--param KEY1=KEY2=LO:HI[:log]` ties several scalar parameters to one dimension (the
+//! thesis's valve has a = b in eq. (3.4): `plant.a=plant.b=0.5:80:log`).
+//!
 //! A candidate becomes a run by appending `KEY=value` to the base configuration's overrides,
 //! the value written in Rust's shortest round-trip form, so `best.set` reproduces the run
 //! exactly.
@@ -31,6 +34,8 @@ pub struct Dim {
     pub start: f64,
     /// For a vector parameter: its value in force, which the other elements keep.
     base_vector: Vec<f64>,
+    /// Further parameters (full keys) set to the same value.
+    pub tied: Vec<String>,
 }
 
 /// The dimensions of a tuning run, bound to its base configuration.
@@ -50,10 +55,13 @@ fn num(field: &str, s: &str) -> Result<f64, ConfigError> {
 impl Dim {
     /// Parse `KEY=LO:HI[:log]` and check it against the base configuration.
     pub fn parse(text: &str, base: &RunConfig) -> Result<Dim, ConfigError> {
-        let (name, range) = text.split_once('=').ok_or_else(|| {
+        let (name, range) = text.rsplit_once('=').ok_or_else(|| {
             ConfigError::new("--param", format!("expected KEY=LO:HI[:log], got '{text}'"))
         })?;
         let name = name.trim().to_string();
+        if let Some((first, rest)) = name.split_once('=') {
+            return Self::parse_tied(text, first.trim(), rest, range, base);
+        }
         let field = name.as_str();
         let (key_text, index) = match name.split_once('[') {
             Some((k, rest)) => {
@@ -152,7 +160,45 @@ impl Dim {
             integer,
             start: start.clamp(lo, hi),
             base_vector,
+            tied: Vec::new(),
         })
+    }
+
+    /// `KEY1=KEY2…=LO:HI[:log]`: one dimension for several scalar parameters.
+    fn parse_tied(
+        text: &str,
+        first: &str,
+        rest: &str,
+        range: &str,
+        base: &RunConfig,
+    ) -> Result<Dim, ConfigError> {
+        let mut d = Dim::parse(&format!("{first}={range}"), base)?;
+        if d.index.is_some() || !d.base_vector.is_empty() {
+            return Err(ConfigError::new(
+                d.name,
+                "only scalar parameters can be tied to one dimension",
+            ));
+        }
+        for k in rest.split('=').map(str::trim) {
+            let other = Dim::parse(&format!("{k}={range}"), base)?;
+            if other.index.is_some() || !other.base_vector.is_empty() || other.integer != d.integer
+            {
+                return Err(ConfigError::new(
+                    k,
+                    format!("cannot be tied to {}: only scalar parameters of one kind can share a dimension", d.key),
+                ));
+            }
+            if other.key == d.key || d.tied.contains(&other.key) {
+                return Err(ConfigError::new(k, format!("is tied twice in '{text}'")));
+            }
+            d.tied.push(other.key);
+        }
+        d.name = text
+            .rsplit_once('=')
+            .map_or(text, |(n, _)| n)
+            .trim()
+            .to_string();
+        Ok(d)
     }
 
     /// Parameter value at unit coordinate u ∈ [0, 1].
@@ -200,8 +246,14 @@ impl Space {
         let mut dims: Vec<Dim> = Vec::new();
         for p in params {
             let d = Dim::parse(p, base)?;
+            let keys = |x: &Dim| -> Vec<String> {
+                std::iter::once(x.key.clone())
+                    .chain(x.tied.iter().cloned())
+                    .collect()
+            };
             if dims.iter().any(|o| {
-                o.key == d.key && (o.index == d.index || o.index.is_none() || d.index.is_none())
+                keys(o).iter().any(|k| keys(&d).contains(k))
+                    && (o.index == d.index || o.index.is_none() || d.index.is_none())
             }) {
                 return Err(ConfigError::new(d.name, "is tuned twice"));
             }
@@ -230,7 +282,10 @@ impl Space {
         let mut vectors: Vec<(String, Vec<f64>)> = Vec::new();
         for (d, &v) in self.dims.iter().zip(x) {
             match d.index {
-                None => out.push((d.key.clone(), fmt(v))),
+                None => {
+                    out.push((d.key.clone(), fmt(v)));
+                    out.extend(d.tied.iter().map(|k| (k.clone(), fmt(v))));
+                }
                 Some(i) => {
                     let slot = match vectors.iter().position(|(k, _)| *k == d.key) {
                         Some(p) => p,
@@ -314,6 +369,46 @@ mod tests {
             s.assignments(&[6.0]),
             vec![("controller.kd".into(), "4,6".into())]
         );
+    }
+
+    /// A tied dimension sets every key to one value: the valve's a = b of eq. (3.4).
+    #[test]
+    fn tied_parameters_share_a_dimension() {
+        let base = RunConfig::new("soft-joint", "pid", "step");
+        let s = Space::parse(&["plant.a=plant.b=0.5:80:log".into()], &base).unwrap();
+        assert_eq!(s.dims[0].name, "plant.a=plant.b");
+        assert_eq!(s.dims[0].tied, vec!["plant.b".to_string()]);
+        assert_eq!(
+            s.assignments(&[2.5]),
+            vec![
+                ("plant.a".into(), "2.5".into()),
+                ("plant.b".into(), "2.5".into())
+            ]
+        );
+        let u = s.dims[0].unit(2.5);
+        let x = s.values(&[u])[0];
+        assert!((x - 2.5).abs() < 1e-12);
+        let sim = s.config(&base, &[u]).build().unwrap();
+        let p = sim.plant().params_json();
+        assert_eq!((p["a"].as_f64(), p["b"].as_f64()), (Some(x), Some(x)));
+        for (p, field, want) in [
+            ("plant.a=plant.a=1:2", "plant.a", "tied twice"),
+            (
+                "plant.a=controller.kp=1:2",
+                "controller.kp",
+                "cannot be tied",
+            ),
+            ("plant.a=plant.nope=1:2", "plant.nope", "unknown parameter"),
+        ] {
+            let e = Space::parse(&[p.into()], &base).unwrap_err();
+            assert!(
+                e.field.starts_with(field) && e.message.contains(want),
+                "{p}: {e}"
+            );
+        }
+        let e =
+            Space::parse(&["plant.a=plant.b=1:2".into(), "plant.b=1:3".into()], &base).unwrap_err();
+        assert!(e.message.contains("tuned twice"), "{e}");
     }
 
     #[test]

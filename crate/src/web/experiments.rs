@@ -129,3 +129,72 @@ pub fn experiment_csv(report: JsValue) -> Result<String, JsValue> {
         serde_wasm_bindgen::from_value(report).map_err(|e| plain_err("report", e))?;
     Ok(experiments::summary_csv(&v))
 }
+
+/// The cells of claim `claim`'s sweep on a `grid`-point grid per axis, with overrides `set`:
+/// `[{index: [row, column], set, jobs: [{variant, seed, config}]}]`, row-major (the order
+/// [`sweep_grid`] takes the results in).
+#[wasm_bindgen]
+pub fn sweep_cells(claim: &str, grid: usize, set: JsValue) -> Result<JsValue, JsValue> {
+    use crate::experiments::sweep;
+    let (exp, c) = sweep::find_claim(claim).map_err(|e| to_js_err(&e))?;
+    let cells = sweep::cells(exp, c, grid, &extra(set)?).map_err(|e| to_js_err(&e))?;
+    ser(&cells
+        .iter()
+        .map(|cell| {
+            serde_json::json!({
+                "index": [cell.index.0, cell.index.1],
+                "set": cell.set,
+                "jobs": cell.jobs.iter().map(|j| serde_json::json!({"variant": j.variant, "seed": j.seed, "config": j.config})).collect::<Vec<_>>(),
+            })
+        })
+        .collect::<Vec<_>>())
+}
+
+/// A cell's result from the workers: its jobs' `{metrics, params, status, inputs}` in order,
+/// or the error that kept them from running.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum JsCell {
+    Ran(Vec<JsOutcome>),
+    Failed { error: String },
+}
+
+/// The sweep's grid (`control-playground sweep`'s JSON) from the cells' results, in the order
+/// of [`sweep_cells`].
+#[wasm_bindgen]
+pub fn sweep_grid(
+    claim: &str,
+    grid: usize,
+    set: JsValue,
+    results: JsValue,
+) -> Result<JsValue, JsValue> {
+    use crate::experiments::sweep;
+    let (exp, c) = sweep::find_claim(claim).map_err(|e| to_js_err(&e))?;
+    let set = extra(set)?;
+    let cells = sweep::cells(exp, c, grid, &set).map_err(|e| to_js_err(&e))?;
+    let rs: Vec<JsCell> =
+        serde_wasm_bindgen::from_value(results).map_err(|e| plain_err("results", e))?;
+    if rs.len() != cells.len() {
+        return Err(plain_err(
+            "results",
+            format!("expected {} cells, got {}", cells.len(), rs.len()),
+        ));
+    }
+    let outs: Vec<Result<Vec<Outcome>, String>> = rs
+        .into_iter()
+        .map(|r| match r {
+            JsCell::Failed { error } => Err(error),
+            JsCell::Ran(v) => Ok(v
+                .into_iter()
+                .map(|o| Outcome {
+                    metrics: o.metrics,
+                    params: o.params,
+                    status: o.status,
+                    inputs: o.inputs,
+                    run: None,
+                })
+                .collect()),
+        })
+        .collect();
+    ser(&sweep::assemble(exp, c, grid, &set, &cells, &outs))
+}

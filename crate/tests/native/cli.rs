@@ -91,6 +91,8 @@ fn run_json_contract() {
         "0.5",
         "--seed",
         "7",
+        "--set",
+        "sim.control_period=0.001",
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -526,7 +528,7 @@ fn experiment_list_and_run_with_traces_and_any_thread_count() {
         "run",
     );
     assert_eq!(v1["metrics"]["outputs"], run["metrics"]["outputs"]);
-    // The summary row: our overshoot beside the thesis's 3.711 %.
+    // The summary row: our overshoot, as the run has it.
     let cols: Vec<&str> = one["summary"]["columns"]
         .as_array()
         .unwrap()
@@ -535,7 +537,8 @@ fn experiment_list_and_run_with_traces_and_any_thread_count() {
         .collect();
     let at = |k: &str| cols.iter().position(|c| *c == k).unwrap();
     let row = &one["summary"]["rows"][1];
-    assert_eq!(row[at("paper:overshoot")], 3.711);
+    // The thesis has no counterpart of this comparison: no thesis column beside it.
+    assert!(cols.iter().all(|c| !c.starts_with("paper:")), "{cols:?}");
     assert_eq!(
         row[at("overshoot")],
         run["metrics"]["outputs"][0]["mean_step"]["overshoot_pct"]
@@ -554,7 +557,7 @@ fn experiment_list_and_run_with_traces_and_any_thread_count() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 3);
     assert!(
-        lines[0].starts_with("variant,avg. rise time [s],paper: avg. rise time [s],"),
+        lines[0].starts_with("variant,avg. rise time [s],avg. settling time [s],"),
         "{}",
         lines[0]
     );
@@ -906,9 +909,10 @@ fn export_qp_of_paper5s_nmpc_sl() {
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    // N_u = 5 moves of two inputs; rows: ΔU bounds (10) and input bounds (10).
+    // N_u = 5 moves of two inputs; rows: ΔU bounds (10), input bounds (10) and eq. (7)'s
+    // predicted-angle bounds (N_p = 20 steps × 2 joints, on by default for paper 5's arm).
     assert_eq!(v["q"].as_array().unwrap().len(), 10);
-    assert_eq!(v["A"].as_array().unwrap().len(), 20);
+    assert_eq!(v["A"].as_array().unwrap().len(), 60);
     assert_eq!(v["status"], "solved");
     assert_eq!(v["step"], 40);
     // The solution meets its rows.
@@ -976,6 +980,10 @@ fn every_readme_command_and_link_works_as_written() {
                 header.split(',').count() > 2 && out.lines().count() > 1,
                 "`{line}`: not CSV"
             );
+        } else if args.contains(&"table") {
+            // One line per claim, marked, then the count.
+            let marked = out.lines().filter(|l| l.starts_with(['✔', '✘', '–'])).count();
+            assert!(marked > 0 && out.lines().last().is_some_and(|l| l.contains(" claims: ")), "`{line}`: not a claims table");
         } else {
             let v: serde_json::Value =
                 serde_json::from_str(&out).unwrap_or_else(|e| panic!("`{line}`: not JSON ({e})"));

@@ -4,6 +4,7 @@
 //! the robustness fuzz, the baselines, and each paper's claims.
 
 mod baselines;
+mod claims;
 mod cli;
 mod fuzz;
 mod paper1;

@@ -2,6 +2,11 @@
 //! Paper 4, chapter 3: the soft joint's identified controller models in `mpc-linear`
 //! (`controller.model`), identified on a simulated bench — discretisation, state selection,
 //! what was identified, and the closed loop on the step sequence.
+//!
+//! These tests check mechanisms on one joint: the values picked before calibration
+//! (`plant.preset=plausible`: valves of 125 ms, I = 0.025 kg·m²), for which they were
+//! sized. What the calibrated joint predicts against the thesis is the claims' business
+//! (`paper4-models`' claims and their sweeps over the valve and the inertia).
 
 use control_playground::config::RunConfig;
 use control_playground::control::mpc_linear::{
@@ -15,8 +20,13 @@ use control_playground::params::Params;
 use control_playground::plant::{self, Plant};
 use control_playground::report::run;
 
+/// The joint of these tests (see the module docs).
+fn plausible() -> Vec<(String, String)> {
+    plant::preset_overrides("soft-joint", "plausible").unwrap()
+}
+
 fn model(kind: ModelKind) -> SoftModel {
-    let joint = plant::build("soft-joint", &[]).unwrap();
+    let joint = plant::build("soft-joint", &plausible()).unwrap();
     let (lo, hi) = joint.input_limits();
     let mut id = identify_joint(joint.as_ref(), 11, 1.0, 1).unwrap();
     if kind == ModelKind::Learned {
@@ -96,7 +106,10 @@ fn the_identified_torque_model_predicts_the_joints_static_torque() {
     // Independent of the fit's own residual: the joint's torque at mid-range pressures and a
     // few angles inside ±15°, against the torque model's prediction with the link fit's
     // stiffness correction (the rig's K_sm is a one-bladder average).
-    let joint = plant::soft_joint::SoftJoint::new(Default::default()).unwrap();
+    let joint = plant::soft_joint::SoftJoint::new(
+        plant::soft_joint::SoftJointParams::from_overrides("plant", &plausible()).unwrap(),
+    )
+    .unwrap();
     let m = model(ModelKind::Torque);
     let id = m.identification();
     for th in [-10f64, -4.0, 3.0, 9.0] {
@@ -131,6 +144,7 @@ fn every_model_closes_the_loop_on_the_step_sequence() {
         ("torque", "false"),
     ] {
         let r = run(RunConfig::new("soft-joint", "mpc-linear", "step-sequence")
+            .with("plant.preset", "plausible")
             .with("controller.model", kind)
             .with("controller.relinearize", relin))
         .unwrap();
@@ -158,6 +172,7 @@ fn every_model_closes_the_loop_on_the_step_sequence() {
 /// no integrator) on `model`, for `scenario`.
 fn thesis_mpc(model: &str, scenario: &str) -> RunConfig {
     RunConfig::new("soft-joint", "mpc-linear", scenario)
+        .with("plant.preset", "plausible")
         .with("controller.cost", "thesis")
         .with("controller.slew_max", "0.5")
         .with("controller.ki", "0")
@@ -296,7 +311,7 @@ fn joint_stiffness_follows_the_stiffness_pressure() {
     let (kc, pc) = (col("K_joint"), col("P_S"));
     // The trace is column-major: one column per signal, per state, per input.
     let (k, ps) = (r.trace.signals[kc].clone(), r.trace.signals[pc].clone());
-    let joint = plant::build("soft-joint", &[]).unwrap();
+    let joint = plant::build("soft-joint", &plausible()).unwrap();
     let h = 1e-6;
     for i in (0..k.len()).step_by(97) {
         let x: Vec<f64> = r.trace.state.iter().map(|c| c[i]).collect();

@@ -1,7 +1,7 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! Paper 5: PI vs MPC-NSL on the direct-drive arm, without and with the torque limits — the
-//! paper's claims checked on our model (`paper5-pi-vs-mpc`), those that hold and those that
-//! do not (with the reason in the experiment's explanation).
+//! Paper 5: PI vs MPC-NSL on the direct-drive arm, without and with the torque limits —
+//! outcomes checked against independent criteria (Routh, a bang-bang bound). The paper's
+//! claims and their verdicts are the claims' (`paper5-pi-vs-mpc`, tests/native/claims.rs).
 
 use control_playground::config::RunConfig;
 use control_playground::experiments;
@@ -11,40 +11,73 @@ fn summary() -> serde_json::Value {
     experiments::run_serial(experiments::find("paper5-pi-vs-mpc").unwrap(), &[]).unwrap()
 }
 
+/// The unconstrained PI's fate follows Routh's criterion on the printed model, independently
+/// of the claims' bookkeeping: each joint's loop J s³ + f s² + K_p s + K_p/T_i is stable only
+/// for T_i > J/f (J the braked-other-joint inertia p1 + 2p3 = 3.957 and p2 = 0.193 kg·m², f
+/// the viscous 1.3 and 0.88 N·m·s/rad). With T_i at twice that on both joints the run
+/// settles; at half of it on joint 1 (joint 2 kept stable) it diverges.
 #[test]
-fn the_papers_claims_on_our_arm() {
+fn the_unconstrained_pi_is_stable_exactly_where_routh_says() {
+    let with_ti = |factor: f64| {
+        // T_i = ti_fraction · T_u per joint: pick the fraction from the run's own T_u.
+        let probe =
+            run(RunConfig::new("direct-drive", "pi-zn", "multi-step").with("sim.duration", "0.01"))
+                .unwrap();
+        let tu = |j: usize| probe.params["controller"]["tu"][j].as_f64().unwrap();
+        let need = [3.957 / 1.3, 0.193 / 0.88];
+        // One fraction for both joints: joint 1 at `factor` × its bound, joint 2 at least
+        // twice its own.
+        let frac = (factor * need[0] / tu(0)).max(2.0 * need[1] / tu(1));
+        run(RunConfig::new("direct-drive", "pi-zn", "multi-step")
+            .with("plant.torque_limits", "false")
+            .with("controller.ti_fraction", &frac.to_string())
+            .with("sim.duration", "60"))
+        .unwrap()
+    };
+    let stable = with_ti(2.0);
+    assert!(
+        stable.status_json()["finished"] == true,
+        "{}",
+        stable.status_json()
+    );
+    // It settles, slowly as an integral time of seconds does: the last 10 s stay within
+    // 0.05 rad of the 1 rad step.
+    let tail = |r: &control_playground::report::RunResult, o: usize| {
+        let n = r.trace.len();
+        let k = (10.0 / r.params["sim"]["control_period"].as_f64().unwrap()) as usize;
+        (n - k..n)
+            .map(|i| (r.trace.reference[o][i] - r.trace.state[o][i]).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        tail(&stable, 0) < 0.05 && tail(&stable, 1) < 0.05,
+        "{} {}",
+        tail(&stable, 0),
+        tail(&stable, 1)
+    );
+    let unstable = with_ti(0.5);
+    assert!(
+        unstable.status_json()["diverged"] == true,
+        "{}",
+        unstable.status_json()
+    );
+}
+
+#[test]
+fn the_constrained_mpc_against_the_pi_and_the_limits_own_bound() {
     let rep = summary();
     let v = |i: usize, k: &str| rep["variants"][i]["values"][k].as_f64().unwrap();
-    let (pi_u, pi_c, mpc_u, mpc_c) = (0, 1, 2, 3);
-    // Holds: the constrained PI overshoots by more than 40 % on both joints …
-    assert!(v(pi_c, "overshoot_q1") > 40.0 && v(pi_c, "overshoot_q2") > 40.0);
-    // … the MPC far less, and it settles within a fraction of the PI's time.
-    for m in [mpc_u, mpc_c] {
-        assert!(
-            v(m, "overshoot_q1") < 10.0 && v(m, "overshoot_q2") < 10.0,
-            "{m}"
-        );
-        assert!(v(m, "settling_q1") < 0.5 * v(pi_c, "settling_q1"));
-    }
-    // The constrained MPC asks for no torque beyond eq. (5)'s limits (its own solution, not
-    // the plant's clipping: the command is recorded before the plant saturates it).
-    assert!(v(mpc_c, "tau1_max") <= 225.4 + 1e-9 && v(mpc_c, "tau2_max") <= 36.2 + 1e-9);
-    // Unconstrained, it would use far more.
+    let (pi_c, mpc_u, mpc_c) = (1, 2, 3);
+    // Unconstrained, the MPC asks for far more than eq. (5) allows (its command is recorded
+    // before the plant would clip it; here nothing clips it).
     assert!(v(mpc_u, "tau1_max") > 1000.0 && v(mpc_u, "tau2_max") > 200.0);
-    // Does not hold on our model: the unconstrained PI diverges — PI on this arm is the loop
-    // J s³ + f s² + K_p s + K_p/T_i, stable only for T_i > J/f ≈ 3 s (joint 1), and
-    // Ziegler–Nichols gives T_i = T_u/1.2 ≈ 0.17 s.
-    let st = &rep["variants"][pi_u]["status"];
-    assert_eq!(st["diverged"], true, "{st}");
-    // Does not hold: the constrained MPC's joint-2 ISE is not below the unconstrained one's
-    // (without limits the MPC drives joint 2 with ~1000 N·m and reaches 1 rad in ~50 ms), nor
-    // is the MPC's joint-1 ISE larger than the PI's (our PI rises faster but never settles:
-    // a saturated limit cycle, overshoot > 50 %).
-    assert!(v(mpc_c, "ise_q2") > v(mpc_u, "ise_q2"));
-    // … nor could any controller within ±36.2 N·m: the ISE-optimal 1 rad move of joint 2 at
-    // that limit (bang-bang, computed on the smallest effective inertia p2 − p3²/p1, friction
-    // ignored) has ISE 0.053 rad²·s; the constrained MPC must not beat that bound.
+    // No controller within ±36.2 N·m can beat the ISE-optimal 1 rad move of joint 2 at that
+    // limit (bang-bang, on the smallest effective inertia p2 − p3²/p1, friction ignored):
+    // 0.053 rad²·s. The constrained MPC does not, and the unconstrained one does.
     assert!(v(mpc_c, "ise_q2") >= 0.053, "{}", v(mpc_c, "ise_q2"));
+    assert!(v(mpc_u, "ise_q2") < 0.053, "{}", v(mpc_u, "ise_q2"));
+    // Within the same limits the MPC's joint 1 errs less than the PI's, which keeps a
+    // saturated oscillation.
     assert!(v(mpc_c, "ise_q1") < v(pi_c, "ise_q1"));
 }
 

@@ -22,6 +22,10 @@ pub struct Args {
     pub initial_step: Option<f64>,
     pub seed: Option<String>,
     pub duration: Option<String>,
+    /// A paper's number (`claims --paper N`).
+    pub paper: Option<usize>,
+    /// Grid points per axis (`sweep --grid N`).
+    pub grid: Option<usize>,
     /// A weights file for paper 4's learned model (`run --weights`).
     pub weights: Option<String>,
     /// Arguments that are not options (an experiment id).
@@ -77,6 +81,7 @@ pub fn parse(cmd: &str, args: &[String], allowed: &[&str]) -> Result<Args, Confi
             "--step" => a.step = Some(count(flag, &v, 0)?),
             "--threads" => a.threads = Some(count(flag, &v, 1)?),
             "--iterations" => a.iterations = Some(count(flag, &v, 1)?),
+            "--grid" => a.grid = Some(count(flag, &v, 1)?),
             "--agents" => a.agents = Some(count(flag, &v, 1)?),
             "--initial-step" => {
                 a.initial_step =
@@ -90,11 +95,27 @@ pub fn parse(cmd: &str, args: &[String], allowed: &[&str]) -> Result<Args, Confi
             "--method" => a.method = Some(v),
             "--param" => a.params.push(v),
             "--objective" => a.objective = Some(v),
-            "--format" => {
-                if v != "json" && v != "csv" {
+            "--paper" => {
+                let n = count(flag, &v, 1)?;
+                if n > 5 {
                     return Err(ConfigError::new(
                         flag,
-                        format!("expected json or csv, got '{v}'"),
+                        format!("expected a paper from 1 to 5, got '{v}'"),
+                    ));
+                }
+                a.paper = Some(n);
+            }
+            "--format" => {
+                // `claims` prints a table where the others print CSV.
+                let formats: &[&str] = if cmd == "claims" {
+                    &["json", "table"]
+                } else {
+                    &["json", "csv"]
+                };
+                if !formats.contains(&v.as_str()) {
+                    return Err(ConfigError::new(
+                        flag,
+                        format!("expected {}, got '{v}'", formats.join(" or ")),
                     ));
                 }
                 a.format = Some(v);
@@ -125,5 +146,14 @@ pub mod threads {
     #[cfg(target_arch = "wasm32")]
     pub fn map<T, R>(jobs: &[T], _threads: usize, f: impl Fn(&T) -> R) -> Vec<R> {
         jobs.iter().map(f).collect()
+    }
+
+    /// A batch evaluator on `n` threads (in order on wasm).
+    pub struct Batch(pub usize);
+
+    impl control_playground::tune::Batch for Batch {
+        fn map<T: Sync, R: Send>(&self, jobs: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+            map(jobs, self.0, f)
+        }
     }
 }

@@ -5,7 +5,6 @@ use crate::args::parse;
 use crate::args::threads as parallel;
 use control_playground::experiments::{self, Outcome};
 use control_playground::params::ConfigError;
-use control_playground::tune::{evaluate, Tuner};
 
 pub fn command(args: &[String]) -> Result<String, ConfigError> {
     let Some(sub) = args.first() else {
@@ -48,25 +47,7 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             };
             let exp = experiments::find(id)?;
             let threads = a.threads.unwrap_or_else(parallel::available);
-            // An experiment with searches runs them first, in order; each optimum goes to the
-            // variants its search applies to, and each report (convergence history) into the
-            // experiment's.
-            let mut tunings = Vec::new();
-            let mut tuned = Vec::new();
-            for req in experiments::tune_requests(exp, &a.set)? {
-                let mut tuner = Tuner::new(req)?;
-                let objective = tuner.objective().clone();
-                tuner.run_with(|cfgs| parallel::map(cfgs, threads, |c| evaluate(c, &objective)));
-                tuned.push(tuner.space().assignments(&tuner.best().0));
-                tunings.push(tuner.report());
-            }
-            let jobs = experiments::jobs_tuned(exp, &a.set, &tuned)?;
-            let results = parallel::map(&jobs, threads, |j| {
-                experiments::run_job(exp, j).map(|r| Outcome::of(&r, a.traces))
-            });
-            let outcomes = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-            let mut report = experiments::summarise(exp, &jobs, &outcomes);
-            experiments::attach_tunings(&mut report, exp, tunings);
+            let report = run_report(exp, &a.set, threads, a.traces)?;
             Ok(if a.format.as_deref() == Some("csv") {
                 experiments::summary_csv(&report).trim_end().to_string()
             } else {
@@ -78,4 +59,92 @@ pub fn command(args: &[String]) -> Result<String, ConfigError> {
             format!("unknown subcommand '{other}' (expected list or run)"),
         )),
     }
+}
+
+/// An experiment's report, as `experiment run` prints it (the library's, on `threads`).
+pub fn run_report(
+    exp: &'static experiments::Experiment,
+    set: &[(String, String)],
+    threads: usize,
+    traces: bool,
+) -> Result<serde_json::Value, ConfigError> {
+    experiments::run_report(exp, set, traces, &parallel::Batch(threads))
+}
+
+/// `claims [--paper N] [--format json|table] [--threads N] [--set key=value]...`: every
+/// experiment with claims (of paper N) run as `experiment run` runs it, and its claims
+/// collected: `{claims: [...], summary: {holds, fails, not_comparable, by_reason_kind,
+/// predictions, calibration_targets}}`. `--set` applies to every experiment.
+pub fn claims(args: &[String]) -> Result<String, ConfigError> {
+    let a = parse(
+        "claims",
+        args,
+        &["--paper", "--format", "--threads", "--set"],
+    )?;
+    if let Some(p) = a.positional.first() {
+        return Err(ConfigError::new(
+            p.clone(),
+            "unexpected argument to 'claims'",
+        ));
+    }
+    let threads = a.threads.unwrap_or_else(parallel::available);
+    let mut all = Vec::new();
+    for exp in experiments::EXPERIMENTS.iter().filter(|e| {
+        !e.claims.is_empty()
+            && a.paper
+                .is_none_or(|p| experiments::claims::paper_number(e.id) == Some(p as u32))
+    }) {
+        let report = run_report(exp, &a.set, threads, false)?;
+        all.extend(report["claims"].as_array().cloned().unwrap_or_default());
+    }
+    Ok(if a.format.as_deref() == Some("table") {
+        experiments::claims::table(&all)
+    } else {
+        let summary = experiments::claims::summary(&all);
+        serde_json::json!({"claims": all, "summary": summary}).to_string()
+    })
+}
+
+/// `sweep CLAIM_ID [--grid N] [--threads N] [--set key=value]...`: the claim's verdict over a
+/// grid of its unstated parameters, as JSON `{claim, params: [{key, values}], holds: [[bool]],
+/// ours: [[number]]}`.
+pub fn sweep(args: &[String]) -> Result<String, ConfigError> {
+    use control_playground::experiments::sweep;
+    let a = parse("sweep", args, &["--grid", "--threads", "--set"])?;
+    let id = match a.positional.as_slice() {
+        [id] => id,
+        [] => {
+            return Err(ConfigError::new(
+                "claim",
+                "expected a claim id after 'sweep'",
+            ))
+        }
+        [_, extra, ..] => {
+            return Err(ConfigError::new(
+                extra.clone(),
+                "unexpected argument to 'sweep'",
+            ))
+        }
+    };
+    let (exp, claim) = sweep::find_claim(id)?;
+    let grid = a.grid.unwrap_or(9);
+    let threads = a.threads.unwrap_or_else(parallel::available);
+    let cells = sweep::cells(exp, claim, grid, &a.set)?;
+    let flat: Vec<(usize, &experiments::Job)> = cells
+        .iter()
+        .enumerate()
+        .flat_map(|(i, c)| c.jobs.iter().map(move |j| (i, j)))
+        .collect();
+    let results = parallel::map(&flat, threads, |(_, j)| {
+        experiments::run_job(exp, j).map(|r| Outcome::of(&r, false))
+    });
+    let mut outcomes: Vec<Result<Vec<Outcome>, String>> = vec![Ok(Vec::new()); cells.len()];
+    for ((i, _), r) in flat.iter().zip(results) {
+        match (&mut outcomes[*i], r) {
+            (Ok(v), Ok(o)) => v.push(o),
+            (slot @ Ok(_), Err(e)) => *slot = Err(e.to_string()),
+            (Err(_), _) => {}
+        }
+    }
+    Ok(sweep::assemble(exp, claim, grid, &a.set, &cells, &outcomes).to_string())
 }

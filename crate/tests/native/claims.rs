@@ -1,0 +1,270 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The papers' claims as data: their sources, their JSON, their recorded reasons; the
+//! calibrations that fit the unstated parameters, rerun; the presets; a run reproduced from
+//! its own record.
+
+use control_playground::config::RunConfig;
+use control_playground::experiments::{self, claims, EXPERIMENTS};
+use control_playground::tune::{evaluate, Tuner};
+use serde_json::Value;
+
+/// Every claim's id is unique and names its paper, and its source cites only sections,
+/// figures, tables and equations that the paper has (the anchor list is taken from the
+/// papers' texts, `claims::ANCHORS`).
+#[test]
+fn every_claim_cites_what_its_paper_has() {
+    let mut ids = std::collections::HashSet::new();
+    let mut n = 0;
+    for e in EXPERIMENTS {
+        let paper = claims::paper_number(e.id).expect("experiment ids start with paperN");
+        let anchors = claims::ANCHORS
+            .iter()
+            .find(|(p, _)| *p == paper)
+            .map(|(_, a)| *a)
+            .unwrap();
+        for c in e.claims {
+            n += 1;
+            assert!(ids.insert(c.id), "duplicate claim id {}", c.id);
+            assert!(c.id.starts_with(&format!("paper{paper}.")), "{}", c.id);
+            let cited = claims::cited_anchors(c.source);
+            assert!(!cited.is_empty(), "{}: '{}' cites nothing", c.id, c.source);
+            for a in cited {
+                assert!(
+                    anchors.contains(&a.as_str()),
+                    "{}: paper {paper} has no '{a}'",
+                    c.id
+                );
+            }
+            assert!(
+                !c.statement.is_empty() && !c.paper_text.is_empty(),
+                "{}",
+                c.id
+            );
+            assert!(
+                !c.tolerance.reason.is_empty(),
+                "{}: a tolerance needs its reason",
+                c.id
+            );
+            for v in c.ours.variants() {
+                assert!(
+                    e.variants.iter().any(|x| x.label == v),
+                    "{}: no variant '{v}'",
+                    c.id
+                );
+            }
+            for a in c.sweep {
+                assert!(a.lo < a.hi && !a.why.is_empty(), "{}: {a:?}", c.id);
+            }
+        }
+    }
+    assert!(
+        n >= 40,
+        "papers 4 and 5 register their headline claims ({n})"
+    );
+}
+
+const KEYS: &[&str] = &[
+    "id",
+    "experiment",
+    "source",
+    "statement",
+    "paper_value",
+    "ours",
+    "tolerance",
+    "verdict",
+    "role",
+];
+
+/// Paper 5's experiments (those without a search) and paper 4's single-joint model
+/// comparison: each claim has the keys the issue fixes, a verdict other than `holds` comes
+/// with a recorded reason (none is a `defect`), and the summary counts them.
+#[test]
+fn claims_json_has_its_keys_and_no_failure_is_unexplained() {
+    let mut all = Vec::new();
+    for id in ["paper5-pi-vs-ctc", "paper5-pi-vs-mpc", "paper4-models"] {
+        let e = experiments::find(id).unwrap();
+        let extra = [("sim.timing".to_string(), "iterations".to_string())];
+        let rep = experiments::run_serial(e, &extra).unwrap();
+        let cs = rep["claims"].as_array().unwrap().clone();
+        assert_eq!(cs.len(), e.claims.len());
+        all.extend(cs);
+    }
+    for c in &all {
+        for k in KEYS {
+            assert!(c.get(*k).is_some(), "{}: no '{k}'", c["id"]);
+        }
+        let verdict = c["verdict"].as_str().unwrap();
+        assert!(["holds", "fails", "not-comparable"].contains(&verdict));
+        assert!(["calibration", "prediction"].contains(&c["role"].as_str().unwrap()));
+        if verdict != "holds" {
+            let kind = c["reason_kind"].as_str().unwrap();
+            assert_ne!(kind, "defect", "{}: {}", c["id"], c["reason"]);
+            assert!(!c["reason"].as_str().unwrap().is_empty());
+        } else {
+            assert!(c.get("reason_kind").is_none(), "{c}");
+        }
+        // `ours` is computed: a number, or null with the reason in ours_note.
+        assert!(c["ours"].is_number() || c["ours_note"].is_string(), "{c}");
+    }
+    let s = claims::summary(&all);
+    let n = |k: &str| s[k].as_u64().unwrap() as usize;
+    assert_eq!(n("holds") + n("fails") + n("not_comparable"), all.len());
+    let by_kind: u64 = s["by_reason_kind"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(by_kind as usize, n("fails") + n("not_comparable"));
+    // The calibration targets of papers 4 and 5 are marked as such.
+    assert_eq!(s["calibration_targets"], 7);
+}
+
+/// The value of the parameter `key` (`plant.a`, `sim.control_period`) in a default run of
+/// that plant: what the code stores as the calibrated default.
+fn stored(plant: &str, controller: &str, scenario: &str, key: &str) -> f64 {
+    let r = control_playground::report::run(
+        RunConfig::new(plant, controller, scenario).with("sim.duration", "0.01"),
+    )
+    .unwrap();
+    experiments::param_at(&r.params, &format!("params.{key}"))
+        .unwrap()
+        .unwrap()
+}
+
+/// Run an experiment's calibration search as `experiment run` does and return its optimum.
+fn calibrate(id: &str) -> Vec<(String, String)> {
+    let e = experiments::find(id).unwrap();
+    let req = experiments::tune_requests(e, &[]).unwrap().remove(0);
+    let mut t = Tuner::new(req).unwrap();
+    let obj = t.objective().clone();
+    t.run_with(|cfgs| control_playground::parallel::map(cfgs, 2, |c| evaluate(c, &obj)));
+    t.space().assignments(&t.best().0)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * b.abs()
+}
+
+/// Rerunning paper 5's calibration gives the stored default sample time; it starts from the
+/// plausible 1 ms, so a stored value that is not the search's optimum fails here.
+#[test]
+fn paper5_calibration_reproduces_the_stored_sample_time() {
+    let best = calibrate("paper5-calibrate");
+    assert_eq!(best.len(), 1);
+    assert_eq!(best[0].0, "sim.control_period");
+    let fitted: f64 = best[0].1.parse().unwrap();
+    let stored = stored("direct-drive", "pi-zn", "multi-step", "sim.control_period");
+    assert!(close(fitted, stored), "fitted {fitted}, stored {stored}");
+    assert!(
+        (fitted - 0.001).abs() > 1e-4,
+        "the search moved from the plausible 1 ms"
+    );
+}
+
+/// Rerunning paper 4's calibration (Nelder–Mead over a = b, I, K_d on Table 4.1's 2-state
+/// row) gives the soft joint's stored defaults.
+#[test]
+fn paper4_calibration_reproduces_the_stored_joint() {
+    let best = calibrate("paper4-calibrate");
+    let keys: Vec<&str> = best.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(keys, ["plant.a", "plant.b", "plant.inertia", "plant.k_d"]);
+    for (k, v) in &best {
+        let fitted: f64 = v.parse().unwrap();
+        let stored = stored("soft-joint", "pid", "step", k);
+        assert!(
+            close(fitted, stored),
+            "{k}: fitted {fitted}, stored {stored}"
+        );
+    }
+}
+
+/// `plant.preset=plausible` is exactly the values picked before calibration: the same run,
+/// bit for bit, as those values given one by one; and the preset in force is recorded.
+#[test]
+fn the_plausible_preset_is_the_old_values_and_is_recorded() {
+    let base = RunConfig::new("soft-joint", "mpc-linear", "step").with("sim.duration", "1");
+    let by_preset =
+        control_playground::report::run(base.clone().with("plant.preset", "plausible")).unwrap();
+    let mut by_hand = base.clone();
+    for (k, v) in [
+        ("plant.a", "8"),
+        ("plant.b", "8"),
+        ("plant.inertia", "0.025"),
+        ("plant.k_d", "0.08"),
+    ] {
+        by_hand = by_hand.with(k, v);
+    }
+    let by_hand = control_playground::report::run(by_hand).unwrap();
+    assert_eq!(by_preset.trace.state, by_hand.trace.state);
+    assert_eq!(by_preset.params["plant"]["preset"], "plausible");
+    assert_eq!(by_hand.params["plant"]["preset"], "calibrated");
+    // An override after the preset still wins.
+    let r = control_playground::report::run(
+        base.with("plant.preset", "plausible").with("plant.a", "3"),
+    )
+    .unwrap();
+    assert_eq!(r.params["plant"]["a"], 3.0);
+    assert_eq!(r.params["plant"]["b"], 8.0);
+}
+
+/// The `--set` value of a recorded parameter (vectors comma-separated).
+fn text(v: &Value) -> String {
+    match v {
+        Value::Array(a) => a.iter().map(text).collect::<Vec<_>>().join(","),
+        Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+/// A run whose true plant and model differ (paper 2's parameter variation, paper 3's unknown
+/// tip force) records both, and its recorded plant, model, scenario and simulation settings
+/// fed back through `--set` reproduce it bit for bit.
+#[test]
+fn a_run_is_reproducible_from_its_own_record() {
+    // The deterministic clock: wall-clock solve times differ between any two runs.
+    for base in [
+        RunConfig::new("scara", "ctc-predictive", "line")
+            .with("true.tip_force", "2")
+            .with("sim.timing", "iterations"),
+        RunConfig::new("triple-pendulum", "hinf-smc", "regulate")
+            .with("true.i1", "0.0115")
+            .with("sim.timing", "iterations")
+            .with("sim.duration", "2"),
+        RunConfig::new("soft-joint", "pid", "step")
+            .with("plant.preset", "plausible")
+            .with("model.k_d", "0.1")
+            .with("sim.timing", "iterations")
+            .with("sim.duration", "2"),
+    ] {
+        let first = control_playground::report::run(base.clone()).unwrap();
+        let p = &first.params;
+        assert_ne!(
+            p["plant"], p["model"],
+            "{}: the model's beliefs are recorded",
+            base.plant
+        );
+        let mut again = RunConfig::new(&base.plant, &base.controller, &base.scenario);
+        for (ns, block) in [
+            ("true", "plant"),
+            ("model", "model"),
+            ("scenario", "scenario"),
+            ("sim", "sim"),
+        ] {
+            for (k, v) in p[block].as_object().unwrap() {
+                match (ns, k.as_str()) {
+                    (_, "preset") => again = again.with("plant.preset", &text(v)),
+                    ("sim", "substeps" | "rk4_step") => {}
+                    _ => again = again.with(&format!("{ns}.{k}"), &text(v)),
+                }
+            }
+        }
+        for (k, v) in &base.set {
+            if k.starts_with("controller.") {
+                again = again.with(k, v);
+            }
+        }
+        let second = control_playground::report::run(again).unwrap();
+        assert_eq!(first.to_json(), second.to_json(), "{}", base.plant);
+    }
+}
