@@ -4,6 +4,7 @@
 // paper's comparison: its variants overlaid, the summary beside the paper's numbers) and
 // tuning (PSO or Nelder–Mead over a pool of workers).
 import init, { catalog, validate, experiments, experiment_jobs, experiment_tuning, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
+import { renderClaims, claimsLine, computeReport, computeSweep, drawSweep, claimsByPaper } from './claims.js';
 import { drawRobot } from './robot.js';
 import { Form } from './form.js';
 import { Pool } from './pool.js';
@@ -48,7 +49,7 @@ if (experimentId !== null && !byId(EXPS, experimentId)) {
   app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
   experimentId = null;
 }
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock', 'debug_export_by_message']);
+const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'claims', 'sweep', 'grid', 'paper', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock', 'debug_export_by_message']);
 // Test hook (end-to-end tests only): the next single run panics inside wasm at this control
 // step, so that the crash report and the recovery can be checked.
 let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
@@ -436,7 +437,116 @@ function busyUi(state) {
   $('progress-fill').style.width = '0%';
 }
 
+// ---------- claims: the scoreboard (?claims=1) and a claim's sweep (?sweep=ID) ----------
+const boardMode = query.get('claims') === '1';
+// `paper=N` limits the scoreboard to one paper (a course page embeds one paper's claims).
+const boardPaper = query.has('paper') ? Number(query.get('paper')) : null;
+if (boardMode && boardPaper !== null && !(Number.isInteger(boardPaper) && boardPaper >= 1 && boardPaper <= 5)) {
+  app.urlErrors.push({ field: 'paper', message: `expected a paper from 1 to 5, got '${query.get('paper')}'` });
+}
+const onBoard = (p) => boardPaper === null || p === boardPaper;
+const sweepId = query.get('sweep');
+const sweepGrid = query.has('grid') ? Number(query.get('grid')) : 9;
+if (sweepId !== null && !(Number.isInteger(sweepGrid) && sweepGrid >= 2 && sweepGrid <= 41)) {
+  app.urlErrors.push({ field: 'grid', message: `expected an integer from 2 to 41, got '${query.get('grid')}'` });
+}
+let boardStop = false;
+const boardDone = new Map(); // claim id → evaluated claim
+function showBoard() {
+  const box = $('board-papers');
+  box.replaceChildren();
+  const all = [];
+  for (const [p, list] of claimsByPaper(EXPS)) {
+    if (!onBoard(p)) continue;
+    const sec = Object.assign(document.createElement('section'), { className: 'board-paper' });
+    sec.dataset.paper = String(p);
+    const paperName = (EXPS.find((e) => e.id.startsWith(`paper${p}-`)) || {}).paper || `Paper ${p}`;
+    sec.append(Object.assign(document.createElement('h3'), { textContent: paperName }));
+    const rows = list.map(({ claim }) => boardDone.get(claim.id) || { ...claim, verdict: 'pending', ours: null, reason: null });
+    all.push(...rows);
+    if (!rows.length) {
+      sec.append(Object.assign(document.createElement('p'), { className: 'hint', textContent: 'No claims of this paper are registered yet.' }));
+    } else {
+      const done = rows.filter((r) => r.verdict !== 'pending');
+      sec.append(Object.assign(document.createElement('p'), { className: 'hint', textContent: done.length ? claimsLine(done) + (done.length < rows.length ? ` (${rows.length - done.length} not computed yet)` : '') : `${rows.length} claims, not computed yet` }));
+      const wrap = Object.assign(document.createElement('div'), { className: 'scroll' });
+      const t = Object.assign(document.createElement('table'), { className: 'claims' });
+      renderClaims(t, rows);
+      wrap.append(t);
+      sec.append(wrap);
+    }
+    box.append(sec);
+  }
+  const done = all.filter((r) => r.verdict !== 'pending');
+  $('board-line').textContent = done.length ? `All papers: ${claimsLine(done)}` : `${all.length} claims registered`;
+}
+async function runBoard() {
+  busyUi('claims');
+  boardStop = false;
+  pool.resize(POOL_SIZE);
+  const t0 = performance.now();
+  const withClaims = EXPS.filter((e) => (e.claims || []).length && onBoard(Number((/^paper(\d)/.exec(e.id) || [])[1])));
+  for (const [i, e] of withClaims.entries()) {
+    let rep;
+    try {
+      rep = await computeReport(pool, e.id, [], () => boardStop, (what) => {
+        $('status').textContent = `Computing ${e.id} (${i + 1} of ${withClaims.length}): ${what} on ${POOL_SIZE} workers…`;
+      });
+    } catch (err) { showError(errorOf(err)); setIdle(); return; }
+    if (!rep) { $('status').textContent = `Stopped after ${i} of ${withClaims.length} experiments`; app.state = 'stopped'; setIdle(true); return; }
+    for (const c of rep.claims) boardDone.set(c.id, c);
+    $('progress-fill').style.width = `${((100 * (i + 1)) / withClaims.length).toFixed(1)}%`;
+    showBoard();
+  }
+  app.claims = [...boardDone.values()];
+  $('status').textContent = `Finished: ${withClaims.length} experiments in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+  app.state = 'done';
+  setIdle(true);
+}
+async function runSweepView() {
+  busyUi('sweep');
+  boardStop = false;
+  pool.resize(POOL_SIZE);
+  const t0 = performance.now();
+  let g;
+  try {
+    g = await computeSweep(pool, sweepId, sweepGrid, [], () => boardStop, (done, total) => {
+      $('status').textContent = `Sweeping: ${done} of ${total} cells on ${POOL_SIZE} workers…`;
+      $('progress-fill').style.width = `${((100 * done) / total).toFixed(1)}%`;
+    });
+  } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  if (!g) { $('status').textContent = 'Stopped: the sweep is incomplete'; app.state = 'stopped'; setIdle(true); return; }
+  app.sweep = g;
+  sizeCanvas($('chart-sweep'));
+  drawSweep('chart-sweep', g);
+  const errs = $('sweep-errors');
+  errs.replaceChildren(...g.errors.map((e) => Object.assign(document.createElement('li'), { textContent: `${e.set.map(([k, v]) => `${k}=${v}`).join(', ')}: ${e.error}` })));
+  const n = g.holds.flat().filter(Boolean).length;
+  $('status').textContent = `Finished: holds in ${n} of ${g.holds.flat().length} cells (${((performance.now() - t0) / 1000).toFixed(1)} s)`;
+  app.state = 'done';
+  setIdle(true);
+}
+function showClaimsMode() {
+  if (!boardMode && sweepId === null) return;
+  document.body.classList.add('claims-mode');
+  for (const id of ['controls', 'legend']) $(id).hidden = true;
+  document.querySelector('.stage').hidden = true;
+  if (boardMode) { $('claims-board').hidden = false; showBoard(); return; }
+  $('sweep-view').hidden = false;
+  const hit = EXPS.flatMap((e) => (e.claims || []).map((c) => [e, c])).find(([, c]) => c.id === sweepId);
+  if (!hit) { app.urlErrors.push({ field: 'sweep', message: `unknown claim '${sweepId}'` }); return; }
+  const [e, c] = hit;
+  $('sweep-title').textContent = `Sweep of ${c.id}`;
+  $('sweep-statement').textContent = `${c.source}: ${c.statement} — paper: ${c.paper_text}`;
+  $('sweep-axes').textContent = c.sweep.length ? c.sweep.map((a) => `${a.key} from ${a.lo} to ${a.hi}${a.log ? ' (log)' : ''}: ${a.why}`).join(' · ') : 'This claim declares no parameters to sweep.';
+  if (!c.sweep.length) app.urlErrors.push({ field: 'sweep', message: `'${c.id}' declares no unstated parameters to sweep` });
+  $('sweep-experiment').href = `${location.pathname}?experiment=${e.id}`;
+}
+$('sweep-json').addEventListener('click', () => app.sweep && download(`${app.sweep.claim}.sweep.json`, JSON.stringify(app.sweep), 'application/json'));
+
 function run() {
+  if (sweepId !== null) { runSweepView(); return; }
+  if (boardMode) { runBoard(); return; }
   if (experimentId) { runExperiment(); return; }
   showError(null);
   const bad = form.firstInvalid();
@@ -467,6 +577,7 @@ function run() {
 }
 
 function stop() {
+  if (app.state === 'claims' || app.state === 'sweep') { boardStop = true; pool.stopNow(); return; }
   $('status').textContent = 'Stopping…';
   if (app.state === 'tuning') { stopTune(); return; }
   // A run or an experiment's variants are stopped once no worker simulates any more (each
@@ -752,6 +863,8 @@ async function searchOnPool(tuner, objective, stopped, onTold) {
 }
 
 let expStop = false;
+// Each running search's fraction done (they run side by side: the bar shows their mean).
+const searchDone = [];
 
 // One of an experiment's searches (paper 2's PSO over η, paper 4's Nelder–Mead over W on each
 // disturbed model): run on the pool, its convergence chart streamed into its own section.
@@ -789,7 +902,8 @@ async function runExperimentSearch(e, i, treq) {
       conv.draw(rep.history, total);
       const last = rep.history[rep.history.length - 1];
       status.textContent = `${t.method.toUpperCase()} iteration ${last.iteration} of ${total}${of} · ${rep.evaluations} runs in ${((now - t0) / 1000).toFixed(1)} s on ${pool.size} worker${pool.size > 1 ? 's' : ''} · best cost ${num(last.best_cost, 6)} at ${Object.entries(last.best_params).map(([k, v]) => `${k} = ${num(v, 5)}`).join(', ')}`;
-      $('progress-fill').style.width = `${Math.min(100, (100 * (i + last.iteration / total)) / e.tuning.length).toFixed(1)}%`;
+      searchDone[i] = Math.min(1, last.iteration / total);
+      $('progress-fill').style.width = `${((100 * searchDone.reduce((a, b) => a + (b || 0), 0)) / e.tuning.length).toFixed(1)}%`;
     }
   });
   if (expStop) return null;
@@ -804,6 +918,7 @@ async function runExperimentSearch(e, i, treq) {
 
 async function runExperiment() {
   const e = byId(EXPS, experimentId);
+  const started = performance.now(); // the experiment's whole time: its searches and its runs
   const { set, errors } = expOverrides();
   if (errors.length) { showError(errors[0]); return; }
   let jobs, treqs = [];
@@ -827,11 +942,13 @@ async function runExperiment() {
   if (treqs.length) {
     tuned = []; tuning = [];
     app.expPhase = 'search';
-    for (const [i, treq] of treqs.entries()) {
-      $('status').textContent = `Searching (${e.tuning[i].method}${treqs.length > 1 ? `, ${i + 1} of ${treqs.length}` : ''}) on ${POOL_SIZE} workers…`;
-      let rep;
-      try { rep = await runExperimentSearch(e, i, treq); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
-      if (!rep) { app.expPhase = null; $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
+    // The searches run side by side on the pool (each alone would keep one worker busy: a
+    // Nelder–Mead step is one candidate or two); each ends as it would alone.
+    $('status').textContent = `Searching (${e.tuning.map((t) => t.method).join(', ')}${treqs.length > 1 ? `, ${treqs.length} side by side` : ''}) on ${POOL_SIZE} workers…`;
+    let reps;
+    try { reps = await Promise.all(treqs.map((treq, i) => runExperimentSearch(e, i, treq))); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
+    if (reps.some((rep) => !rep)) { app.expPhase = null; $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
+    for (const rep of reps) {
       tuned.push(rep.best.set);
       tuning.push(rep);
     }
@@ -900,7 +1017,9 @@ async function runExperiment() {
   renderSummary(report);
   renderZn(report.variants.map((v) => v.params));
   const stopped = done.some((m) => m.stopped);
-  $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished ${jobs.length} runs in ${wall.toFixed(1)} s`;
+  app.experimentTotal = (performance.now() - started) / 1000;
+  const searched = treqs.length ? ` (${treqs.length > 1 ? `${treqs.length} searches` : 'a search'}, then ${jobs.length} runs)` : ` (${jobs.length} runs)`;
+  $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished in ${app.experimentTotal.toFixed(1)} s${searched}`;
   $('exp-share').href = linkFor({ autorun: '1' });
   app.state = stopped ? 'stopped' : 'done';
   charts.draw(true);
@@ -950,6 +1069,12 @@ function renderSummary(rep) {
     notes.append(Object.assign(document.createElement('li'), { textContent: `Paper (${p.source}), ${p.variant}, ${cols.find((c) => c.key === p.column).label}: ${p.text || p.value} — ${p.note}` }));
   }
   for (const n of rep.summary.notes) notes.append(Object.assign(document.createElement('li'), { textContent: `${n.variant}, ${n.column}: ${n.note}` }));
+  const claims = rep.claims || [];
+  $('exp-claims-panel').hidden = !claims.length;
+  if (claims.length) {
+    renderClaims($('exp-claims'), claims);
+    $('exp-claims-line').textContent = claimsLine(claims);
+  }
   const box = $('exp-bars');
   box.replaceChildren();
   for (const b of rep.bars) {
@@ -1166,6 +1291,7 @@ $('exp-set').addEventListener('input', updateUrl);
 buildForm();
 if (experimentId) urlOverrides = new Map();
 showExperimentCard();
+showClaimsMode();
 sizeCharts();
 if (query.get('tune') === '1') {
   $('tune-panel').open = true;
