@@ -275,9 +275,10 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#dl-json')]);
   const got = JSON.parse(readFileSync(await dl.path(), 'utf8'));
   const want = cli(cfg);
-  // Everything but the wall-clock solve times (which differ between any two runs).
-  const noClock = (v) => JSON.parse(JSON.stringify(v, (k, x) => (['solve_time_us', 'solve_time'].includes(k) ? undefined : x)));
-  assert.deepEqual(noClock(got), noClock(want));
+  // Everything but the wall-clock solve times (which differ between any two runs), through
+  // the library's own helper (report::without_wall_clock, the page's module exports it).
+  const noClock = (v) => page.evaluate(async (text) => JSON.parse((await import('./pkg/control_playground.js')).without_wall_clock(text)), JSON.stringify(v));
+  assert.deepEqual(await noClock(got), await noClock(want));
   const jsonExport = await page.evaluate(() => __app.exported);
   assert.ok(jsonExport.parts > 20 && jsonExport.file, `the JSON was written in parts to a file: ${JSON.stringify(jsonExport)}`);
   const [dl2] = await Promise.all([page.waitForEvent('download'), page.click('#dl-csv')]);

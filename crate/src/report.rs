@@ -192,6 +192,47 @@ impl RunResult {
     }
 }
 
+/// A run's or an experiment report's JSON without its wall-clock figures, which differ
+/// between any two runs of one configuration (unless `sim.timing=iterations`): every
+/// `solve_time_us` series and `solve_time` statistics block, and the solve-time columns of a
+/// summary (their row cells blanked, their entries in each variant's `values` removed). What
+/// is left is deterministic: the tests compare it across runs, thread counts and targets.
+pub fn without_wall_clock(mut v: Value) -> Value {
+    let mut solve_columns: Vec<String> = Vec::new();
+    if let Some(cols) = v["summary"]["columns"].as_array().cloned() {
+        let idx: Vec<usize> = (0..cols.len())
+            .filter(|&i| cols[i]["key"].as_str().unwrap_or("").starts_with("solve"))
+            .collect();
+        solve_columns = idx
+            .iter()
+            .filter_map(|&i| cols[i]["key"].as_str().map(str::to_string))
+            .collect();
+        for row in v["summary"]["rows"].as_array_mut().into_iter().flatten() {
+            for &i in &idx {
+                row[i] = Value::Null;
+            }
+        }
+    }
+    fn strip(v: &mut Value, columns: &[String]) {
+        match v {
+            Value::Object(o) => {
+                o.remove("solve_time");
+                o.remove("solve_time_us");
+                if let Some(Value::Object(values)) = o.get_mut("values") {
+                    for c in columns {
+                        values.remove(c);
+                    }
+                }
+                o.values_mut().for_each(|x| strip(x, columns));
+            }
+            Value::Array(a) => a.iter_mut().for_each(|x| strip(x, columns)),
+            _ => {}
+        }
+    }
+    strip(&mut v, &solve_columns);
+    v
+}
+
 /// Build, run to the end and collect.
 pub fn run(config: RunConfig) -> Result<RunResult, crate::params::ConfigError> {
     let mut sim = config.build()?;

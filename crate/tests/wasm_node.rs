@@ -33,20 +33,18 @@ fn field(e: &JsValue) -> String {
 }
 
 /// Every number of a run but the wall-clock solve times (which differ between any two runs).
-fn without_solve_times(mut v: serde_json::Value) -> serde_json::Value {
-    let o = v.as_object_mut().unwrap();
-    o.remove("solve_time_us");
-    if let Some(m) = o.get_mut("metrics").and_then(|m| m.as_object_mut()) {
-        m.remove("solve_time");
-    }
-    v
+fn without_solve_times(v: serde_json::Value) -> serde_json::Value {
+    control_playground::report::without_wall_clock(v)
 }
 
 #[wasm_bindgen_test]
 fn runs_and_matches_the_native_build_bit_for_bit() {
     // The native CLI's output for this run, written by crate/tests/native/cli.rs
     // (`native_reference_run_for_the_wasm_comparison`), which `cargo xtask test` runs first.
-    let path = concat!(env!("CARGO_TARGET_TMPDIR"), "/../../tmp/native-pendulum-lqr.json");
+    let path = concat!(
+        env!("CARGO_TARGET_TMPDIR"),
+        "/../../tmp/native-pendulum-lqr.json"
+    );
     let native = read_file_sync(path, "utf8").unwrap_or_else(|_| {
         panic!("{path} is missing: run the native tests first (cargo xtask test does)")
     });
@@ -132,23 +130,34 @@ fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
     assert!(list.length() >= 2);
     // Jobs of a real experiment; an override a variant lacks names the variant.
     let set = serde_wasm_bindgen::to_value(&vec![("sim.duration", "1")]).unwrap();
-    let jobs = js_sys::Array::from(&experiment_jobs("paper5-pi-vs-ctc", set, JsValue::NULL).unwrap());
+    let jobs =
+        js_sys::Array::from(&experiment_jobs("paper5-pi-vs-ctc", set, JsValue::NULL).unwrap());
     assert_eq!(jobs.length(), 3);
     let bad = serde_wasm_bindgen::to_value(&vec![("controller.q", "1")]).unwrap();
-    let e = experiment_jobs("paper5-pi-vs-ctc", bad, JsValue::NULL).err().unwrap();
+    let e = experiment_jobs("paper5-pi-vs-ctc", bad, JsValue::NULL)
+        .err()
+        .unwrap();
     assert_eq!(field(&e), "controller.q");
     assert!(js_field(&e, "message")
         .as_string()
         .unwrap()
         .contains("variant '"));
     assert_eq!(
-        field(&experiment_jobs("nope", JsValue::NULL, JsValue::NULL).err().unwrap()),
+        field(
+            &experiment_jobs("nope", JsValue::NULL, JsValue::NULL)
+                .err()
+                .unwrap()
+        ),
         "experiment"
     );
     // paper2-pso searches first: its request builds a WebTuner whose first batch is Table 2's
     // 10 agents; its optimum goes only to the tuned variant's job.
     use control_playground::web::experiments::experiment_tuning;
-    assert_eq!(js_sys::Array::from(&experiment_tuning("paper5-pi-vs-ctc", JsValue::NULL).unwrap()).length(), 0);
+    assert_eq!(
+        js_sys::Array::from(&experiment_tuning("paper5-pi-vs-ctc", JsValue::NULL).unwrap())
+            .length(),
+        0
+    );
     let reqs = js_sys::Array::from(&experiment_tuning("paper2-pso", JsValue::NULL).unwrap());
     assert_eq!(reqs.length(), 1);
     let mut t = WebTuner::new(reqs.get(0)).unwrap();
@@ -161,7 +170,14 @@ fn experiments_and_tuning_cross_the_boundary_with_named_errors() {
     let mut t4 = WebTuner::new(reqs.get(1)).unwrap();
     assert_eq!(js_sys::Array::from(&t4.ask().unwrap()).length(), 4);
     let flat = serde_wasm_bindgen::to_value(&vec![("controller.q", "1")]).unwrap();
-    assert_eq!(field(&experiment_jobs("paper4-tuning", JsValue::NULL, flat).err().unwrap()), "tuned");
+    assert_eq!(
+        field(
+            &experiment_jobs("paper4-tuning", JsValue::NULL, flat)
+                .err()
+                .unwrap()
+        ),
+        "tuned"
+    );
     let tuned = serde_wasm_bindgen::to_value(&vec![vec![("controller.eta", "150,300")]]).unwrap();
     let jobs = js_sys::Array::from(&experiment_jobs("paper2-pso", JsValue::NULL, tuned).unwrap());
     let set_of = |i: u32| {
@@ -295,7 +311,11 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
             let json = match run_to_end(js) {
                 Ok(j) => j,
                 Err(e) => {
-                    failures.push(format!("case {}: validated but run_to_end failed: {}", case.index, field(&e)));
+                    failures.push(format!(
+                        "case {}: validated but run_to_end failed: {}",
+                        case.index,
+                        field(&e)
+                    ));
                     return;
                 }
             };
@@ -305,9 +325,14 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
             diverged += div as usize;
             // Nulls are how JSON writes NaN/inf; a finished (not diverged) run has none in its
             // trajectory or metrics (`mean_step`/`tip` are optional by design).
-            let text = json.replace("\"mean_step\":null", "").replace("\"tip\":null", "");
+            let text = json
+                .replace("\"mean_step\":null", "")
+                .replace("\"tip\":null", "");
             if !div && text.contains("null") {
-                failures.push(format!("case {}: null in a run that did not diverge", case.index));
+                failures.push(format!(
+                    "case {}: null in a run that did not diverge",
+                    case.index
+                ));
             }
         };
         one();
@@ -346,5 +371,10 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
         &figures.to_string(),
     )
     .expect("the figures are written");
-    assert!(failures.is_empty(), "{} failures, first: {:?}", failures.len(), &failures[..failures.len().min(10)]);
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:?}",
+        failures.len(),
+        &failures[..failures.len().min(10)]
+    );
 }

@@ -92,6 +92,15 @@ pub fn validate(config: JsValue) -> JsValue {
     }
 }
 
+/// A run's or a report's JSON text without its wall-clock figures
+/// ([`crate::report::without_wall_clock`]), as JSON text: what the tests compare.
+#[wasm_bindgen]
+pub fn without_wall_clock(json: &str) -> Result<String, JsValue> {
+    let v: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| plain_err("json", format!("not JSON: {e}")))?;
+    Ok(crate::report::without_wall_clock(v).to_string())
+}
+
 /// Build, run to the end and return the CLI's JSON (for tests and exact comparisons).
 #[wasm_bindgen]
 pub fn run_to_end(config: JsValue) -> Result<String, JsValue> {

@@ -398,34 +398,8 @@ fn export_qp_prints_the_step_k_problem_and_its_solution() {
 }
 
 /// A report with every wall-clock solve-time figure removed (they differ run to run).
-fn without_solve_times(mut v: serde_json::Value) -> serde_json::Value {
-    // Summary rows are arrays: blank the cells of solve-time columns.
-    if let Some(cols) = v["summary"]["columns"].as_array().cloned() {
-        let solve: Vec<usize> = (0..cols.len())
-            .filter(|&i| cols[i]["key"].as_str().unwrap_or("").starts_with("solve"))
-            .collect();
-        for row in v["summary"]["rows"].as_array_mut().into_iter().flatten() {
-            for &i in &solve {
-                row[i] = serde_json::Value::Null;
-            }
-        }
-    }
-    fn strip(v: &mut serde_json::Value) {
-        match v {
-            serde_json::Value::Object(o) => {
-                o.remove("solve_time");
-                o.remove("solve_time_us");
-                for key in ["solve_p99", "solve_max"] {
-                    o.remove(key);
-                }
-                o.values_mut().for_each(strip);
-            }
-            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    strip(&mut v);
-    v
+fn without_solve_times(v: serde_json::Value) -> serde_json::Value {
+    control_playground::report::without_wall_clock(v)
 }
 
 /// Equal JSON, or a panic naming the first path where they differ (not both documents).
@@ -982,8 +956,14 @@ fn every_readme_command_and_link_works_as_written() {
             );
         } else if args.contains(&"table") {
             // One line per claim, marked, then the count.
-            let marked = out.lines().filter(|l| l.starts_with(['✔', '✘', '–'])).count();
-            assert!(marked > 0 && out.lines().last().is_some_and(|l| l.contains(" claims: ")), "`{line}`: not a claims table");
+            let marked = out
+                .lines()
+                .filter(|l| l.starts_with(['✔', '✘', '–']))
+                .count();
+            assert!(
+                marked > 0 && out.lines().last().is_some_and(|l| l.contains(" claims: ")),
+                "`{line}`: not a claims table"
+            );
         } else {
             let v: serde_json::Value =
                 serde_json::from_str(&out).unwrap_or_else(|e| panic!("`{line}`: not JSON ({e})"));
