@@ -20,9 +20,9 @@ use crate::params::{ParamKind, ParamSpec, Params};
 use crate::plant::PLANTS;
 use crate::sim::scenario::SCENARIOS;
 use crate::sim::SimSettings;
-use rand::rngs::StdRng;
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 
 /// One generated configuration.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -134,11 +134,11 @@ impl Case {
 
 /// `count` cases from `seed`, deterministic on every target.
 pub fn cases(seed: u64, count: usize) -> Vec<Case> {
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = ChaCha12Rng::seed_from_u64(seed);
     (0..count).map(|i| case(&mut rng, i)).collect()
 }
 
-fn case(rng: &mut StdRng, index: usize) -> Case {
+fn case(rng: &mut ChaCha12Rng, index: usize) -> Case {
     let plant = PLANTS.choose(rng).expect("plants");
     let info = (plant.build)(&[]).expect("default plant").info().clone();
     let supported: Vec<_> = CONTROLLERS
@@ -200,7 +200,7 @@ fn short(x: f64) -> String {
 }
 
 /// A uniformly random real in [lo, hi]: log-uniform when the range spans decades above 0.
-fn real(rng: &mut StdRng, lo: f64, hi: f64) -> f64 {
+fn real(rng: &mut ChaCha12Rng, lo: f64, hi: f64) -> f64 {
     if lo > 0.0 && hi / lo > 100.0 {
         // libm (crate::math), so a case is the same on every target.
         crate::math::exp(rng.random_range(crate::math::ln(lo)..=crate::math::ln(hi))).clamp(lo, hi)
@@ -216,7 +216,7 @@ fn real(rng: &mut StdRng, lo: f64, hi: f64) -> f64 {
     }
 }
 
-fn in_range(rng: &mut StdRng, spec: &ParamSpec) -> String {
+fn in_range(rng: &mut ChaCha12Rng, spec: &ParamSpec) -> String {
     match &spec.kind {
         ParamKind::Real { min, max } => real(rng, *min, *max).to_string(),
         ParamKind::Integer { min, max } => {
@@ -267,8 +267,12 @@ const BAD_VALUES: &[&str] = &[
 ];
 
 /// Apply one mutation; returns what it did.
-fn mutate(rng: &mut StdRng, cfg: &mut RunConfig, pools: &[(&str, Vec<ParamSpec>); 5]) -> String {
-    let pick_key = |rng: &mut StdRng| -> (String, Option<ParamSpec>) {
+fn mutate(
+    rng: &mut ChaCha12Rng,
+    cfg: &mut RunConfig,
+    pools: &[(&str, Vec<ParamSpec>); 5],
+) -> String {
+    let pick_key = |rng: &mut ChaCha12Rng| -> (String, Option<ParamSpec>) {
         let all_sim = SimSettings::specs();
         let (ns, specs) = if rng.random_bool(0.2) {
             ("sim", &all_sim)
@@ -448,7 +452,7 @@ mod tests {
 
     #[test]
     fn in_range_values_parse_and_lie_in_their_range() {
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
         for spec in (crate::control::entry("mpc-linear").unwrap().specs)() {
             for _ in 0..50 {
                 let v = in_range(&mut rng, &spec);

@@ -599,7 +599,7 @@ mod tests {
     #[test]
     fn solve_time_quantiles_are_the_sorted_readings_at_their_rank() {
         use rand::{Rng, SeedableRng};
-        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut rng = rand_chacha::ChaCha12Rng::seed_from_u64(7);
         for n in [1usize, 2, 3, 100, 1001] {
             let mut tr = Trace::default();
             for _ in 0..n {

@@ -913,8 +913,9 @@ mod tests {
     /// directional path.
     #[test]
     fn one_jet2_pass_gives_the_directional_passes_torque_derivatives() {
-        use rand::{rngs::StdRng, Rng, SeedableRng};
-        let mut rng = StdRng::seed_from_u64(5);
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha12Rng;
+        let mut rng = ChaCha12Rng::seed_from_u64(5);
         let soft = {
             let model = crate::plant::build("soft-joint", &[]).unwrap();
             let info = model.info().clone();

@@ -39,7 +39,8 @@ use super::mlp::{Adam, Mlp};
 use super::Rig;
 use crate::math::Scalar;
 use num_dual::Dual64;
-use rand::{rngs::StdRng, seq::SliceRandom, Rng, SeedableRng};
+use rand::{seq::SliceRandom, Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 use serde::{Deserialize, Serialize};
 
 /// Bench samples per network step (300 Hz → 30 Hz, see the module docs).
@@ -58,7 +59,7 @@ pub struct Dataset {
 /// (3.21)–(3.22). `seed` draws the steps (the rig's own seed draws its sensor noise).
 pub fn collect(rig: &mut Rig, secs: f64, seed: u64) -> Dataset {
     let (lo, hi) = rig.limits();
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = ChaCha12Rng::seed_from_u64(seed);
     let period = rig.h * BLOCK as f64;
     let blocks = (secs / period).round() as usize;
     // Blocks left on each bladder's current level.
@@ -309,7 +310,7 @@ pub struct Trainer {
     y: Vec<f64>,
     train: Vec<usize>,
     val: Vec<usize>,
-    rng: StdRng,
+    rng: ChaCha12Rng,
     s: TrainSettings,
     pub curve: Vec<EpochLoss>,
     /// Within the current epoch: the next mini-batch's start in `train` (0: not begun), the
@@ -335,7 +336,7 @@ impl Trainer {
         {
             return Err("the bench data is not finite (the joint's simulation diverged)".into());
         }
-        let mut rng = StdRng::seed_from_u64(s.seed);
+        let mut rng = ChaCha12Rng::seed_from_u64(s.seed);
         let mut idx: Vec<usize> = (0..n).collect();
         idx.shuffle(&mut rng);
         let nv = n / 11;

@@ -9,7 +9,8 @@
 //! layer, each layer's weights row-major (out × in) followed by its biases.
 
 use crate::math::Scalar;
-use rand::{rngs::StdRng, Rng, SeedableRng};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 use serde::{Deserialize, Serialize};
 
 /// The network: layer sizes (inputs first, one output last) and its parameters.
@@ -28,7 +29,7 @@ impl Mlp {
     /// Xavier-uniform weights U(±√(6/(n_in + n_out))) and zero biases, from `seed`.
     pub fn new(sizes: &[usize], seed: u64) -> Self {
         assert!(sizes.len() >= 2 && sizes.iter().all(|&n| n > 0));
-        let mut rng = StdRng::seed_from_u64(seed);
+        let mut rng = ChaCha12Rng::seed_from_u64(seed);
         let mut params = Vec::new();
         for w in sizes.windows(2) {
             let (n_in, n_out) = (w[0], w[1]);

@@ -31,7 +31,8 @@ pub mod torque;
 use crate::params::ConfigError;
 use crate::plant::Plant;
 use crate::sim::integrate::Rk4;
-use rand::{rngs::StdRng, SeedableRng};
+use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
 
 /// Measurement noise of the bench sensors (standard deviations).
 #[derive(Clone, Copy, Debug)]
@@ -132,7 +133,7 @@ pub struct Rig<'a> {
     pub h: f64,
     t: f64,
     noise: Noise,
-    rng: StdRng,
+    rng: ChaCha12Rng,
     /// The states held while the link is clamped (load-cell rig): (index, value) — the
     /// link's angle and rate, and on a multi-joint plant every other joint's too.
     clamp: Vec<(usize, f64)>,
@@ -163,7 +164,7 @@ impl<'a> Rig<'a> {
             h,
             t: 0.0,
             noise,
-            rng: StdRng::seed_from_u64(seed),
+            rng: ChaCha12Rng::seed_from_u64(seed),
             clamp: Vec::new(),
             pressure_lag: DESIGN_LAG,
         })

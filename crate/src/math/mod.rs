@@ -330,8 +330,9 @@ mod tests {
     /// models' own `sin` and `cos` give, or a Jet's value would leave the f64 model's.
     #[test]
     fn sincos_is_sin_and_cos_bit_for_bit() {
-        use rand::{rngs::StdRng, Rng, SeedableRng};
-        let mut rng = StdRng::seed_from_u64(2);
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha12Rng;
+        let mut rng = ChaCha12Rng::seed_from_u64(2);
         let special = [
             0.0,
             -0.0,

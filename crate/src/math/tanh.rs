@@ -182,8 +182,9 @@ mod tests {
     /// ±1 beyond 20, ±0 and NaN kept.
     #[test]
     fn tanh_agrees_with_libm_and_is_odd_and_monotone() {
-        use rand::{rngs::StdRng, Rng, SeedableRng};
-        let mut rng = StdRng::seed_from_u64(4);
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha12Rng;
+        let mut rng = ChaCha12Rng::seed_from_u64(4);
         let mut worst: f64 = 0.0;
         for k in 0..200_000 {
             let x = match k % 4 {

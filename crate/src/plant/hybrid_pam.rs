@@ -335,8 +335,9 @@ mod tests {
     /// γ5 ≠ γ2 too, and every direction seeded.
     #[test]
     fn the_hand_differentiated_jet_model_is_the_generic_one() {
-        use rand::{rngs::StdRng, Rng, SeedableRng};
-        let mut rng = StdRng::seed_from_u64(9);
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha12Rng;
+        let mut rng = ChaCha12Rng::seed_from_u64(9);
         let mut other = HybridPamParams::default();
         other.gamma5 = 60.0;
         other.kappa0 = 0.05;

@@ -25,7 +25,8 @@ use super::settings::{NoiseKind, SimSettings, Timing};
 use super::trace::Trace;
 use crate::control::{Controller, Measurement};
 use crate::plant::Plant;
-use rand::{rngs::StdRng, Rng, SeedableRng};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 
 /// A solve this many times slower per unit of work than the recent median is a pause.
 pub const PAUSE_FACTOR: f64 = 20.0;
@@ -175,7 +176,7 @@ pub struct Simulation {
     controller: Box<dyn Controller>,
     scenario: Box<dyn Scenario>,
     s: SimSettings,
-    rng: StdRng,
+    rng: ChaCha12Rng,
     rk: Rk4,
     x: Vec<f64>,
     /// Command in effect.
@@ -225,7 +226,7 @@ impl Simulation {
         let n_steps = s.steps();
         let ns = controller.signal_names().len();
         Self {
-            rng: StdRng::seed_from_u64(s.seed),
+            rng: ChaCha12Rng::seed_from_u64(s.seed),
             rk: Rk4::new(info.nx()),
             // Reserved at the first step (Trace::reserve), not here: a configuration built
             // only to be validated (the page checks every edit so) would hold an hour's record.
@@ -710,8 +711,8 @@ mod calibration_tests {
     fn a_coarse_clock_s_readings_bring_the_model_to_the_solves_true_level() {
         use rand::{Rng, SeedableRng};
         let (tick, true_us, model_us) = (100.0, 3.0, 10.0);
-        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-        let read = |rng: &mut rand::rngs::StdRng| {
+        let mut rng = rand_chacha::ChaCha12Rng::seed_from_u64(3);
+        let read = |rng: &mut rand_chacha::ChaCha12Rng| {
             let start: f64 = rng.random_range(0.0..tick);
             ((start + true_us) / tick).floor() * tick
         };

@@ -381,7 +381,8 @@ pub(crate) fn chol_solve(l: &[f64], m: usize, b: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha12Rng;
 
     /// Exhaustive reference: for each assignment of every variable to {lo, free, hi}, solve
     /// the equality-fixed problem and keep the best feasible point.
@@ -429,7 +430,7 @@ mod tests {
         best
     }
 
-    fn random_problem(rng: &mut StdRng, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    fn random_problem(rng: &mut ChaCha12Rng, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
         let a = nalgebra::DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
         let h = &a * a.transpose() + nalgebra::DMatrix::identity(n, n) * 0.05;
         let g: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
@@ -440,7 +441,7 @@ mod tests {
 
     #[test]
     fn matches_exhaustive_active_set_search_and_satisfies_kkt() {
-        let mut rng = StdRng::seed_from_u64(7);
+        let mut rng = ChaCha12Rng::seed_from_u64(7);
         let mut qp = BoxQp::default();
         // Clamped variables seen at n ≤ 2 (solved on the boundary directly) and n > 2
         // (projected Newton), and all-free solutions.

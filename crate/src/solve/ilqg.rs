@@ -709,7 +709,8 @@ impl Ilqg {
 mod tests {
     use super::*;
     use crate::solve::lq;
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha12Rng;
 
     /// A time-varying linear–quadratic problem, with the same data for [`lq::solve`].
     struct Lq {
@@ -785,7 +786,7 @@ mod tests {
         }
     }
 
-    fn random_lq(rng: &mut StdRng, nx: usize, nu: usize, n: usize, bound: f64) -> Lq {
+    fn random_lq(rng: &mut ChaCha12Rng, nx: usize, nu: usize, n: usize, bound: f64) -> Lq {
         let mut m = |r, c, s: f64| DMatrix::from_fn(r, c, |_, _| rng.random_range(-s..s));
         let stages = (0..n - 1)
             .map(|_| {
@@ -815,7 +816,7 @@ mod tests {
 
     #[test]
     fn one_iteration_on_a_linear_quadratic_problem_is_the_riccati_solution() {
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
         for trial in 0..20 {
             let (nx, nu, n) = (2 + trial % 3, 1 + trial % 2, 6 + trial);
             let mut p = random_lq(&mut rng, nx, nu, n, 1e9);
@@ -877,7 +878,7 @@ mod tests {
 
     #[test]
     fn box_constraints_hold_with_kkt_conditions_on_the_clamped_inputs() {
-        let mut rng = StdRng::seed_from_u64(11);
+        let mut rng = ChaCha12Rng::seed_from_u64(11);
         let mut clamped = 0;
         for trial in 0..20 {
             let (nx, nu, n) = (3, 2, 12);

@@ -17,12 +17,13 @@
 //!   and a position that leaves the cube is put back on the wall with that velocity component
 //!   zeroed ("absorbing walls"), so an optimum on a bound is reachable and nothing is
 //!   evaluated outside the bounds.
-//! - Random numbers: one seeded ChaCha generator (`StdRng`), drawn in a fixed order (agents,
+//! - Random numbers: one seeded ChaCha generator (`ChaCha12Rng`), drawn in a fixed order (agents,
 //!   then dimensions, r1 before r2), so a seed fixes the whole run on every platform.
 //!
 //! Ties keep the earlier agent, and an update needs a strictly smaller cost.
 
-use rand::{rngs::StdRng, Rng, SeedableRng};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 
 /// Table 2's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,7 +54,7 @@ impl Default for PsoSettings {
 pub struct Pso {
     s: PsoSettings,
     n: usize,
-    rng: StdRng,
+    rng: ChaCha12Rng,
     x: Vec<Vec<f64>>,
     v: Vec<Vec<f64>>,
     pbest: Vec<(Vec<f64>, f64)>,
@@ -66,7 +67,7 @@ pub struct Pso {
 impl Pso {
     pub fn new(n: usize, s: PsoSettings) -> Self {
         Self {
-            rng: StdRng::seed_from_u64(s.seed),
+            rng: ChaCha12Rng::seed_from_u64(s.seed),
             n,
             x: Vec::new(),
             v: vec![vec![0.0; n]; s.agents],
