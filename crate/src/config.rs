@@ -242,6 +242,23 @@ impl RunConfig {
         Ok((format!("{ns}.{k}"), spec, value))
     }
 
+    /// The trainer mpc-linear's `learned` model would use in this run (paper 4, section 3.4):
+    /// the bench is the controller's model of the plant (`plant.*` and `model.*` keys), the
+    /// settings its `controller.nn_*` and `controller.id_*` keys, whatever controller the
+    /// configuration names. For the CLI's `train` and the page's training panel, which step it
+    /// themselves.
+    pub fn learned_trainer(&self) -> Result<crate::identify::learned::Trainer, ConfigError> {
+        let cfg = RunConfig {
+            controller: "mpc-linear".into(),
+            ..self.clone()
+        };
+        let r = cfg.resolve()?;
+        let model_o: Vec<_> = r.plant.iter().chain(&r.model).cloned().collect();
+        let bench = plant::build(&cfg.plant, &model_o)?;
+        let p = control::mpc_linear::MpcLinearParams::from_overrides("controller", &r.controller)?;
+        control::mpc_linear::learned_trainer(bench.as_ref(), &p)
+    }
+
     /// The controller's model as the run resolves it (the plant's overrides, then `model.*`),
     /// and the preset in force: what the controller believes, for the run's record.
     pub fn model_params(

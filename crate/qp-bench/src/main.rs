@@ -26,8 +26,8 @@ use clarabel::algebra::CscMatrix as ClarabelCsc;
 use clarabel::solver::*;
 use control_playground::config::RunConfig;
 use control_playground::control::mpc_linear::MpcLinear;
+use control_playground::solve::qp::active_set::ActiveSetQp;
 use control_playground::solve::qp::{QpSettings, QpSolver, QpStatus, INF};
-use control_playground::solve::qp_active_set::ActiveSetQp;
 use nalgebra::{DMatrix, DVector};
 use web_time::Instant;
 

@@ -312,6 +312,12 @@ impl Controller for H2 {
         j
     }
 
+    fn designer(&self) -> Option<&dyn super::Designer> {
+        Some(self)
+    }
+}
+
+impl super::Designer for H2 {
     fn design(&self) -> Option<serde_json::Value> {
         Some(self.d.to_json())
     }

@@ -575,12 +575,18 @@ impl Controller for HinfSmc {
         out[m..2 * m].copy_from_slice(self.ud.as_slice());
     }
 
-    fn design(&self) -> Option<serde_json::Value> {
-        Some(self.d.to_json(&self.eta))
+    fn designer(&self) -> Option<&dyn super::Designer> {
+        Some(self)
     }
 
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         Some(self)
+    }
+}
+
+impl super::Designer for HinfSmc {
+    fn design(&self) -> Option<serde_json::Value> {
+        Some(self.d.to_json(&self.eta))
     }
 }
 

@@ -469,6 +469,13 @@ impl Controller for IlqgMpc {
 
     // The exports serve the CLI only (keeps them out of the page's wasm).
     #[cfg(not(target_arch = "wasm32"))]
+    fn ocp_exporter(&self) -> Option<&dyn super::OcpExporter> {
+        Some(self)
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl super::OcpExporter for IlqgMpc {
     fn ocp_export(&self) -> Option<serde_json::Value> {
         Some(self.stage.export(self.p.cost))
     }

@@ -64,6 +64,12 @@ impl Controller for Lqr {
         j
     }
 
+    fn designer(&self) -> Option<&dyn super::Designer> {
+        Some(self)
+    }
+}
+
+impl super::Designer for Lqr {
     fn design(&self) -> Option<serde_json::Value> {
         Some(self.design.clone())
     }

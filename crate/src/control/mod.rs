@@ -83,28 +83,43 @@ pub trait Controller: Send {
     fn running_cost(&mut self, _x: &[f64], _u: &[f64], _r: &crate::sim::RefSample) -> Option<f64> {
         None
     }
-    /// Downcasting hook for tools that inspect a controller.
+    /// Downcasting hook for tools that inspect a controller (tests reach a concrete
+    /// controller's state through it).
     fn as_any(&self) -> Option<&dyn std::any::Any> {
         None
     }
-    /// The QP solved at the last step, exactly as solved (`export-qp`), for controllers
-    /// that solve one.
-    fn qp_export(&self) -> Option<mpc_linear::QpExport> {
+    /// The controller as a [`QpExporter`], if it solves a QP at every step.
+    fn qp_exporter(&self) -> Option<&dyn QpExporter> {
         None
     }
-    /// The optimal control problem solved at the last step and its solution (`export-ocp`),
-    /// for controllers that solve one by iLQG.
-    fn ocp_export(&self) -> Option<serde_json::Value> {
+    /// The controller as an [`OcpExporter`], if it solves an optimal control problem by iLQG.
+    fn ocp_exporter(&self) -> Option<&dyn OcpExporter> {
         None
     }
-    /// The controller's design as numbers (`control-playground design`): the matrices it
-    /// was computed from and the ones it computed, for checking against another tool.
-    fn design(&self) -> Option<serde_json::Value> {
+    /// The controller as a [`Designer`], if it was designed from matrices.
+    fn designer(&self) -> Option<&dyn Designer> {
         None
     }
 }
 
-/// A matrix as JSON rows.
+/// What a controller that solves a QP at every step can show: the last one, exactly as
+/// solved (`export-qp`). Asked for through [`Controller::qp_exporter`].
+pub trait QpExporter {
+    fn qp_export(&self) -> Option<crate::solve::qp::QpExport>;
+}
+
+/// What a controller that solves an optimal control problem by iLQG can show: the last
+/// problem and its solution (`export-ocp`).
+pub trait OcpExporter {
+    fn ocp_export(&self) -> Option<serde_json::Value>;
+}
+
+/// What a designed controller can show: the matrices it was computed from and the ones it
+/// computed (`control-playground design`), for checking against another tool.
+pub trait Designer {
+    fn design(&self) -> Option<serde_json::Value>;
+}
+
 pub fn matrix_json(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
     let rows: Vec<Vec<f64>> = (0..m.nrows())
         .map(|i| m.row(i).iter().copied().collect())

@@ -34,8 +34,8 @@ use crate::params::{ConfigError, Params};
 use crate::plant::Plant;
 use crate::sim::{RefSample, Reference};
 use crate::solve::discretize::zoh;
+use crate::solve::qp::active_set::{ActiveSetQp, ActiveSetSettings};
 use crate::solve::qp::{residuals, QpResult, QpSettings, QpSolver, QpStatus, INF};
-use crate::solve::qp_active_set::{ActiveSetQp, ActiveSetSettings};
 use nalgebra::{DMatrix, DVector};
 
 crate::params! {
@@ -422,6 +422,13 @@ impl Controller for NmpcSl {
 
     // The exports serve the CLI only (keeps them out of the page's wasm).
     #[cfg(not(target_arch = "wasm32"))]
+    fn qp_exporter(&self) -> Option<&dyn super::QpExporter> {
+        Some(self)
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl super::QpExporter for NmpcSl {
     fn qp_export(&self) -> Option<QpExport> {
         self.export()
     }
@@ -546,7 +553,7 @@ mod tests {
                 scaled.objective *= c;
                 scaled.x = res.x.component_div(&d);
                 if *solver == "active-set" {
-                    crate::solve::qp_oracle::assert_agrees_tol(
+                    crate::solve::qp::oracle::assert_agrees_tol(
                         &scaled,
                         &(p * c),
                         &(q * c),
@@ -559,7 +566,7 @@ mod tests {
                     // ADMM (the option) stops at its 1e-6 tolerance and its polishing rarely
                     // succeeds on these near-parallel rows: its optimum is good to ~1e-5.
                     let (ok, _, obj) =
-                        crate::solve::qp_oracle::solve_tol(&(&p * c), &(&q * c), &a, &l, &u, 1e-9);
+                        crate::solve::qp::oracle::solve_tol(&(&p * c), &(&q * c), &a, &l, &u, 1e-9);
                     assert!(ok);
                     assert!(
                         (scaled.objective - obj).abs() <= 1e-4 * obj.abs().max(1.0),

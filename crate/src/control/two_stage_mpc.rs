@@ -187,6 +187,13 @@ impl Controller for TwoStageMpc {
 
     // The exports serve the CLI only (keeps them out of the page's wasm).
     #[cfg(not(target_arch = "wasm32"))]
+    fn ocp_exporter(&self) -> Option<&dyn super::OcpExporter> {
+        Some(self)
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl super::OcpExporter for TwoStageMpc {
     /// The coarse problem, with the fine one under `fine` (its states are the fast ones, its
     /// inputs the deviations v, `frozen` the full state each stage's slow entries come from and
     /// `base_u` the coarse input it corrects).

@@ -6,7 +6,7 @@
 //! The backward sweep (Bellman's recursion for a quadratic value function V_k = ½xᵀP_k x +
 //! p_kᵀx) gives the affine policy u_k = K_k x_k + k_k, the forward sweep the trajectory:
 //! O(N (n + m)³) with no matrix larger than n × n. This is the structured alternative to the
-//! condensed dense QP of [`super::qp_active_set`]: it is what an iLQG backward pass (paper 1)
+//! condensed dense QP of [`super::qp::active_set`]: it is what an iLQG backward pass (paper 1)
 //! runs, and what a stage-wise MPC solver would run per iteration; the `kernels` benchmark
 //! prints one sweep against a solve with the condensed Hessian's cached factorisation, which
 //! is why the linear MPC condenses (its matrices are fixed, so the factorisation is reused).
@@ -96,13 +96,14 @@ pub fn solve(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha12Rng;
 
-    fn rand_mat(rng: &mut StdRng, r: usize, c: usize, s: f64) -> DMatrix<f64> {
+    fn rand_mat(rng: &mut ChaCha12Rng, r: usize, c: usize, s: f64) -> DMatrix<f64> {
         DMatrix::from_fn(r, c, |_, _| rng.random_range(-s..s))
     }
 
-    fn spd(rng: &mut StdRng, n: usize, floor: f64) -> DMatrix<f64> {
+    fn spd(rng: &mut ChaCha12Rng, n: usize, floor: f64) -> DMatrix<f64> {
         let g = rand_mat(rng, n, n, 1.0);
         &g * g.transpose() + DMatrix::identity(n, n) * floor
     }
@@ -157,7 +158,7 @@ mod tests {
 
     #[test]
     fn matches_the_condensed_solution_on_random_time_varying_problems() {
-        let mut rng = StdRng::seed_from_u64(4);
+        let mut rng = ChaCha12Rng::seed_from_u64(4);
         for trial in 0..10 {
             let (n, m, ns) = (2 + trial % 4, 1 + trial % 3, 5 + 3 * trial);
             let stages: Vec<Stage> = (0..ns)

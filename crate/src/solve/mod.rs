@@ -11,7 +11,4 @@ pub mod expm;
 pub mod ilqg;
 pub mod lq;
 pub mod qp;
-pub mod qp_active_set;
-#[cfg(all(test, not(target_arch = "wasm32")))]
-pub(crate) mod qp_oracle;
 pub mod riccati;

@@ -18,7 +18,7 @@ impl WebTrainer {
     #[wasm_bindgen(constructor)]
     pub fn new(config: JsValue) -> Result<WebTrainer, JsValue> {
         let cfg = parse_config(config)?;
-        let t = crate::control::mpc_linear::learned_trainer_for(&cfg).map_err(|e| to_js_err(&e))?;
+        let t = cfg.learned_trainer().map_err(|e| to_js_err(&e))?;
         Ok(WebTrainer { t })
     }
 

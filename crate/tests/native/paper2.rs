@@ -249,7 +249,11 @@ fn the_switching_term_drives_s_toward_zero() {
     // at a measured state), so a flipped sign in u_d fails.
     let cfg = RunConfig::new("triple-pendulum", "hinf-smc", "regulate");
     let sim = cfg.build().unwrap();
-    let d: Value = sim.controller().design().unwrap();
+    let d: Value = sim
+        .controller()
+        .designer()
+        .and_then(|d| d.design())
+        .unwrap();
     let (a, b, g) = (mat(&d["A"]), mat(&d["B"]), mat(&d["G"]));
     let eta = [168.4755, 1017.3];
     for x in [

@@ -96,7 +96,7 @@ fn train(tail: &[String]) -> Result<String, ConfigError> {
         set: rest.set.clone(),
         learned: None,
     };
-    let mut t = control_playground::control::mpc_linear::learned_trainer_for(&cfg)?;
+    let mut t = cfg.learned_trainer()?;
     let mut err = std::io::stderr().lock();
     while !t.finished() {
         let e = t.epoch();
@@ -262,7 +262,8 @@ fn run(args: &[String]) -> Result<Output, ConfigError> {
             let (sim, k) = run_to_step(cmd, tail, &["mpc-linear", "nmpc-sl"], "solves no QP")?;
             let e = sim
                 .controller()
-                .qp_export()
+                .qp_exporter()
+                .and_then(|e| e.qp_export())
                 .ok_or_else(|| ConfigError::new("--step", "no QP was solved at that step"))?;
             let mut j = serde_json::to_value(&e).expect("serialisable");
             j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
@@ -279,7 +280,8 @@ fn run(args: &[String]) -> Result<Output, ConfigError> {
             )?;
             let mut j = sim
                 .controller()
-                .ocp_export()
+                .ocp_exporter()
+                .and_then(|e| e.ocp_export())
                 .ok_or_else(|| ConfigError::new("--step", "no problem was solved at that step"))?;
             j["solve_time_us"] = serde_json::json!(sim.trace().solve_time_us[k]);
             j["step"] = serde_json::json!(k);
@@ -298,15 +300,19 @@ fn run(args: &[String]) -> Result<Output, ConfigError> {
                 learned: None,
             };
             let sim = cfg.build()?;
-            let d = sim.controller().design().ok_or_else(|| {
-                ConfigError::new(
-                    "controller",
-                    format!(
-                        "'{}' has no design to print (design: hinf-smc, h2, lqr)",
-                        cfg.controller
-                    ),
-                )
-            })?;
+            let d = sim
+                .controller()
+                .designer()
+                .and_then(|d| d.design())
+                .ok_or_else(|| {
+                    ConfigError::new(
+                        "controller",
+                        format!(
+                            "'{}' has no design to print (design: hinf-smc, h2, lqr)",
+                            cfg.controller
+                        ),
+                    )
+                })?;
             Ok(d.to_string())
         }
         "experiment" => experiment::command(tail),

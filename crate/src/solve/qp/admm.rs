@@ -1,4 +1,4 @@
-//! Dense convex QP solver for MPC: minimise ½ xᵀPx + qᵀx subject to l ≤ Ax ≤ u.
+//! ADMM for the dense MPC QP ([`super`]): minimise ½ xᵀPx + qᵀx subject to l ≤ Ax ≤ u.
 //!
 //! Operator splitting (ADMM) in the form of OSQP (Stellato et al., 2020), specialised to the
 //! small dense problems a condensed MPC produces:
@@ -14,19 +14,9 @@
 //! - solution polishing: guess the active set from the duals, solve the equality-constrained
 //!   QP on it exactly (with iterative refinement) and keep it if it is primal and dual
 //!   feasible — which turns ADMM's moderate accuracy into a vertex-exact answer.
-//!
-//! Why condensed dense rather than a stage-wise Riccati recursion: the linear MPC's matrices
-//! are fixed, so the condensed Hessian is factored once and every inner solve is two
-//! triangular solves. Measured (`cargo bench --bench kernels`, paper 4's size n = 5, m = 2,
-//! N = 20, native): one Riccati sweep ([`super::lq`]) 17 µs, one condensed solve with the
-//! cached factor 1.1 µs, building and factoring the condensed Hessian 109 µs. So condensing
-//! wins whenever the model stays (both solvers here); a model that changes every step (the
-//! MPC's `relinearize`) is where a stage-wise solver would pay off.
 
+use super::{check_problem, inf_norm, replace_vectors, QpResult, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};
-
-/// Bounds at or beyond this magnitude count as infinite.
-pub const INF: f64 = 1e20;
 
 #[derive(Clone, Debug)]
 pub struct QpSettings {
@@ -59,34 +49,6 @@ impl Default for QpSettings {
             polish: true,
         }
     }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum QpStatus {
-    Solved,
-    PrimalInfeasible,
-    DualInfeasible,
-    IterationLimit,
-    /// The active-set method could not go on: its working set was full of dependent rows, or
-    /// a held row stayed violated beyond rounding. Not a solution.
-    NumericalFailure,
-}
-
-#[derive(Clone, Debug)]
-pub struct QpResult {
-    pub x: DVector<f64>,
-    /// Constraint multipliers (y > 0 at an upper bound, y < 0 at a lower bound).
-    pub y: DVector<f64>,
-    pub status: QpStatus,
-    pub iterations: usize,
-    /// ‖Ax − Π(Ax)‖∞ after the solve (constraint violation; the active set's, when solved,
-    /// of A x as it tracks it — [`residuals`] computes it from A and x).
-    pub prim_res: f64,
-    /// ‖Px + q + Aᵀy‖∞.
-    pub dual_res: f64,
-    pub objective: f64,
-    pub polished: bool,
 }
 
 pub struct QpSolver {
@@ -127,89 +89,6 @@ struct PolishCache {
     active: Vec<(usize, bool)>,
     lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     exact: DMatrix<f64>,
-}
-
-/// The residuals of an answer (x, y) to ½ xᵀPx + qᵀx s.t. l ≤ Ax ≤ u, computed from the
-/// problem's own matrices: (‖Ax − Π_[l,u](Ax)‖∞, ‖Px + q + Aᵀy‖∞). What the exports report,
-/// independent of how the solver tracked them.
-pub fn residuals(
-    p: &DMatrix<f64>,
-    q: &DVector<f64>,
-    a: &DMatrix<f64>,
-    l: &DVector<f64>,
-    u: &DVector<f64>,
-    x: &DVector<f64>,
-    y: &DVector<f64>,
-) -> (f64, f64) {
-    let ax = a * x;
-    let prim = (0..ax.len()).fold(0.0f64, |v, i| v.max(ax[i] - u[i]).max(l[i] - ax[i]));
-    let g = p * x + q + a.transpose() * y;
-    (prim, g.iter().fold(0.0f64, |v, e| v.max(e.abs())))
-}
-
-/// Set-up checks both QP solvers share: consistent sizes, finite P, q and A.
-pub(crate) fn check_problem(
-    p: &DMatrix<f64>,
-    q: &DVector<f64>,
-    a: &DMatrix<f64>,
-    l: &DVector<f64>,
-    u: &DVector<f64>,
-) -> Result<(), String> {
-    let (n, m) = (q.len(), l.len());
-    if p.shape() != (n, n) || a.shape() != (m, n) || u.len() != m {
-        return Err(format!(
-            "inconsistent sizes: P {:?}, q {}, A {:?}, l {}, u {}",
-            p.shape(),
-            n,
-            a.shape(),
-            m,
-            u.len()
-        ));
-    }
-    if p.iter()
-        .chain(q.iter())
-        .chain(a.iter())
-        .any(|v| !v.is_finite())
-    {
-        return Err("P, q and A must be finite".into());
-    }
-    Ok(())
-}
-
-/// Replace a solver's (q, l, u) by the given ones, checked: q finite and of the same size, l
-/// and u of m rows with l ≤ u and no NaN; bounds beyond ±[`INF`] become ±INF.
-pub(crate) fn replace_vectors(
-    (dq, dl, du): (&mut DVector<f64>, &mut DVector<f64>, &mut DVector<f64>),
-    q: Option<DVector<f64>>,
-    l: Option<DVector<f64>>,
-    u: Option<DVector<f64>>,
-    m: usize,
-) -> Result<(), String> {
-    if let Some(q) = q {
-        if q.len() != dq.len() || q.iter().any(|v| !v.is_finite()) {
-            return Err("q: wrong size or not finite".into());
-        }
-        *dq = q;
-    }
-    if let Some(l) = l {
-        *dl = l.map(|v| v.max(-INF));
-    }
-    if let Some(u) = u {
-        *du = u.map(|v| v.min(INF));
-    }
-    if dl.len() != m || du.len() != m {
-        return Err("l, u: wrong size".into());
-    }
-    for i in 0..m {
-        if dl[i].is_nan() || du[i].is_nan() || dl[i] > du[i] {
-            return Err(format!("bounds of row {i}: l = {} > u = {}", dl[i], du[i]));
-        }
-    }
-    Ok(())
-}
-
-fn inf_norm(v: &DVector<f64>) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
 impl QpSolver {
@@ -697,8 +576,10 @@ fn ruiz(
 #[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
-    use crate::solve::qp_oracle::{self as oracle, random_qp};
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use crate::solve::qp::oracle::{self as oracle, random_qp};
+    use crate::solve::qp::residuals;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha12Rng;
 
     #[test]
     fn residuals_of_a_known_answer() {
@@ -740,7 +621,7 @@ mod tests {
 
     #[test]
     fn random_feasible_qps_match_clarabel() {
-        let mut rng = StdRng::seed_from_u64(7);
+        let mut rng = ChaCha12Rng::seed_from_u64(7);
         for k in 0..40 {
             let (n, m) = (2 + k % 13, 1 + (k * 7) % 25);
             let (p, q, a, l, u) = random_qp(&mut rng, n, m);
@@ -750,7 +631,7 @@ mod tests {
 
     #[test]
     fn degenerate_qps_match_clarabel() {
-        let mut rng = StdRng::seed_from_u64(11);
+        let mut rng = ChaCha12Rng::seed_from_u64(11);
         // LP (P = 0) with a bounded box, redundant duplicated rows and equalities.
         let n = 5;
         let p = DMatrix::zeros(n, n);
@@ -824,7 +705,7 @@ mod tests {
 
     #[test]
     fn warm_start_cuts_iterations() {
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
         let (p, q, a, l, u) = random_qp(&mut rng, 12, 20);
         let mut s = QpSolver::new(
             p,

@@ -1,8 +1,8 @@
 //! Clarabel (interior point, conic form) as the independent reference the QP solvers'
-//! tests check against (`solve::qp`, `solve::qp_active_set`, and the MPC controllers' "every
+//! tests check against (`solve::qp::admm`, `solve::qp::active_set`, and the MPC controllers' "every
 //! QP of a run" tests): test support only, compiled for native tests, never in the library.
 
-use super::qp::{QpResult, INF};
+use super::{QpResult, INF};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::*;
 use nalgebra::{DMatrix, DVector};
@@ -48,7 +48,7 @@ pub fn assert_agrees_tol(
 ) {
     let (ok, _, obj) = solve_tol(p, q, a, l, u, tol);
     assert!(ok, "oracle failed");
-    assert_eq!(r.status, super::qp::QpStatus::Solved);
+    assert_eq!(r.status, super::QpStatus::Solved);
     assert!(
         (r.objective - obj).abs() <= 1e-6 * obj.abs().max(1.0),
         "objective {} vs oracle {obj}",
@@ -69,7 +69,7 @@ pub fn assert_agrees_tol(
 /// A random QP with P ≻ 0 (P = GGᵀ + 0.1 I), feasible by construction (bounds around
 /// A x₀), about a fifth of its bounds infinite.
 pub fn random_qp(
-    rng: &mut rand::rngs::StdRng,
+    rng: &mut rand_chacha::ChaCha12Rng,
     n: usize,
     m: usize,
 ) -> (

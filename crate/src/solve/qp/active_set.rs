@@ -19,7 +19,7 @@
 //!   active set barely moves, so a solve is a handful of O(|W|²) updates.
 //!
 //! The answer is vertex-exact (to rounding), unlike ADMM's moderate-accuracy iterates; the
-//! ADMM solver in [`super::qp`] stays for problems with a semidefinite P (LPs, the solver
+//! ADMM solver in [`super::admm`] stays for problems with a semidefinite P (LPs, the solver
 //! tests' degenerate cases).
 //!
 //! Why this method for the MPC (measured by `crate/qp-bench` on paper 4's QP — 41 variables,
@@ -42,7 +42,7 @@
 //! (`update_factor`): those QPs 19 → 11 µs, the solve's p99 26 → 18 µs. The residual's
 //! A x product, a sixth of a warm solve, is read off the tracked A x instead: 7.1 → 6.0 µs.
 
-use super::qp::{check_problem, replace_vectors, QpResult, QpStatus, INF};
+use super::{check_problem, replace_vectors, QpResult, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -575,7 +575,7 @@ impl ActiveSetQp {
         // The violation: when solved, of A x as the method tracked it (−c − M_{:,W}σμ, what
         // its feasibility test saw) — the product A x itself was a quarter of a warm solve
         // at paper 4's size; otherwise (the tracked value may be stale) of A x. Exports
-        // recompute it from A and x ([`super::qp::residuals`]).
+        // recompute it from A and x ([`super::residuals`]).
         let viol = |ax: &DVector<f64>| {
             (0..self.m).fold(0.0f64, |v, i| {
                 v.max(ax[i] - self.u[i]).max(self.l[i] - ax[i])
@@ -606,8 +606,9 @@ impl ActiveSetQp {
 #[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
-    use crate::solve::qp_oracle::{self as oracle, random_qp};
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use crate::solve::qp::oracle::{self as oracle, random_qp};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha12Rng;
 
     fn solve_checked(
         p: DMatrix<f64>,
@@ -665,7 +666,7 @@ mod tests {
 
     #[test]
     fn random_feasible_qps_match_clarabel() {
-        let mut rng = StdRng::seed_from_u64(7);
+        let mut rng = ChaCha12Rng::seed_from_u64(7);
         for k in 0..60 {
             let (n, m) = (2 + k % 13, 1 + (k * 7) % 31);
             let (p, q, a, l, u) = random_qp(&mut rng, n, m);
@@ -677,7 +678,7 @@ mod tests {
     fn more_constraints_than_variables_and_many_active() {
         // A tight box around a far-away unconstrained minimum: every variable at a bound, plus
         // redundant rows (duplicates, parallel rows) that must not break the factorisation.
-        let mut rng = StdRng::seed_from_u64(5);
+        let mut rng = ChaCha12Rng::seed_from_u64(5);
         let n = 8;
         let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
         let p = &g * g.transpose() + DMatrix::identity(n, n);
@@ -705,7 +706,7 @@ mod tests {
 
     #[test]
     fn equality_constraints_take_either_sign() {
-        let mut rng = StdRng::seed_from_u64(9);
+        let mut rng = ChaCha12Rng::seed_from_u64(9);
         for _ in 0..10 {
             let (p, q, a, mut l, mut u) = random_qp(&mut rng, 6, 9);
             let ax0 = (&l + &u) * 0.5;
@@ -763,7 +764,7 @@ mod tests {
 
     #[test]
     fn factor_updates_match_a_fresh_factorisation() {
-        let mut rng = StdRng::seed_from_u64(2);
+        let mut rng = ChaCha12Rng::seed_from_u64(2);
         let (p, q, a, l, u) = random_qp(&mut rng, 10, 12);
         let mut s = ActiveSetQp::new(p, q, a, l, u, Default::default()).unwrap();
         let rows: Vec<Entry> = (0..8)
@@ -795,7 +796,7 @@ mod tests {
     #[test]
     fn a_warm_start_near_the_last_working_set_updates_its_factor() {
         // A tight box around a far-away minimum: every variable at a bound (|W| = n).
-        let mut rng = StdRng::seed_from_u64(11);
+        let mut rng = ChaCha12Rng::seed_from_u64(11);
         let n = 16;
         let g = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
         let p = &g * g.transpose() + DMatrix::identity(n, n);
@@ -876,7 +877,7 @@ mod tests {
 
     #[test]
     fn warm_start_from_the_previous_active_set_cuts_iterations() {
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
         let (p, q, a, l, u) = random_qp(&mut rng, 12, 30);
         let mut s = ActiveSetQp::new(
             p.clone(),
