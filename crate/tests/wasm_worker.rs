@@ -15,7 +15,10 @@ fn steps_in_slices_streams_batches_and_finishes() {
     .unwrap();
     let mut r = WebRun::new(cfg).unwrap();
     let cost = r.calibrate(5.0);
-    assert!(cost > 0.0 && cost.is_finite(), "calibrated fixed cost {cost}");
+    assert!(
+        cost > 0.0 && cost.is_finite(),
+        "calibrated fixed cost {cost}"
+    );
     let mut samples = 0;
     while r.advance(50) {
         let b = r.take_batch().unwrap();

@@ -106,7 +106,11 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
 
 /// Largest |λ| (None: see [`eigenvalues`]).
 pub fn spectral_radius(m: &DMatrix<f64>) -> Option<f64> {
-    eigenvalues(m).map(|e| e.iter().map(|e| (e.re * e.re + e.im * e.im).sqrt()).fold(0.0, f64::max))
+    eigenvalues(m).map(|e| {
+        e.iter()
+            .map(|e| (e.re * e.re + e.im * e.im).sqrt())
+            .fold(0.0, f64::max)
+    })
 }
 
 /// Largest Re λ (None: see [`eigenvalues`]).

@@ -81,7 +81,12 @@ fn lqr_is_robust_to_paper2_parameter_variation_and_noise() {
 fn pid_tracks_paper4_step_sequence_on_soft_joint() {
     // Our PID's gains were chosen on the joint before calibration (valves of 125 ms); on the
     // calibrated joint's 0.73 s valves the same gains overshoot about 6 %.
-    let r = go("soft-joint", "pid", "step-sequence", &[("plant.preset", "plausible")]);
+    let r = go(
+        "soft-joint",
+        "pid",
+        "step-sequence",
+        &[("plant.preset", "plausible")],
+    );
     assert_eq!(r.status, Status::Finished);
     let o = &r.metrics.outputs[0];
     assert_eq!(o.steps.len(), 4);
@@ -129,10 +134,15 @@ fn pid_and_ctc_reach_paper5_unit_step_saturating_only_right_after_it() {
         }
         let over: Vec<usize> = (0..r.trace.len())
             .filter(|&k| {
-                r.trace.command[0][k].abs() > 225.4 + 1e-9 || r.trace.command[1][k].abs() > 36.2 + 1e-9
+                r.trace.command[0][k].abs() > 225.4 + 1e-9
+                    || r.trace.command[1][k].abs() > 36.2 + 1e-9
             })
             .collect();
-        assert!(over.len() <= most_saturated, "{c}: {} saturated steps", over.len());
+        assert!(
+            over.len() <= most_saturated,
+            "{c}: {} saturated steps",
+            over.len()
+        );
         assert!(
             over.iter().all(|&k| r.trace.t[k] < 0.2),
             "{c}: saturated after the step settled: {:?}",
@@ -167,7 +177,12 @@ fn ctc_follows_paper3_line_closely() {
 
 #[test]
 fn pi_zn_finds_ultimate_gain_and_regulates_soft_joint() {
-    let r = go("direct-drive", "pi-zn", "multi-step", &[("sim.control_period", "0.001")]);
+    let r = go(
+        "direct-drive",
+        "pi-zn",
+        "multi-step",
+        &[("sim.control_period", "0.001")],
+    );
     let ku = r.params["controller"]["ku"][0].as_f64().unwrap();
     let tu = r.params["controller"]["tu"][0].as_f64().unwrap();
     // Paper 5: K_u = 2080, T_u = 0.2 s. A loop at 1 ms: near 2 f_v / T = 2600.
@@ -293,7 +308,11 @@ fn mpc_linear_stabilises_pendulum_and_tracks_arm_within_limits() {
     }
     // The QP's own solution respects the ±20 N·m bounds: the controller's final clamp (which
     // makes the command meet them exactly) never had to move it.
-    assert!(max_abs(&r.trace.signals[3]) < 1e-6, "clamped {}", max_abs(&r.trace.signals[3]));
+    assert!(
+        max_abs(&r.trace.signals[3]) < 1e-6,
+        "clamped {}",
+        max_abs(&r.trace.signals[3])
+    );
     assert_eq!(r.metrics.solve_time.solves, r.trace.len());
     let r = go("direct-drive", "mpc-linear", "multi-step", &[]);
     assert_eq!(r.status, Status::Finished);
@@ -305,7 +324,11 @@ fn mpc_linear_stabilises_pendulum_and_tracks_arm_within_limits() {
             last(&r.trace.state[j])
         );
     }
-    assert!(max_abs(&r.trace.signals[3]) < 1e-6, "clamped {}", max_abs(&r.trace.signals[3]));
+    assert!(
+        max_abs(&r.trace.signals[3]) < 1e-6,
+        "clamped {}",
+        max_abs(&r.trace.signals[3])
+    );
 }
 
 #[test]
@@ -317,12 +340,18 @@ fn mpc_linear_tracks_paper4_step_sequence_with_the_slew_limit_active() {
     // The rate bound holds at every step and is reached (active) at some.
     // The controller's own signal counts binding constraints: wherever a move reached the
     // rate bound, the QP of that step had at least one active row.
-    assert_eq!(r.names.signals, ["qp_objective", "active_constraints", "held", "clamped"]);
+    assert_eq!(
+        r.names.signals,
+        ["qp_objective", "active_constraints", "held", "clamped"]
+    );
     let binding = &r.trace.signals[1];
     // The QP's own first move meets the rate and pressure bounds (the controller's final
     // clamp, which makes the applied moves meet them exactly, had nothing to do).
     let clamped = max_abs(&r.trace.signals[3]);
-    assert!(clamped < 1e-6, "the QP's move violated its bounds by {clamped}");
+    assert!(
+        clamped < 1e-6,
+        "the QP's move violated its bounds by {clamped}"
+    );
     let mut active = 0;
     for c in &r.trace.input {
         for (k, w) in c.windows(2).enumerate() {
@@ -413,16 +442,28 @@ fn calibrating_first_changes_nothing_in_the_run() {
 /// last command, marks the step, and the metrics count it.
 #[test]
 fn an_unsolved_mpc_step_holds_the_last_command_and_is_counted() {
-    let r = go("soft-joint", "mpc-linear", "step", &[("controller.max_iter", "1"), ("sim.duration", "2")]);
-    let held: Vec<usize> = (1..r.trace.len()).filter(|&k| r.trace.unsolved[k]).collect();
+    let r = go(
+        "soft-joint",
+        "mpc-linear",
+        "step",
+        &[("controller.max_iter", "1"), ("sim.duration", "2")],
+    );
+    let held: Vec<usize> = (1..r.trace.len())
+        .filter(|&k| r.trace.unsolved[k])
+        .collect();
     assert!(!held.is_empty(), "some QP stopped at the iteration limit");
     assert_eq!(r.metrics.solve_time.unsolved, held.len());
     for &k in &held {
         for c in &r.trace.input {
-            assert_eq!(c[k], c[k - 1], "step {k}: an unsolved QP's move was applied");
+            assert_eq!(
+                c[k],
+                c[k - 1],
+                "step {k}: an unsolved QP's move was applied"
+            );
         }
         assert_eq!(r.trace.signals[2][k], 1.0);
     }
     // Solved steps do move the input (so the check above is not vacuous).
-    assert!((1..r.trace.len()).any(|k| !r.trace.unsolved[k] && r.trace.input[0][k] != r.trace.input[0][k - 1]));
+    assert!((1..r.trace.len())
+        .any(|k| !r.trace.unsolved[k] && r.trace.input[0][k] != r.trace.input[0][k - 1]));
 }

@@ -61,7 +61,9 @@ impl Figures {
         );
         assert!(
             self.failures.is_empty()
-                && self.panics + self.hangs + self.non_finite_without_diverged
+                && self.panics
+                    + self.hangs
+                    + self.non_finite_without_diverged
                     + self.rejections_not_naming_a_field
                     == 0,
             "{}\nfirst failures:\n{}",
@@ -126,7 +128,9 @@ fn library_case(case: &Case) -> Result<Outcome, String> {
     sim.run();
     let r = RunResult::from_simulation(case.config.clone(), sim);
     let j = r.to_json();
-    let diverged = j["status"]["diverged"].as_bool().ok_or("no status.diverged")?;
+    let diverged = j["status"]["diverged"]
+        .as_bool()
+        .ok_or("no status.diverged")?;
     if !diverged && j["status"]["finished"] != json!(true) {
         return Err("neither finished nor diverged".into());
     }
@@ -151,7 +155,9 @@ impl Figures {
 
 fn tally(f: &mut Figures, case: &Case, res: Result<Outcome, String>, took: Duration) {
     f.cases += 1;
-    f.timed(took.as_secs_f64() * 1e3, || format!("{} {:?}", case.index, case.config));
+    f.timed(took.as_secs_f64() * 1e3, || {
+        format!("{} {:?}", case.index, case.config)
+    });
     match res {
         Ok(Outcome::Rejected) => f.rejected += 1,
         Ok(Outcome::ValidatedOnly) => f.validated_only += 1,
@@ -165,7 +171,10 @@ fn tally(f: &mut Figures, case: &Case, res: Result<Outcome, String>, took: Durat
             } else if why.starts_with("rejection") {
                 f.rejections_not_naming_a_field += 1;
             }
-            f.fail(format!("case {} {:?} [{}]: {why}", case.index, case.config, case.mutation));
+            f.fail(format!(
+                "case {} {:?} [{}]: {why}",
+                case.index, case.config, case.mutation
+            ));
         }
     }
 }
@@ -224,7 +233,10 @@ fn generated_configurations_in_the_library_never_panic_hang_or_lie() {
         if let Some((i, _)) = started.iter().find(|(_, t)| t.elapsed() > DEADLINE) {
             f.hangs += 1;
             f.failures.insert(0, String::new());
-            f.failures[0] = format!("case {i} {:?}: still running after {DEADLINE:?}", cases[*i].config);
+            f.failures[0] = format!(
+                "case {i} {:?}: still running after {DEADLINE:?}",
+                cases[*i].config
+            );
             break;
         }
     }
@@ -307,12 +319,78 @@ fn run_args(case: &Case, rng: &mut u64) -> Vec<String> {
 /// options, `--step` past the end (export-qp and export-ocp), malformed `linearize` points, unknown experiments.
 fn arg_cases(n: usize) -> Vec<Vec<String>> {
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<String>>();
-    let base_run = s(&["run", "--plant", "scara", "--controller", "pid", "--scenario", "step", "--set", "sim.duration=0.05"]);
-    let base_qp = s(&["export-qp", "--plant", "soft-joint", "--controller", "mpc-linear", "--scenario", "step", "--set", "sim.duration=0.05"]);
-    let base_ocp = s(&["export-ocp", "--plant", "hybrid-pam", "--controller", "two-stage-mpc", "--scenario", "sine", "--set", "sim.duration=0.05"]);
-    let weird = ["", "-", "--", "---x", "--plant", "ünïcødé", "1e308", "NaN", "-1", "18446744073709551616", "=", "a=b=c", "sim.duration", "x=", "--set=sim.duration=1"];
-    let points = ["", "nan", "inf", "1e300", "1e300,1e300,1e300,1e300,1e300,1e300", "0,0", "0,0,0,0,0,0,0,0,0,0,0,0,0", "a,b", ",", "0;0", "1e-320,0,0,0,0,0"];
-    let plants = ["hybrid-pam", "triple-pendulum", "scara", "soft-joint", "soft-arm", "direct-drive", "nope"];
+    let base_run = s(&[
+        "run",
+        "--plant",
+        "scara",
+        "--controller",
+        "pid",
+        "--scenario",
+        "step",
+        "--set",
+        "sim.duration=0.05",
+    ]);
+    let base_qp = s(&[
+        "export-qp",
+        "--plant",
+        "soft-joint",
+        "--controller",
+        "mpc-linear",
+        "--scenario",
+        "step",
+        "--set",
+        "sim.duration=0.05",
+    ]);
+    let base_ocp = s(&[
+        "export-ocp",
+        "--plant",
+        "hybrid-pam",
+        "--controller",
+        "two-stage-mpc",
+        "--scenario",
+        "sine",
+        "--set",
+        "sim.duration=0.05",
+    ]);
+    let weird = [
+        "",
+        "-",
+        "--",
+        "---x",
+        "--plant",
+        "ünïcødé",
+        "1e308",
+        "NaN",
+        "-1",
+        "18446744073709551616",
+        "=",
+        "a=b=c",
+        "sim.duration",
+        "x=",
+        "--set=sim.duration=1",
+    ];
+    let points = [
+        "",
+        "nan",
+        "inf",
+        "1e300",
+        "1e300,1e300,1e300,1e300,1e300,1e300",
+        "0,0",
+        "0,0,0,0,0,0,0,0,0,0,0,0,0",
+        "a,b",
+        ",",
+        "0;0",
+        "1e-320,0,0,0,0,0",
+    ];
+    let plants = [
+        "hybrid-pam",
+        "triple-pendulum",
+        "scara",
+        "soft-joint",
+        "soft-arm",
+        "direct-drive",
+        "nope",
+    ];
     let mut out = Vec::new();
     let mut k: u64 = 0x9e3779b97f4a7c15;
     let mut next = || {
@@ -324,18 +402,138 @@ fn arg_cases(n: usize) -> Vec<Vec<String>> {
     while out.len() < n {
         let w = weird[next() % weird.len()].to_string();
         let case = match next() % 12 {
-            0 => { let mut a = base_run.clone(); a.push(w); a }
-            1 => { let mut a = base_run.clone(); a.extend(["--step".into(), "3".into()]); a }
-            2 => { let mut a = base_run.clone(); let i = 1 + 2 * (next() % 3); a.truncate(i + 1); a }
-            3 => { let mut a = base_run.clone(); a.extend(["--seed".into(), w]); a }
-            4 => { let mut a = if next() % 2 == 0 { base_qp.clone() } else { base_ocp.clone() }; a.extend(["--step".into(), ["0", "49", "50", "51", "1000000", "18446744073709551615", "-1", "x", ""][next() % 9].into()]); a }
-            5 => s(&["linearize", "--plant", plants[next() % plants.len()], "--set", &format!("x={}", points[next() % points.len()]), "--set", &format!("u={}", points[next() % points.len()])]),
-            6 => s(&["linearize", "--plant", plants[next() % plants.len()], "--set", &format!("{}={}", ["m", "plant.m", "l1", "x", "u", "k_d"][next() % 6], weird[next() % weird.len()])]),
-            7 => s(&["experiment", "run", ["nope", "", "paper5-pi-vs-ctc", "paper3-line"][next() % 4], ["--threads", "--format", "--set", "--traces", "--step"][next() % 5], &w]),
-            8 => s(&[["list", "help", "nope", "", "experiment", "tune", "linearize", "export-qp", "export-ocp"][next() % 9], &w]),
-            9 => s(&["tune", "--plant", "soft-joint", "--controller", "pid", "--scenario", "step", "--method", ["pso", "nelder-mead", "x", ""][next() % 4], "--param", ["controller.kp=1:10", "controller.kp=10:1", "controller.kp=0:1:log", "nope=1:2", "controller.kp", "controller.kp=a:b", "controller.kp=1:nan"][next() % 7], "--objective", ["ise", "", "nope", "ise+", "rise_time"][next() % 5], "--iterations", ["1", "0", "x"][next() % 3], "--agents", "2", "--set", "sim.duration=0.05"]),
-            10 => { let mut a = base_run.clone(); a.extend(["--set".into(), "sim.duration=0.02".into(), "--set".into(), "sim.duration=0.03".into()]); a.push(["--format", "--plant"][next() % 2].into()); a.push(w); a }
-            _ => { let mut a = base_run.clone(); let j = next() % a.len(); a.remove(j); a }
+            0 => {
+                let mut a = base_run.clone();
+                a.push(w);
+                a
+            }
+            1 => {
+                let mut a = base_run.clone();
+                a.extend(["--step".into(), "3".into()]);
+                a
+            }
+            2 => {
+                let mut a = base_run.clone();
+                let i = 1 + 2 * (next() % 3);
+                a.truncate(i + 1);
+                a
+            }
+            3 => {
+                let mut a = base_run.clone();
+                a.extend(["--seed".into(), w]);
+                a
+            }
+            4 => {
+                let mut a = if next() % 2 == 0 {
+                    base_qp.clone()
+                } else {
+                    base_ocp.clone()
+                };
+                a.extend([
+                    "--step".into(),
+                    [
+                        "0",
+                        "49",
+                        "50",
+                        "51",
+                        "1000000",
+                        "18446744073709551615",
+                        "-1",
+                        "x",
+                        "",
+                    ][next() % 9]
+                        .into(),
+                ]);
+                a
+            }
+            5 => s(&[
+                "linearize",
+                "--plant",
+                plants[next() % plants.len()],
+                "--set",
+                &format!("x={}", points[next() % points.len()]),
+                "--set",
+                &format!("u={}", points[next() % points.len()]),
+            ]),
+            6 => s(&[
+                "linearize",
+                "--plant",
+                plants[next() % plants.len()],
+                "--set",
+                &format!(
+                    "{}={}",
+                    ["m", "plant.m", "l1", "x", "u", "k_d"][next() % 6],
+                    weird[next() % weird.len()]
+                ),
+            ]),
+            7 => s(&[
+                "experiment",
+                "run",
+                ["nope", "", "paper5-pi-vs-ctc", "paper3-line"][next() % 4],
+                ["--threads", "--format", "--set", "--traces", "--step"][next() % 5],
+                &w,
+            ]),
+            8 => s(&[
+                [
+                    "list",
+                    "help",
+                    "nope",
+                    "",
+                    "experiment",
+                    "tune",
+                    "linearize",
+                    "export-qp",
+                    "export-ocp",
+                ][next() % 9],
+                &w,
+            ]),
+            9 => s(&[
+                "tune",
+                "--plant",
+                "soft-joint",
+                "--controller",
+                "pid",
+                "--scenario",
+                "step",
+                "--method",
+                ["pso", "nelder-mead", "x", ""][next() % 4],
+                "--param",
+                [
+                    "controller.kp=1:10",
+                    "controller.kp=10:1",
+                    "controller.kp=0:1:log",
+                    "nope=1:2",
+                    "controller.kp",
+                    "controller.kp=a:b",
+                    "controller.kp=1:nan",
+                ][next() % 7],
+                "--objective",
+                ["ise", "", "nope", "ise+", "rise_time"][next() % 5],
+                "--iterations",
+                ["1", "0", "x"][next() % 3],
+                "--agents",
+                "2",
+                "--set",
+                "sim.duration=0.05",
+            ]),
+            10 => {
+                let mut a = base_run.clone();
+                a.extend([
+                    "--set".into(),
+                    "sim.duration=0.02".into(),
+                    "--set".into(),
+                    "sim.duration=0.03".into(),
+                ]);
+                a.push(["--format", "--plant"][next() % 2].into());
+                a.push(w);
+                a
+            }
+            _ => {
+                let mut a = base_run.clone();
+                let j = next() % a.len();
+                a.remove(j);
+                a
+            }
         };
         out.push(case);
     }
@@ -379,7 +577,10 @@ fn check_cli(args: &[String], case: Option<&Case>, f: &mut Figures) {
                 } else {
                     false
                 }
-            } else if args.first().is_some_and(|c| ["help", "--help", "-h"].contains(&c.as_str())) {
+            } else if args
+                .first()
+                .is_some_and(|c| ["help", "--help", "-h"].contains(&c.as_str()))
+            {
                 // The one command whose output is text, not JSON.
                 if !out.starts_with("usage:") {
                     f.fail(format!("{args:?}: help does not print the usage"));
@@ -387,7 +588,10 @@ fn check_cli(args: &[String], case: Option<&Case>, f: &mut Figures) {
                 return;
             } else {
                 let Ok(v) = serde_json::from_str::<Value>(&out) else {
-                    f.fail(format!("{args:?}: output is not JSON: {}", &out[..out.len().min(200)]));
+                    f.fail(format!(
+                        "{args:?}: output is not JSON: {}",
+                        &out[..out.len().min(200)]
+                    ));
                     return;
                 };
                 let diverged = v["status"]["diverged"] == json!(true);
@@ -412,9 +616,25 @@ fn check_cli(args: &[String], case: Option<&Case>, f: &mut Figures) {
             let ok_field = field.as_deref().is_some_and(|fl| {
                 case.is_some_and(|c| c.names_its_field(fl))
                     || fl.starts_with("--")
-                    || ["command", "x", "u", "controller", "plant", "scenario", "experiment", "objective", "param"].contains(&fl)
-                    || fl.starts_with("controller.") || fl.starts_with("plant.") || fl.starts_with("sim.") || fl.starts_with("scenario.")
-                    || args.iter().any(|a| a == fl || a.split('=').next() == Some(fl))
+                    || [
+                        "command",
+                        "x",
+                        "u",
+                        "controller",
+                        "plant",
+                        "scenario",
+                        "experiment",
+                        "objective",
+                        "param",
+                    ]
+                    .contains(&fl)
+                    || fl.starts_with("controller.")
+                    || fl.starts_with("plant.")
+                    || fl.starts_with("sim.")
+                    || fl.starts_with("scenario.")
+                    || args
+                        .iter()
+                        .any(|a| a == fl || a.split('=').next() == Some(fl))
             });
             if line.contains('\n') || !ok_field {
                 f.rejections_not_naming_a_field += 1;
