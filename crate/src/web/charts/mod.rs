@@ -1,0 +1,193 @@
+//! The page's charts, drawn with plotters-canvas on the main thread.
+//!
+//! [`Charts`] holds layers — the run streaming now, runs the student kept, an experiment's
+//! variants — and draws them over one another on four canvases: joint angles against their
+//! references, actuator torques (τ_p and τ_m apart for the PAM forearm, paper 1's Fig. 9), solve time per control step against the control-period
+//! budget (linear or log), and one chart of the student's choice: a phase plane (θ vs θ̇ per
+//! joint, paper 2's Fig. 9), the tip's Cartesian path against the reference path (paper 3's
+//! Fig. 4), the controller's named signals, or the actuator commands (volts, pressures). One visible layer is drawn in per-signal
+//! colours; several are drawn one colour per layer (later joints in lighter shades of it).
+//! Time series are min/max-decimated to the canvas width ([`crate::chart::Decimator`]) and
+//! 2-D paths thinned ([`crate::chart::Thinner`]), so redraws stay within a frame.
+//!
+//! [`BarChart`] draws one number per variant with the paper's value beside it and an optional
+//! reference line; [`ConvergenceChart`] a tuner's best and mean cost per iteration (log).
+
+mod bars;
+mod convergence;
+mod heatmap;
+mod lines;
+mod series;
+
+pub use bars::BarChart;
+pub use convergence::ConvergenceChart;
+pub use heatmap::HeatmapChart;
+pub use lines::LineChart;
+pub use series::Charts;
+
+use super::plain_err;
+use plotters::prelude::*;
+use plotters_canvas::CanvasBackend;
+use wasm_bindgen::prelude::*;
+
+/// Tableau 10: distinct on white, and the page's legend uses the same list.
+/// Tableau 10 and two more (black, navy) so that paper 2's twelve variants each get their
+/// own colour.
+const PALETTE: [RGBColor; 12] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 0),
+    RGBColor(0, 0, 128),
+];
+
+/// The palette as CSS colours, for the page's legend swatches.
+#[wasm_bindgen]
+pub fn palette() -> Vec<String> {
+    PALETTE
+        .iter()
+        .map(|c| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2))
+        .collect()
+}
+
+/// Colour `c` lightened towards white by `k` steps (later joints of one layer).
+fn shade(c: RGBColor, k: usize) -> RGBColor {
+    let f = (0.38 * k as f64).min(0.75);
+    let mix = |v: u8| (v as f64 + (255.0 - v as f64) * f).round() as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+/// Running (min, max).
+#[derive(Clone, Copy)]
+struct Range(f64, f64);
+
+impl Range {
+    const EMPTY: Range = Range(f64::INFINITY, f64::NEG_INFINITY);
+    fn add(&mut self, v: f64) {
+        if v.is_finite() {
+            self.0 = self.0.min(v);
+            self.1 = self.1.max(v);
+        }
+    }
+    fn join(self, o: Range) -> Range {
+        Range(self.0.min(o.0), self.1.max(o.1))
+    }
+    /// Padded by 5 %, never empty.
+    fn padded(self) -> (f64, f64) {
+        if !(self.0 <= self.1) {
+            return (-1.0, 1.0);
+        }
+        let pad = ((self.1 - self.0) * 0.05).max(1e-6 * self.1.abs().max(1.0));
+        (self.0 - pad, self.1 + pad)
+    }
+}
+
+type Chart<'a> = ChartContext<
+    'a,
+    CanvasBackend,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+type Area = DrawingArea<CanvasBackend, plotters::coord::Shift>;
+
+/// x range, value range, labels, light grid: the frame every chart here shares.
+fn frame<'a>(
+    root: &'a Area,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+    y_fmt: Option<&dyn Fn(&f64) -> String>,
+) -> Result<Chart<'a>, JsValue> {
+    let mut chart = ChartBuilder::on(root)
+        .margin(6)
+        .margin_right(18)
+        .x_label_area_size(if x_desc.is_empty() { 22 } else { 34 })
+        .y_label_area_size(56)
+        .build_cartesian_2d(x.0..x.1.max(x.0 + 1e-9), y.0..y.1.max(y.0 + 1e-9))
+        .map_err(draw_err)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .light_line_style(RGBColor(240, 240, 240))
+        .max_light_lines(2)
+        .x_labels(8)
+        .y_labels(6);
+    if let Some(f) = y_fmt {
+        mesh.y_label_formatter(f);
+    }
+    mesh.draw().map_err(draw_err)?;
+    Ok(chart)
+}
+
+/// A solid line with its legend entry (none for an empty label).
+fn line(
+    chart: &mut Chart,
+    pts: &[(f64, f64)],
+    style: ShapeStyle,
+    label: String,
+) -> Result<(), JsValue> {
+    let s = chart
+        .draw_series(LineSeries::new(pts.iter().copied(), style))
+        .map_err(draw_err)?;
+    if !label.is_empty() {
+        s.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+    }
+    Ok(())
+}
+
+/// A dashed line (references) with its legend entry (none for an empty label).
+fn dashed(
+    chart: &mut Chart,
+    pts: &[(f64, f64)],
+    c: RGBColor,
+    label: String,
+) -> Result<(), JsValue> {
+    let style = c.mix(0.7).stroke_width(1);
+    let s = chart
+        .draw_series(DashedLineSeries::new(pts.iter().copied(), 6, 4, style))
+        .map_err(draw_err)?;
+    if !label.is_empty() {
+        s.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
+    }
+    Ok(())
+}
+
+/// Legend box, then show the frame.
+fn finish(chart: &mut Chart, root: &Area) -> Result<(), JsValue> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .draw()
+        .map_err(draw_err)?;
+    root.present().map_err(draw_err)
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> JsValue {
+    plain_err("chart", format!("{e:?}"))
+}
+
+fn backend(id: &str) -> Result<CanvasBackend, JsValue> {
+    CanvasBackend::new(id).ok_or_else(|| plain_err("chart", format!("no canvas '{id}'")))
+}
+
+/// Log-axis label: the value the position stands for.
+fn log_label(v: &f64) -> String {
+    let x = 10f64.powf(*v);
+    if x >= 10.0 || x == 0.0 {
+        format!("{x:.0}")
+    } else if x >= 1.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
+    }
+}
