@@ -31,10 +31,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod chart;
+#[cfg(test)]
+mod closed_loop;
 pub mod config;
 pub mod control;
 pub mod experiments;
 pub mod export;
+#[cfg(feature = "test-support")]
 pub mod fuzz;
 pub mod identify;
 pub mod jet;
@@ -45,6 +48,7 @@ pub mod metrics;
 pub mod parallel;
 pub mod params;
 pub mod plant;
+pub mod reference;
 pub mod report;
 pub mod schema;
 pub mod selector;

@@ -9,7 +9,7 @@
 use super::{per_joint, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::{InputJacobian, Plant};
-use crate::sim::{RefSample, Reference};
+use crate::reference::{RefSample, Reference};
 use crate::solve::dense::solve_in_place;
 
 crate::params! {

@@ -25,7 +25,7 @@
 use super::ctc_pd::CtcLaw;
 use super::{per_joint, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
-use crate::sim::Reference;
+use crate::reference::Reference;
 use serde_json::json;
 
 crate::choice! {

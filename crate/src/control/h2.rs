@@ -38,7 +38,7 @@
 use super::{matrix_json, ControlContext, Controller, Measurement, SolveStats, SteadyTarget};
 use crate::jet::Jet;
 use crate::params::{ConfigError, Params};
-use crate::sim::Reference;
+use crate::reference::Reference;
 use crate::solve::care::{care_general, care_residual, spectral_abscissa};
 use crate::solve::discretize::zoh;
 use nalgebra::{DMatrix, DVector};

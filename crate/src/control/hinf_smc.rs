@@ -63,7 +63,7 @@
 
 use super::{matrix_json, ControlContext, Controller, Measurement, SolveStats, SteadyTarget};
 use crate::params::{ConfigError, Params};
-use crate::sim::Reference;
+use crate::reference::Reference;
 use crate::solve::care::{care_general, care_residual, spectral_abscissa};
 use nalgebra::{DMatrix, DVector};
 use serde_json::json;

@@ -31,7 +31,7 @@ use super::plant_ocp::{OcpCost, PlantOcp};
 use super::{per_item, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::Plant;
-use crate::sim::{RefSample, Reference};
+use crate::reference::{RefSample, Reference};
 use crate::solve::ilqg::{Ilqg, IlqgReport, IlqgSettings, IlqgStatus};
 use nalgebra::DVector;
 

@@ -9,7 +9,7 @@
 
 use super::{matrix_json, ControlContext, Controller, Measurement, SolveStats, SteadyTarget};
 use crate::params::{ConfigError, Params};
-use crate::sim::Reference;
+use crate::reference::Reference;
 use crate::solve::{discretize::zoh, riccati::dlqr};
 use nalgebra::{DMatrix, DVector};
 

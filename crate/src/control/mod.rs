@@ -15,12 +15,14 @@ pub mod nmpc_sl;
 pub mod pi_zn;
 pub mod pid;
 pub mod plant_ocp;
+mod registry;
 pub mod soft_models;
 pub mod two_stage_mpc;
 
-use crate::params::{ConfigError, ParamSpec, Params};
-use crate::plant::{Plant, PlantInfo};
-use crate::sim::Reference;
+use crate::params::ConfigError;
+use crate::plant::Plant;
+use crate::reference::Reference;
+pub use registry::{build, entry, ControllerEntry, CONTROLLERS};
 
 /// What the controller measures at time t: the full state with sensor noise on the measured
 /// outputs (velocities as an observer would deliver them), and the outputs y.
@@ -80,7 +82,12 @@ pub trait Controller: Send {
     fn signals(&self, _out: &mut [f64]) {}
     /// The controller's own stage cost of a state and an applied command at reference r (the
     /// runner records it with the true state every step; paper 1 accumulates eq. (12a) so).
-    fn running_cost(&mut self, _x: &[f64], _u: &[f64], _r: &crate::sim::RefSample) -> Option<f64> {
+    fn running_cost(
+        &mut self,
+        _x: &[f64],
+        _u: &[f64],
+        _r: &crate::reference::RefSample,
+    ) -> Option<f64> {
         None
     }
     /// Downcasting hook for tools that inspect a controller (tests reach a concrete
@@ -137,7 +144,7 @@ pub struct SteadyTarget {
     x_op: nalgebra::DVector<f64>,
     u_op: nalgebra::DVector<f64>,
     y_op: nalgebra::DVector<f64>,
-    r: crate::sim::RefSample,
+    r: crate::reference::RefSample,
     dr: nalgebra::DVector<f64>,
     s: nalgebra::DVector<f64>,
     /// `dr` holds the last reference (false before the first update).
@@ -172,7 +179,7 @@ impl SteadyTarget {
             x_op: nalgebra::DVector::from_column_slice(x_op),
             u_op: nalgebra::DVector::from_column_slice(u_op),
             y_op: nalgebra::DVector::from_vec(y_op),
-            r: crate::sim::RefSample::new(ny),
+            r: crate::reference::RefSample::new(ny),
             dr: nalgebra::DVector::zeros(ny),
             s: nalgebra::DVector::zeros(nx + nu),
             fresh: false,
@@ -234,137 +241,6 @@ impl ControlContext {
     pub fn another_model(&self) -> Result<Box<dyn Plant>, ConfigError> {
         crate::plant::build(self.model.info().id, &self.model_overrides)
     }
-}
-
-/// A registry entry: one per controller id.
-pub struct ControllerEntry {
-    pub id: &'static str,
-    pub name: &'static str,
-    pub specs: fn() -> Vec<ParamSpec>,
-    /// `Err(reason)` if this controller cannot drive that plant.
-    pub supports: fn(&PlantInfo) -> Result<(), String>,
-    pub build: fn(ControlContext, &[(String, String)]) -> Result<Box<dyn Controller>, ConfigError>,
-}
-
-fn any_plant(_: &PlantInfo) -> Result<(), String> {
-    Ok(())
-}
-
-/// Plants whose inputs are one torque per joint, with joint rates as states.
-pub(crate) fn fully_actuated(info: &PlantInfo) -> Result<(), String> {
-    if info.nu() == info.joints.len() && info.inputs.iter().all(|s| s.unit == "N·m") {
-        Ok(())
-    } else {
-        Err(format!(
-            "needs one torque input per joint; '{}' has inputs {:?}",
-            info.id,
-            info.inputs.iter().map(|s| s.name).collect::<Vec<_>>()
-        ))
-    }
-}
-
-/// The controller registry: adding a controller is one file plus one line here.
-pub const CONTROLLERS: &[ControllerEntry] = &[
-    ControllerEntry {
-        id: "pid",
-        name: "PID per joint (anti-windup, filtered D)",
-        specs: pid::PidParams::specs,
-        supports: any_plant,
-        build: pid::build,
-    },
-    ControllerEntry {
-        id: "pi-zn",
-        name: "PI tuned by Ziegler–Nichols (paper 5)",
-        specs: pi_zn::PiZnParams::specs,
-        supports: pi_zn::supports,
-        build: pi_zn::build,
-    },
-    ControllerEntry {
-        id: "ctc-pd",
-        name: "Computed torque, fixed PD gains K_p, K_d",
-        specs: ctc_pd::CtcParams::specs,
-        supports: fully_actuated,
-        build: ctc_pd::build,
-    },
-    ControllerEntry {
-        id: "ctc-predictive",
-        name: "Computed torque, predictive PD gains from (h, ρ) or (ζ, ω) (paper 3)",
-        specs: ctc_predictive::CtcPredictiveParams::specs,
-        supports: fully_actuated,
-        build: ctc_predictive::build,
-    },
-    ControllerEntry {
-        id: "lqr",
-        name: "LQR about the operating point",
-        specs: lqr::LqrParams::specs,
-        supports: any_plant,
-        build: lqr::build,
-    },
-    ControllerEntry {
-        id: "hinf-smc",
-        name: "Hybrid H∞ / sliding-mode control (paper 2)",
-        specs: hinf_smc::HinfSmcParams::specs,
-        supports: any_plant,
-        build: hinf_smc::build,
-    },
-    ControllerEntry {
-        id: "h2",
-        name: "H2 state feedback with paper 2's weighting W_s",
-        specs: h2::H2Params::specs,
-        supports: any_plant,
-        build: h2::build,
-    },
-    ControllerEntry {
-        id: "mpc-linear",
-        name: "Linear MPC (condensed QP, constraints)",
-        specs: mpc_linear::MpcLinearParams::specs,
-        supports: any_plant,
-        build: mpc_linear::build,
-    },
-    ControllerEntry {
-        id: "ilqg-mpc",
-        name: "Nonlinear MPC by iLQG / box-DDP (paper 1; Table 1 strategies)",
-        specs: ilqg_mpc::IlqgMpcParams::specs,
-        supports: any_plant,
-        build: ilqg_mpc::build,
-    },
-    ControllerEntry {
-        id: "two-stage-mpc",
-        name: "Two-stage iLQG MPC by singular perturbation (paper 1)",
-        specs: two_stage_mpc::specs,
-        supports: two_stage_mpc::supports,
-        build: two_stage_mpc::build,
-    },
-    ControllerEntry {
-        id: "nmpc-sl",
-        name: "NMPC by successive linearisation, ΔU form (paper 5)",
-        specs: nmpc_sl::NmpcSlParams::specs,
-        supports: any_plant,
-        build: nmpc_sl::build,
-    },
-];
-
-pub fn entry(id: &str) -> Result<&'static ControllerEntry, ConfigError> {
-    CONTROLLERS.iter().find(|e| e.id == id).ok_or_else(|| {
-        let ids: Vec<_> = CONTROLLERS.iter().map(|e| e.id).collect();
-        ConfigError::new(
-            "controller",
-            format!("unknown controller '{id}' (known: {})", ids.join(", ")),
-        )
-    })
-}
-
-/// Build a controller for a plant, checking that it supports the plant.
-pub fn build(
-    id: &str,
-    ctx: ControlContext,
-    overrides: &[(String, String)],
-) -> Result<Box<dyn Controller>, ConfigError> {
-    let e = entry(id)?;
-    (e.supports)(ctx.model.info()).map_err(|m| {
-        ConfigError::new("controller", format!("'{id}' cannot drive this plant: {m}"))
-    })?;
-    (e.build)(ctx, overrides)
 }
 
 /// Linearisation for controller design at the model's operating point. Friction models that

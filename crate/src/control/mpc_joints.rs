@@ -12,7 +12,7 @@
 use super::{mpc_linear, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::ConfigError;
 use crate::plant::joint_view::JointView;
-use crate::sim::scenario::{RefSample, Reference};
+use crate::reference::{RefSample, Reference};
 use std::cell::RefCell;
 
 struct JointMpc {

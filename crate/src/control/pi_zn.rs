@@ -25,9 +25,9 @@
 use super::pid::PidLoops;
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
+use crate::plant::integrate::Rk4;
 use crate::plant::{trim, Plant, PlantInfo};
-use crate::sim::integrate::Rk4;
-use crate::sim::Reference;
+use crate::reference::Reference;
 
 crate::params! {
     /// Settings of the Ziegler–Nichols experiment and the resulting PI.
@@ -496,20 +496,5 @@ mod oscillation_tests {
                 u.tu
             );
         }
-    }
-
-    /// 100 s trials at sim.dt = 1 µs would take hours: an error naming the field, at once.
-    #[test]
-    fn a_search_over_its_work_budget_is_an_error_naming_test_time() {
-        let e = crate::config::RunConfig::new("scara", "pi-zn", "step")
-            .with("sim.dt", "1e-6")
-            .build()
-            .err()
-            .expect("over the budget");
-        assert_eq!(e.field, "controller.test_time", "{e}");
-        // The default experiment is far inside it.
-        assert!(crate::config::RunConfig::new("scara", "pi-zn", "step")
-            .build()
-            .is_ok());
     }
 }

@@ -10,7 +10,7 @@
 use super::{per_joint, ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, Params};
 use crate::plant::Plant;
-use crate::sim::{RefSample, Reference};
+use crate::reference::{RefSample, Reference};
 use nalgebra::{DMatrix, DVector};
 
 crate::params! {

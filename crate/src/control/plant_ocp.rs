@@ -30,7 +30,7 @@
 use crate::jet::{Jet, JET_DIRS};
 use crate::jet2::{Jet2, JET2_DIRS};
 use crate::plant::Plant;
-use crate::sim::RefSample;
+use crate::reference::RefSample;
 use crate::solve::ilqg::{CostDerivs, Problem};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual2_64;

@@ -21,7 +21,7 @@ use super::plant_ocp::{FastSpec, PlantOcp};
 use super::{ControlContext, Controller, Measurement, SolveStats};
 use crate::params::{ConfigError, ParamSpec, Params};
 use crate::plant::PlantInfo;
-use crate::sim::{RefSample, Reference};
+use crate::reference::{RefSample, Reference};
 use crate::solve::ilqg::IlqgStatus;
 
 crate::params! {

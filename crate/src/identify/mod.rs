@@ -29,8 +29,8 @@ pub mod steady_map;
 pub mod torque;
 
 use crate::params::ConfigError;
+use crate::plant::integrate::Rk4;
 use crate::plant::Plant;
-use crate::sim::integrate::Rk4;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 

@@ -11,6 +11,7 @@
 pub mod arm2;
 pub mod direct_drive;
 pub mod hybrid_pam;
+pub mod integrate;
 pub mod joint_view;
 pub mod scara;
 pub mod soft_arm;
@@ -654,7 +655,7 @@ pub(crate) mod testutil {
         let d = vec![0.0; p.info().nd()];
         let mut x = x0.to_vec();
         let n = (t / h).round() as usize;
-        let mut ws = crate::sim::integrate::Rk4::new(x.len());
+        let mut ws = integrate::Rk4::new(x.len());
         for _ in 0..n {
             ws.step(p, &mut x, u, &d, h);
         }

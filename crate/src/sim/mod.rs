@@ -2,7 +2,6 @@
 //! the recorded trace, and the one wasm-safe clock.
 
 pub mod clock;
-pub mod integrate;
 pub mod runner;
 pub mod scenario;
 pub mod settings;

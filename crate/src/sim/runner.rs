@@ -19,11 +19,11 @@
 //! the iterations unless the controller sizes them ([`crate::control::SolveStats::work`]).
 
 use super::clock::Stopwatch;
-use super::integrate::Rk4;
 use super::scenario::{RefSample, Scenario};
 use super::settings::{NoiseKind, SimSettings, Timing};
 use super::trace::Trace;
 use crate::control::{Controller, Measurement};
+use crate::plant::integrate::Rk4;
 use crate::plant::Plant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha12Rng;

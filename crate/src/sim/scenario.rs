@@ -13,29 +13,7 @@ use crate::plant::{trim, Plant};
 use num_dual::Dual2_64;
 use std::f64::consts::PI;
 
-/// Reference values and their first two time derivatives, one entry per output.
-#[derive(Clone, Debug, Default)]
-pub struct RefSample {
-    pub y: Vec<f64>,
-    pub dy: Vec<f64>,
-    pub ddy: Vec<f64>,
-}
-
-impl RefSample {
-    pub fn new(n: usize) -> Self {
-        Self {
-            y: vec![0.0; n],
-            dy: vec![0.0; n],
-            ddy: vec![0.0; n],
-        }
-    }
-}
-
-/// A reference trajectory that can be evaluated at any time (present or previewed).
-pub trait Reference {
-    fn ny(&self) -> usize;
-    fn sample(&self, t: f64, out: &mut RefSample);
-}
+pub use crate::reference::{RefSample, Reference};
 
 /// A step in one output's reference, for step metrics.
 #[derive(Clone, Copy, Debug)]

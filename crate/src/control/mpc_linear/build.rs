@@ -8,7 +8,7 @@ use crate::control::{ControlContext, Controller};
 use crate::identify::learned::{self, Dataset, EpochLoss, LearnedModel, TrainSettings, Trainer};
 use crate::params::{ConfigError, Params};
 use crate::plant::{output_matrix, Plant};
-use crate::sim::RefSample;
+use crate::reference::RefSample;
 use nalgebra::DVector;
 
 /// Section 3.4's network for the joint `bench`, trained to the end as `p` says.

@@ -14,35 +14,35 @@ use nalgebra::{DMatrix, DVector};
 /// (δx = x − x̄, δu = u − ū, d the drift f(x̄, ū) held over a period; d = 0 at an equilibrium),
 /// the condensed QP's matrices, and the products each step's q, l, u need.
 #[derive(Clone)]
-pub(super) struct Design {
-    pub(super) layout: Layout,
+pub(crate) struct Design {
+    pub(crate) layout: Layout,
     /// Terminal weight P (DARE).
-    pub(super) pf: DMatrix<f64>,
-    pub(super) x_lin: DVector<f64>,
-    pub(super) u_lin: DVector<f64>,
-    pub(super) y_lin: DVector<f64>,
+    pub(crate) pf: DMatrix<f64>,
+    pub(crate) x_lin: DVector<f64>,
+    pub(crate) u_lin: DVector<f64>,
+    pub(crate) y_lin: DVector<f64>,
     /// The cost rows z = C_z x at the linearisation point, and how many there are per stage
     /// (the first ny are the outputs).
-    pub(super) z_lin: DVector<f64>,
-    pub(super) zr: usize,
+    pub(crate) z_lin: DVector<f64>,
+    pub(crate) zr: usize,
     /// Hessian (½ zᵀ H z form) and constraint matrix of the QP.
-    pub(super) h: DMatrix<f64>,
-    pub(super) am: DMatrix<f64>,
+    pub(crate) h: DMatrix<f64>,
+    pub(crate) am: DMatrix<f64>,
     /// [C_zΦ₁; …; C_zΦ_N] (N·zr × nx) and the cost rows' response to the drift
     /// [C_zD₁; …; C_zD_N].
-    pub(super) cphi: DMatrix<f64>,
-    pub(super) cdrift: DVector<f64>,
+    pub(crate) cphi: DMatrix<f64>,
+    pub(crate) cdrift: DVector<f64>,
     /// [C_zΓ₁; …; C_zΓ_N]ᵀ (N_u·nu × N·zr), Γ over the moves (the held tail folded in).
-    pub(super) cgt: DMatrix<f64>,
+    pub(crate) cgt: DMatrix<f64>,
     /// Γ_Nᵀ P, Γ_Nᵀ P Φ_N and the drift's share of the terminal state D_N.
-    pub(super) gnpf: DMatrix<f64>,
-    pub(super) gnpf_phi: DMatrix<f64>,
-    pub(super) dn: DVector<f64>,
+    pub(crate) gnpf: DMatrix<f64>,
+    pub(crate) gnpf_phi: DMatrix<f64>,
+    pub(crate) dn: DVector<f64>,
     /// Steady state holding reference offset ρ = r − ȳ: δx_s = tx ρ + sx, δu_s = tu ρ + su.
-    pub(super) tx: DMatrix<f64>,
-    pub(super) tu: DMatrix<f64>,
-    pub(super) sx: DVector<f64>,
-    pub(super) su: DVector<f64>,
+    pub(crate) tx: DMatrix<f64>,
+    pub(crate) tu: DMatrix<f64>,
+    pub(crate) sx: DVector<f64>,
+    pub(crate) su: DVector<f64>,
 }
 
 /// How a model is discretised.
@@ -56,7 +56,7 @@ pub enum Discretization {
 /// identified models' small matrices; a matrix with non-finite entries, or whose SVD does not
 /// converge in 200 sweeps, counts as not singular (nalgebra's unbounded SVD never returned on
 /// a fuzzed direct-drive Jacobian).
-pub(super) fn singular(a: &DMatrix<f64>) -> bool {
+pub(crate) fn singular(a: &DMatrix<f64>) -> bool {
     if a.nrows() == 0 || a.iter().any(|v| !v.is_finite()) {
         return false;
     }
@@ -101,7 +101,7 @@ impl Design {
     /// 0.3 s. The steady-state target comes from the local model (a Newton step towards the
     /// true one, exact as the plant settles: that is what removes the fixed model's offset).
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn new(
+    pub(crate) fn new(
         model: &dyn Plant,
         p: &MpcLinearParams,
         layout: &Layout,
@@ -210,7 +210,7 @@ impl Design {
     /// outputs need) a re-linearised target takes the inputs nearest the operating point's,
     /// not the last command's, so it cannot drift along the family: δ = pinv·rhs +
     /// (I − pinv·sys) δ_op with δ_op = (0, u_op − ū).
-    pub(super) fn target(
+    pub(crate) fn target(
         model: &dyn Plant,
         ac: &DMatrix<f64>,
         bc: &DMatrix<f64>,
@@ -252,7 +252,7 @@ impl Design {
     /// constant, in q), the terminal weight. A cost that leaves a direction of the moves
     /// unpriced (the thesis's with S = 0: co-contraction is free) gets 10⁻⁹ of the largest
     /// diagonal entry on every move, so the QP stays strictly convex.
-    pub(super) fn hessian(
+    pub(crate) fn hessian(
         layout: &Layout,
         cost: &StageCost,
         soft_weight: f64,
@@ -310,7 +310,7 @@ impl Design {
 
     /// The constraint matrix, row by row as the layout places them (`cg`: the cost rows'
     /// response to the moves, `zr` rows per stage, the outputs first).
-    pub(super) fn constraint_matrix(layout: &Layout, cg: &DMatrix<f64>, zr: usize) -> DMatrix<f64> {
+    pub(crate) fn constraint_matrix(layout: &Layout, cg: &DMatrix<f64>, zr: usize) -> DMatrix<f64> {
         let (n, nc, nu, ny) = (layout.n, layout.nc, layout.nu, layout.ny);
         let es = layout.slack();
         let mut am = DMatrix::zeros(layout.rows(), layout.nz());

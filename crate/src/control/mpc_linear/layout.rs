@@ -7,19 +7,19 @@
 /// one per move and slew-bounded input (rate bounds), two per stage and output when any
 /// output has a bound (upper, lower; relaxed by ε), and ε ≥ 0 (ε = 0 without output bounds).
 #[derive(Clone, Debug)]
-pub(super) struct Layout {
-    pub(super) n: usize,
-    pub(super) nc: usize,
-    pub(super) nu: usize,
-    pub(super) ny: usize,
+pub(crate) struct Layout {
+    pub(crate) n: usize,
+    pub(crate) nc: usize,
+    pub(crate) nu: usize,
+    pub(crate) ny: usize,
     /// Inputs with a rate bound.
-    pub(super) rated: Vec<usize>,
+    pub(crate) rated: Vec<usize>,
     /// Whether output-bound rows are present.
-    pub(super) outputs: bool,
+    pub(crate) outputs: bool,
 }
 
 impl Layout {
-    pub(super) fn new(
+    pub(crate) fn new(
         n: usize,
         nc: usize,
         nu: usize,
@@ -37,27 +37,27 @@ impl Layout {
         }
     }
     /// Decision variables: moves, then the slack.
-    pub(super) fn nz(&self) -> usize {
+    pub(crate) fn nz(&self) -> usize {
         self.nc * self.nu + 1
     }
-    pub(super) fn slack(&self) -> usize {
+    pub(crate) fn slack(&self) -> usize {
         self.nc * self.nu
     }
     /// The move stage k uses.
-    pub(super) fn move_of(&self, k: usize) -> usize {
+    pub(crate) fn move_of(&self, k: usize) -> usize {
         k.min(self.nc - 1)
     }
-    pub(super) fn input_row(&self, i: usize, j: usize) -> usize {
+    pub(crate) fn input_row(&self, i: usize, j: usize) -> usize {
         i * self.nu + j
     }
-    pub(super) fn rate_row(&self, i: usize, r: usize) -> usize {
+    pub(crate) fn rate_row(&self, i: usize, r: usize) -> usize {
         self.nc * self.nu + i * self.rated.len() + r
     }
-    pub(super) fn output_rows(&self, k: usize, o: usize) -> (usize, usize) {
+    pub(crate) fn output_rows(&self, k: usize, o: usize) -> (usize, usize) {
         let base = self.nc * (self.nu + self.rated.len()) + 2 * (k * self.ny + o);
         (base, base + 1)
     }
-    pub(super) fn slack_row(&self) -> usize {
+    pub(crate) fn slack_row(&self) -> usize {
         self.nc * (self.nu + self.rated.len())
             + if self.outputs {
                 2 * self.n * self.ny
@@ -65,11 +65,11 @@ impl Layout {
                 0
             }
     }
-    pub(super) fn rows(&self) -> usize {
+    pub(crate) fn rows(&self) -> usize {
         self.slack_row() + 1
     }
     /// (first row, rows per stage, stages) of each block that shifts with time.
-    pub(super) fn blocks(&self) -> [(usize, usize, usize); 3] {
+    pub(crate) fn blocks(&self) -> [(usize, usize, usize); 3] {
         [
             (0, self.nu, self.nc),
             (self.nc * self.nu, self.rated.len(), self.nc),

@@ -5,7 +5,7 @@ use super::*;
 use crate::control::mpc_cost::{integrator_increment, CostKind, RowTarget};
 use crate::control::{Controller, Measurement, SolveStats};
 use crate::plant::Plant;
-use crate::sim::Reference;
+use crate::reference::Reference;
 use crate::solve::qp::active_set::{ActiveSetQp, ActiveSetSettings};
 use crate::solve::qp::{residuals, QpSettings, QpSolver, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};

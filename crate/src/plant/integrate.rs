@@ -1,6 +1,8 @@
-//! Classic fourth-order Runge–Kutta with a reusable workspace (no allocation per step).
+//! Classic fourth-order Runge–Kutta with a reusable workspace (no allocation per step): the
+//! integrator of a plant's ODE, shared by the runner, the identification rig and controllers
+//! that simulate their own model.
 
-use crate::plant::Plant;
+use super::Plant;
 
 pub struct Rk4 {
     k1: Vec<f64>,
