@@ -380,14 +380,9 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   const wasm = readFileSync(join(WWW, 'pkg', readdirSync(join(WWW, 'pkg')).find((f) => f.endsWith('.wasm'))));
   figures.wasm_kb = Math.round(wasm.length / 1024);
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);
-  // The budget catches accidental bloat (a debug build, a heavy dependency); it grows with the
-  // papers' controllers: 1267 / 458 KB before paper 1, 1438 / 514 KB with its iLQG MPCs (+90 KB
-  // of solver code, +19 KB of text), 1737 / 625 KB with paper 4's models and tuning, 1803 / 653 KB
-  // with its learned model (the network generic over three number types, its trainer, its
-  // JSON), 2064 / 747 KB with the papers' claims (their quoted words and reasons), the sweeps
-  // and their heatmap, the calibration experiments. What a student waits for is asserted in
-  // the first test (ready < 6 s).
-  assert.ok(wasm.length <= 2.1 * 1024 * 1024 && figures.wasm_gzip_kb <= 760, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
+  // A guard against accidental bloat (a debug build, a heavy dependency, the name section), a
+  // few per cent above today's module; what a student waits for is asserted in the first test.
+  assert.ok(wasm.length <= 2.0 * 1024 * 1024 && figures.wasm_gzip_kb <= 750, `wasm size budget: ${figures.wasm_kb} KB, ${figures.wasm_gzip_kb} KB gzipped`);
   // The screenshot in README.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'pid', scenario: 'step-sequence' }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');

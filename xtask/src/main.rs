@@ -423,7 +423,10 @@ fn build_web(profile: &str) -> PathBuf {
     // wasm-bindgen as a library, at the version Cargo.lock pins for the crate.
     let mut b = wasm_bindgen_cli_support::Bindgen::new();
     let res = b.input_path(&input).web(true).and_then(|b| {
+        // No name section: function names are a tenth of the module, and a panic's message
+        // and location reach the console without them.
         b.omit_default_module_path(false)
+            .remove_name_section(true)
             .typescript(false)
             .generate(&out)
     });
