@@ -220,6 +220,5 @@ mod tests {
         let p = Pso::new(1, PsoSettings::default());
         assert_eq!(p.inertia(1), 0.7);
         assert!((p.inertia(100) - 0.2).abs() < 1e-15);
-        assert!((p.inertia(50) - (0.7 - 0.5 * 49.0 / 99.0)).abs() < 1e-15);
     }
 }

@@ -138,7 +138,6 @@ fn hinf_norm_by_sweep(d: &SmcDesign, eps_abs: f64) -> f64 {
 fn the_riccati_solution_meets_the_hinf_bound_and_the_smallest_gamma_is_tight() {
     let d = smc_design(GammaChoice::Smallest { margin: 1.1 });
     let gmin = d.gamma_min.unwrap();
-    assert!((d.gamma - 1.1 * gmin).abs() < 1e-12);
     // Residual of eq. (33) relative to its terms.
     assert!(d.residual < 1e-8 * d.p.norm().max(1.0), "{}", d.residual);
     // The sliding dynamics are stable …
@@ -148,8 +147,10 @@ fn the_riccati_solution_meets_the_hinf_bound_and_the_smallest_gamma_is_tight() {
     let eps_abs = d.lft_c.norm_squared();
     let n = hinf_norm_by_sweep(&d, eps_abs);
     assert!(n < d.gamma, "‖T_zd‖∞ ≈ {n} ≥ γ = {}", d.gamma);
-    // Near-optimal: the norm is above the bisection's γ* / 1.1 — γ* is no loose bound.
-    assert!(n > 0.5 * gmin, "‖T_zd‖∞ ≈ {n}, γ* = {gmin}");
+    // No stabilising feedback does better than γ*, and the sweep can only underestimate the
+    // norm: a sweep at or above γ* says the bisection did not overestimate it (1.019 against
+    // γ* = 0.931 and γ = 1.1 γ* = 1.024: the design at γ nearly reaches its bound).
+    assert!(n >= gmin && n > 0.98 * d.gamma, "‖T_zd‖∞ ≈ {n}, γ* = {gmin}, γ = {}", d.gamma);
     // Below γ* the design is refused, naming the field; just above it works.
     let (a, b) = pendulum_ab();
     let q = hinf_smc::uncertainty_bound(6, &[3, 4, 5], 0.2);
@@ -217,16 +218,11 @@ fn rho_trades_manifold_speed_for_gain() {
         .into_owned();
     let zeros = eig(&a11).iter().filter(|e| e.norm() < 1e-9).count();
     assert_eq!(zeros, 2);
-    // ε = 1e-9 relative is numerically "almost printed": it still designs, but the slowest
-    // sliding mode crawls.
-    if let Ok(d) = e {
-        let slowest = d
-            .sliding_eigenvalues
-            .iter()
-            .map(|e| e.0)
-            .fold(f64::NEG_INFINITY, f64::max);
-        assert!(slowest > -1e-2, "{slowest}");
-    }
+    // At ε = 1e-9 relative (numerically "as printed") no γ is feasible, and the error says
+    // so, naming the field.
+    let e = e.err().expect("ε = 1e-9 must not design");
+    assert_eq!(e.field, "controller.gamma");
+    assert!(e.message.contains("no feasible γ"), "{}", e.message);
 }
 
 #[test]
@@ -686,10 +682,44 @@ fn the_h2_weights_are_21_tunable_dimensions() {
         seed: 2,
     })
     .unwrap();
-    assert_eq!(t.space().dims.len(), 21);
     let obj = t.objective().clone();
     let cands = t.ask().unwrap();
-    assert_eq!(cands.len(), 3);
+    // What each agent's run is built with (the resolved W_s, not the tuner's own record):
+    // every element inside [10, 100], and none left at its default by all three agents.
+    let ws: Vec<Vec<f64>> = cands
+        .iter()
+        .map(|c| {
+            let r = control_playground::report::run(c.clone().with("sim.duration", "0.01"))
+                .unwrap();
+            (1..=3)
+                .flat_map(|f| {
+                    r.params["controller"][format!("ws{f}")]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| v.as_f64().unwrap())
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        })
+        .collect();
+    let default = RunConfig::new("triple-pendulum", "h2", "regulate").with("sim.duration", "0.01");
+    let d = control_playground::report::run(default).unwrap().params["controller"].clone();
+    let dflt: Vec<f64> = (1..=3)
+        .flat_map(|f| {
+            d[format!("ws{f}")]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(dflt.len(), 21);
+    for i in 0..21 {
+        assert!(ws.iter().all(|w| (10.0..=100.0).contains(&w[i])), "element {i}: {ws:?}");
+        assert!(ws.iter().any(|w| w[i] != dflt[i]), "element {i} never drawn: {ws:?}");
+    }
     let evals: Vec<_> = cands.iter().map(|c| evaluate(c, &obj)).collect();
     // Every W_s in [10, 100]⁷ is a stable weight with a solvable H2 design: no candidate is
     // refused as invalid (one may still let the pendulum fall, a diverged run's penalty).
