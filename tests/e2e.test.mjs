@@ -632,16 +632,67 @@ test('tuning streams a convergence chart whose best never rises; Apply best fill
   const cli = cliJson(args);
   assert.deepEqual(rep.best, cli.best);
   assert.deepEqual(rep.history, cli.history);
+  // The student narrows the selection by hand (unlike the link's): K_d off, K_p up to 30.
+  const row = (n) => `#tune-params tr[data-name="${n}"]`;
+  await page.uncheck(`${row('controller.kd')} input[type=checkbox]:not(.log)`);
+  await page.fill(`${row('controller.kp')} .hi`, '30');
   // Apply best: the form takes the found gains.
   await page.click('#tune-apply');
   assert.equal(await page.inputValue('input[data-key="controller.kp"]'), cli.best.set[0][1]);
   assert.equal(await page.inputValue('input[data-key="controller.kd"]'), cli.best.set[1][1]);
   assert.match(page.url(), /controller\.kp=/);
+  // The tuner's status ends with the result, not a mid-run iteration.
+  assert.match(await page.textContent('#tune-status'), /^finished after iteration 6 of 6 · \d+ runs in [\d.]+ s · best cost /);
+  // Apply best keeps the student's selection and ranges, so the next Tune starts from the
+  // applied gains (it failed with "give at least one KEY=LO:HI" when the selection was reset).
+  assert.ok(await page.isChecked(`${row('controller.kp')} input[type=checkbox]:not(.log)`));
+  assert.ok(!(await page.isChecked(`${row('controller.kd')} input[type=checkbox]:not(.log)`)));
+  assert.equal(await page.inputValue(`${row('controller.kp')} .hi`), '30');
+  assert.ok(await page.isChecked(`${row('controller.kp')} .log`));
+  await page.evaluate(() => { window.__oldTune = __app.tune; });
+  await page.click('#tune-start');
+  await page.waitForFunction(() => window.__app.error || (window.__app.state === 'tuned' && window.__app.tune && window.__app.tune !== window.__oldTune), null, { timeout: 60000 });
+  assert.equal(await page.evaluate(() => __app.error), null);
+  const again = await page.evaluate(() => __app.tune.settings.params.map((p) => [p.name, p.start]));
+  assert.deepEqual(again, [['controller.kp', Number(cli.best.set[0][1])]]);
   // One worker gives the same result.
   await page.goto(base + '/?' + tuneQuery(1));
   await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
   assert.deepEqual(await page.evaluate(() => __app.tune.best), cli.best);
   assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('the Tune panel fits a 320 px phone and the sidebar at 1366 px: no column cut off', async () => {
+  for (const width of [320, 1366]) {
+    const page = await newPage();
+    await page.setViewportSize({ width, height: 800 });
+    await page.goto(base + '/?plant=soft-arm&controller=mpc-linear&scenario=step&tune=1');
+    await page.waitForFunction(() => window.__app && document.querySelectorAll('#tune-params tr[data-name]').length > 10);
+    const over = await page.evaluate(() => {
+      const panel = document.getElementById('tune-panel').getBoundingClientRect();
+      const bad = [];
+      for (const el of document.querySelectorAll('#tune-panel input, #tune-panel select, #tune-panel th, #tune-panel td')) {
+        const r = el.getBoundingClientRect();
+        if (r.width > 0 && (r.right > panel.right + 0.5 || r.left < panel.left - 0.5)) bad.push(`${el.tagName}#${el.id || el.className} ${r.left.toFixed(0)}–${r.right.toFixed(0)}`);
+      }
+      return { panel: [panel.left, panel.right], viewport: window.innerWidth, bad };
+    });
+    assert.ok(over.panel[1] <= over.viewport + 0.5, `${width} px: panel ends at ${over.panel[1]} of ${over.viewport}`);
+    assert.deepEqual(over.bad.slice(0, 5), [], `${width} px: outside the panel ${JSON.stringify(over.panel)}`);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  }
+});
+
+test('the status line is true after an error: an experiment link with sim.duration=-1 says it is not running', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=-1&autorun=1');
+  await page.waitForFunction(() => window.__app && window.__app.error, null, { timeout: 60000 });
+  assert.equal(await page.evaluate(() => __app.error.field), 'sim.duration');
+  const status = await page.textContent('#status');
+  assert.doesNotMatch(status, /Running|Searching/);
+  assert.match(status, /^Not running: error in sim\.duration/);
   await page.close();
 });
 

@@ -135,6 +135,12 @@ function showError(err) {
   form.mark(err);
   app.error = err;
 }
+// An error ends (or prevents) what was asked: the status line says so instead of keeping the
+// last progress ("Running 2 runs…").
+function fail(err) {
+  showError(err);
+  $('status').textContent = `Not running: error in ${err.field} (the message is above)`;
+}
 const errorOf = (e) => (e && typeof e === 'object' && 'field' in e ? { field: e.field, message: e.message } : { field: 'internal', message: String(e && e.message ? e.message : e) });
 
 // ---------- workers ----------
@@ -378,7 +384,7 @@ function onRunMessage(m) {
 
 function onRunEnd(m) {
   if (m.type === 'error') {
-    showError(m.error);
+    fail(m.error);
     setIdle();
     return;
   }
@@ -492,7 +498,7 @@ async function runBoard() {
       rep = await computeReport(pool, e.id, [], () => boardStop, (what) => {
         $('status').textContent = `Computing ${e.id} (${i + 1} of ${withClaims.length}): ${what} on ${POOL_SIZE} workers…`;
       });
-    } catch (err) { showError(errorOf(err)); setIdle(); return; }
+    } catch (err) { fail(errorOf(err)); setIdle(); return; }
     if (!rep) { $('status').textContent = `Stopped after ${i} of ${withClaims.length} experiments`; app.state = 'stopped'; setIdle(true); return; }
     for (const c of rep.claims) boardDone.set(c.id, c);
     $('progress-fill').style.width = `${((100 * (i + 1)) / withClaims.length).toFixed(1)}%`;
@@ -514,7 +520,7 @@ async function runSweepView() {
       $('status').textContent = `Sweeping: ${done} of ${total} cells on ${POOL_SIZE} workers…`;
       $('progress-fill').style.width = `${((100 * done) / total).toFixed(1)}%`;
     });
-  } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  } catch (err) { fail(errorOf(err)); setIdle(); return; }
   if (!g) { $('status').textContent = 'Stopped: the sweep is incomplete'; app.state = 'stopped'; setIdle(true); return; }
   app.sweep = g;
   sizeCanvas($('chart-sweep'));
@@ -550,7 +556,7 @@ function run() {
   if (experimentId) { runExperiment(); return; }
   showError(null);
   const bad = form.firstInvalid();
-  if (bad) { showError(bad); return; }
+  if (bad) { fail(bad); return; }
   const cfg = config();
   if (needsNetwork()) {
     // Paper 4's learned model: train its network in the worker first (with progress, and
@@ -560,7 +566,7 @@ function run() {
     cfg.learned = learned.net;
   }
   const err = validate(cfg);
-  if (err) { showError(err); return; }
+  if (err) { fail(err); return; }
   runConfig = cfg;
   track.clear(); samples = 0;
   $('results').hidden = true;
@@ -660,7 +666,7 @@ function train(cfg, key, thenRun) {
     app.trainEpochs = curve.length;
     drawTrainChart(curve, maxEpochs);
   }).then((m) => {
-    if (m.type === 'error') { showError(m.error); setIdle(); return; }
+    if (m.type === 'error') { fail(m.error); setIdle(); return; }
     if (m.type === 'stopped' || !m.weights) {
       $('status').textContent = 'Training stopped before the first epoch';
       app.state = 'stopped';
@@ -920,9 +926,9 @@ async function runExperiment() {
   const e = byId(EXPS, experimentId);
   const started = performance.now(); // the experiment's whole time: its searches and its runs
   const { set, errors } = expOverrides();
-  if (errors.length) { showError(errors[0]); return; }
+  if (errors.length) { fail(errors[0]); return; }
   let jobs, treqs = [];
-  try { treqs = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { showError(errorOf(err)); return; }
+  try { treqs = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { fail(errorOf(err)); return; }
   busyUi('experiment');
   expStop = false;
   pool.resize(POOL_SIZE);
@@ -946,7 +952,7 @@ async function runExperiment() {
     // Nelder–Mead step is one candidate or two); each ends as it would alone.
     $('status').textContent = `Searching (${e.tuning.map((t) => t.method).join(', ')}${treqs.length > 1 ? `, ${treqs.length} side by side` : ''}) on ${POOL_SIZE} workers…`;
     let reps;
-    try { reps = await Promise.all(treqs.map((treq, i) => runExperimentSearch(e, i, treq))); } catch (err) { app.expPhase = null; showError(errorOf(err)); setIdle(); return; }
+    try { reps = await Promise.all(treqs.map((treq, i) => runExperimentSearch(e, i, treq))); } catch (err) { app.expPhase = null; fail(errorOf(err)); setIdle(); return; }
     if (reps.some((rep) => !rep)) { app.expPhase = null; $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
     for (const rep of reps) {
       tuned.push(rep.best.set);
@@ -954,7 +960,7 @@ async function runExperiment() {
     }
     app.expPhase = null;
     app.expTuning = tuning;
-    try { jobs = experiment_jobs(e.id, set, tuned); } catch (err) { showError(errorOf(err)); setIdle(); return; }
+    try { jobs = experiment_jobs(e.id, set, tuned); } catch (err) { fail(errorOf(err)); setIdle(); return; }
   }
   $('status').textContent = `Running ${jobs.length} runs on ${Math.min(POOL_SIZE, jobs.length)} workers…`;
   // One progress bar per run (a variant with several seeds has one per seed).
@@ -1002,7 +1008,7 @@ async function runExperiment() {
   }));
   const wall = (performance.now() - t0) / 1000;
   const failed = done.find((m) => m.type === 'error');
-  if (failed) { showError(failed.error); setIdle(); return; }
+  if (failed) { fail(failed.error); setIdle(); return; }
   if (done.some((m) => m.type !== 'done')) {
     $('status').textContent = 'Stopped: some variants did not run';
     app.state = 'stopped';
@@ -1011,7 +1017,7 @@ async function runExperiment() {
   }
   const outcomes = done.map((m) => ({ metrics: m.summary.metrics, params: m.summary.params, status: m.summary.status, inputs: m.summary.inputs }));
   let report;
-  try { report = experiment_report(e.id, set, outcomes, tuned, tuning); } catch (err) { showError(errorOf(err)); setIdle(); return; }
+  try { report = experiment_report(e.id, set, outcomes, tuned, tuning); } catch (err) { fail(errorOf(err)); setIdle(); return; }
   app.experiment = report;
   app.experimentWall = wall;
   renderSummary(report);
@@ -1102,13 +1108,14 @@ function renderSummary(rep) {
 
 // ---------- tuning ----------
 let tuner = null, tuneStop = false;
-function buildTunePanel() {
+// `keep`: the rows to select, name → LO:HI[:log] (default: the link's tune.param).
+function buildTunePanel(keep = null) {
   const t = $('tune-params');
   t.replaceChildren();
   const head = document.createElement('tr');
   for (const h of ['', 'parameter', 'low', 'high', 'log']) head.append(Object.assign(document.createElement('th'), { textContent: h }));
   t.append(head);
-  const wanted = new Map(query.getAll('tune.param').map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
+  const wanted = keep || new Map(query.getAll('tune.param').map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
   for (const { key, spec, si } of form.numeric()) {
     const vals = String(si).replace(/^\[|\]$/g, '').split(',').map(Number);
     const names = spec.type === 'vector' && vals.length > 1 ? vals.map((_, i) => `${key}[${i}]`) : [key];
@@ -1164,7 +1171,7 @@ function intField(id, field) {
 async function startTune() {
   if (experimentId) return;
   const bad = form.firstInvalid();
-  if (bad) { showError(bad); return; }
+  if (bad) { fail(bad); return; }
   let req;
   try {
     const method = $('tune-method').value;
@@ -1174,7 +1181,7 @@ async function startTune() {
     if (w !== undefined && (w < 1 || w > 8)) throw { field: 'tune.workers', message: `expected 1 to 8 workers, got ${w}` };
     pool.resize(w || POOL_SIZE);
     tuner = new WebTuner(req);
-  } catch (e) { showError(errorOf(e)); return; }
+  } catch (e) { fail(errorOf(e)); return; }
   busyUi('tuning');
   $('status').textContent = `Tuning on ${pool.size} worker${pool.size > 1 ? 's' : ''}…`;
   tuneStop = false;
@@ -1243,6 +1250,9 @@ async function startTune() {
   $('tune-apply').disabled = !rep.history.length;
   $('tune-share').href = linkFor({ autorun: '1' });
   $('status').textContent = `Tuning ${rep.status}: best cost ${num(rep.best.cost, 6)} after ${rep.evaluations} runs`;
+  const lastIt = rep.history.length ? rep.history[rep.history.length - 1].iteration : 0;
+  $('tune-status').textContent = `${rep.status} after iteration ${lastIt} of ${total} · ${rep.evaluations} runs in ${((performance.now() - t0) / 1000).toFixed(1)} s · best cost ${num(rep.best.cost, 6)}`;
+  if (rep.history.length) $('progress-fill').style.width = `${Math.min(100, (100 * lastIt) / total).toFixed(1)}%`;
   app.state = tuneStop ? 'stopped' : 'tuned';
   setIdle(true);
 }
@@ -1274,7 +1284,9 @@ function applyBest() {
   const missing = [];
   for (const [k, v] of app.tune.best.set) if (!form.setValue(k, v)) missing.push(k);
   if (missing.length) showError({ field: missing[0], message: 'is not in the form; add it to the link by hand' });
-  buildTunePanel();
+  // The same parameters stay selected, with their ranges, so the next Tune starts from here.
+  const selected = new Map(tuneDims().map((d) => [d.slice(0, d.indexOf('=')), d.slice(d.indexOf('=') + 1)]));
+  buildTunePanel(selected);
   updateUrl();
   $('status').textContent = 'Best parameters applied: Run to see them';
 }
@@ -1343,7 +1355,7 @@ main.warm();
 // at once, and the page's own start is not slowed).
 (window.requestIdleCallback || ((f) => setTimeout(f, 300)))(() => pool.warm());
 renderLegend();
-if (app.urlErrors.length) showError(app.urlErrors[0]);
+if (app.urlErrors.length) fail(app.urlErrors[0]);
 if (query.get('autorun') === '1' && !app.urlErrors.length) {
   if (query.get('tune') === '1' && !experimentId) startTune();
   else run();
