@@ -465,9 +465,7 @@ fn mime(path: &Path) -> &'static str {
 ///
 /// A deliberately small HTTP/1.1 server on `std::net`: one thread per connection, one request
 /// per connection (`Connection: close`), every socket read and write bounded by a timeout.
-/// It replaced tiny_http after page loads in the end-to-end tests stalled about one run in
-/// ten, with the server's log showing the last module imports never requested: a server
-/// that cannot be held up by one socket (a speculative preconnect that never sends, a worker
+/// A server that cannot be held up by one socket (a speculative preconnect that never sends, a worker
 /// terminated mid-fetch) and that drains the request before closing (closing with unread
 /// bytes sends a reset, which may discard the response in flight) leaves nothing to stall.
 ///

@@ -785,7 +785,7 @@ mod calibration_tests {
         assert!((c.fixed_us - FIXED).abs() < 0.25 * FIXED, "{c:?}");
         assert!((c.per_iteration_us - PER).abs() < 0.25 * PER, "{c:?}");
         assert_eq!(c.window_us.len(), CALIBRATION_WINDOWS);
-        // A one-cost model (the old calibration: time / max(iterations, 1)) would put every
+        // A one-cost model (time / max(iterations, 1)) would put every
         // solve of 6 iterations at 6 × 40 µs; this one is within a quarter of the true 130.
         let six = c.solve_us(ITERS as f64);
         assert!(

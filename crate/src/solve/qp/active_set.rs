@@ -22,25 +22,12 @@
 //! ADMM solver in [`super::admm`] stays for problems with a semidefinite P (LPs, the solver
 //! tests' degenerate cases).
 //!
-//! Why this method for the MPC (measured by `crate/qp-bench` on paper 4's QP — 41 variables,
-//! 121 rows, the 15 000 QPs of the soft joint's 50 s step sequence, native, this 2-core
-//! machine): warm from the previous answer, the solve alone takes a median 6.3 µs, p99 26 µs
-//! (median 0 working-set changes, p99 2); our ADMM at ε 1e-6 with polishing 51 / 478 µs,
-//! OSQP 0.6 (C, sparse, warm) at the same ε 142 / 15 000 µs (275 QPs hit its 4 000-iteration
-//! limit) and at its default ε 1e-3 92 / 162 µs, Clarabel (interior point, no warm start)
-//! 1 530 µs. A solve here is a handful of O(|W|²) factor updates, which no splitting or
-//! interior-point method can match once the active set is known. Profile of the closed loop
-//! (`perf record -g qp-bench loop`: the whole control step, median 8.7 µs): this solver 60 %
-//! of the samples — its own loop with the violation scan and the A x update 20 %, the
-//! forward substitutions that rebuild the warm-started working set's factor 17 %, deletions
-//! from the factor 12 %, the multipliers 9 % — the controller building q, l, u (gemv,
-//! triangular solves) 24 %, the simulated plant the rest. No single kernel dominates, but by
-//! active-set size the QPs split in two: 56 % hold almost no row (6.5 µs), 43 % hold 39–41 of
-//! the 41 possible (a saturated stretch of slew rows, 19 µs), where the rebuild of the
-//! working-set factor was half the solve. The MPC's shifted warm start names the last
-//! solve's final set but for a row or two, so the factor is kept and updated instead
-//! (`update_factor`): those QPs 19 → 11 µs, the solve's p99 26 → 18 µs. The residual's
-//! A x product, a sixth of a warm solve, is read off the tracked A x instead: 7.1 → 6.0 µs.
+//! Why this method for the MPC: warm-started from the previous answer, a solve is a handful
+//! of O(|W|²) factor updates, which no splitting or interior-point method matches once the
+//! active set is known (`crate/qp-bench` prints it beside our ADMM, OSQP and Clarabel on
+//! paper 4's 15 000 QPs). The MPC's shifted warm start names the last solve's final set but
+//! for a row or two, so the working-set factor is kept and updated (`update_factor`) rather
+//! than rebuilt, and the residual's A x is read off the tracked A x.
 
 use super::{check_problem, replace_vectors, QpResult, QpStatus, INF};
 use nalgebra::{DMatrix, DVector};
