@@ -311,6 +311,27 @@ pub fn check_len(field: &str, v: &[f64], n: usize) -> Result<(), ConfigError> {
     Ok(())
 }
 
+/// Expand a vector with one value per `item` (one value = all).
+pub(crate) fn per_item(
+    field: &str,
+    v: &[f64],
+    n: usize,
+    item: &str,
+) -> Result<Vec<f64>, ConfigError> {
+    match v.len() {
+        1 => Ok(vec![v[0]; n]),
+        k if k == n => Ok(v.to_vec()),
+        k => Err(ConfigError::new(
+            field,
+            if n == 1 {
+                format!("expected 1 value (one {item}), got {k}")
+            } else {
+                format!("expected 1 or {n} values (one per {item}), got {k}")
+            },
+        )),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -325,6 +346,21 @@ mod tests {
             /// Weights.
             w: Vec<f64> = vec![1.0, 2.0], "", [0.0, 1e6];
         }
+    }
+
+    #[test]
+    fn per_item_broadcasts_one_value_and_says_how_many_it_wants() {
+        assert_eq!(per_item("f", &[2.0], 3, "joint").unwrap(), vec![2.0; 3]);
+        assert_eq!(
+            per_item("f", &[1.0, 2.0], 2, "joint").unwrap(),
+            vec![1.0, 2.0]
+        );
+        let e = per_item("controller.q", &[1.0, 2.0], 3, "output").unwrap_err();
+        assert_eq!(e.field, "controller.q");
+        assert_eq!(e.message, "expected 1 or 3 values (one per output), got 2");
+        // One item: not "expected 1 or 1 values".
+        let e = per_item("controller.q", &[1.0, 2.0], 1, "output").unwrap_err();
+        assert_eq!(e.message, "expected 1 value (one output), got 2");
     }
 
     #[test]

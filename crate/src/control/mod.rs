@@ -293,19 +293,4 @@ pub(crate) fn per_joint(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, Co
     per_item(field, v, n, "joint")
 }
 
-/// Expand a vector with one value per `item` (one value = all).
-pub(crate) fn per_item(
-    field: &str,
-    v: &[f64],
-    n: usize,
-    item: &str,
-) -> Result<Vec<f64>, ConfigError> {
-    match v.len() {
-        1 => Ok(vec![v[0]; n]),
-        k if k == n => Ok(v.to_vec()),
-        k => Err(ConfigError::new(
-            field,
-            format!("expected 1 or {n} values (one per {item}), got {k}"),
-        )),
-    }
-}
+pub(crate) use crate::params::per_item;

@@ -119,14 +119,7 @@ fn op_output(plant: &dyn Plant) -> Vec<f64> {
 
 /// Broadcast a one-element vector to n, or check it has n elements.
 fn per_output(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {
-    match v.len() {
-        1 => Ok(vec![v[0]; n]),
-        k if k == n => Ok(v.to_vec()),
-        k => Err(ConfigError::new(
-            field,
-            format!("expected 1 or {n} values (one per output), got {k}"),
-        )),
-    }
+    crate::params::per_item(field, v, n, "output")
 }
 
 /// Which outputs a scenario moves: 0 = all, k = output k only (1-based).
