@@ -157,6 +157,14 @@ test('an invalid parameter shows an error naming it, and the next valid run work
   await page.click('#run');
   assert.ok(await page.isVisible('#error'));
   assert.match(await page.textContent('#error'), /plant\.inertia/);
+  // The typing check speaks the core's number grammar: JavaScript's Number('0x10') is 16,
+  // the core refuses it, so the form must too (it passed while typing and failed on Run).
+  await page.fill('input[data-key="plant.inertia"]', '0x10');
+  assert.match(await page.textContent('.param[data-key="plant.inertia"] .msg'), /plant\.inertia: must be a finite number/);
+  const kp0 = await page.inputValue('input[data-key="controller.kp"]');
+  await page.fill('input[data-key="controller.kp"]', '0x10');
+  assert.match(await page.textContent('.param[data-key="controller.kp"] .msg'), /controller\.kp: '0x10' must be a number/);
+  await page.fill('input[data-key="controller.kp"]', kp0);
   // … and by the core when only it can tell (a relation between fields).
   await page.fill('input[data-key="plant.inertia"]', '0.025');
   await page.fill('input[data-key="plant.p_min"]', '30');
@@ -663,7 +671,7 @@ test('tuning streams a convergence chart whose best never rises; Apply best fill
   await page.close();
 });
 
-test('the Tune panel fits a 320 px phone and the sidebar at 1366 px: no column cut off', async () => {
+test('the Tune panel fits a 320 px phone and the sidebar at 1366 px: no column cut off, every input labelled', async () => {
   for (const width of [320, 1366]) {
     const page = await newPage();
     await page.setViewportSize({ width, height: 800 });
@@ -680,6 +688,11 @@ test('the Tune panel fits a 320 px phone and the sidebar at 1366 px: no column c
     });
     assert.ok(over.panel[1] <= over.viewport + 0.5, `${width} px: panel ends at ${over.panel[1]} of ${over.viewport}`);
     assert.deepEqual(over.bad.slice(0, 5), [], `${width} px: outside the panel ${JSON.stringify(over.panel)}`);
+    // Every input has a name a screen reader can say (an aria-label or an enclosing label).
+    const unnamed = await page.evaluate(() => [...document.querySelectorAll('#tune-panel input, #tune-panel select')]
+      .filter((el) => !(el.getAttribute('aria-label') || el.closest('label')))
+      .map((el) => el.closest('tr')?.dataset.name + ' ' + el.className));
+    assert.deepEqual(unnamed.slice(0, 5), [], `${unnamed.length} unlabelled Tune inputs`);
     assert.deepEqual(page.errors, []);
     await page.close();
   }

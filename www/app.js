@@ -230,11 +230,7 @@ const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence'])
 
 // While a run streams on a machine of two cores or fewer, the charts redraw at most every
 // LIVE_DRAW_MS: each repaint is CPU the worker does not get, and the solve times it measures
-// would be the page's. Measured on this project's 2-core machine (paper 1's Fine 4 ms, the
-// threads' scheduler statistics): redrawn at every frame, the page's main thread ran 538 ms
-// of a 1.43 s run and the worker waited 114 ms for a core; at 10 Hz, 209 ms and 31 ms, and
-// the run took 0.66 s (its maxima, 3–6 ms either way, are the waits that remain). Outside a
-// run every draw is at once.
+// would be the page's (docs/benchmarks.md). Outside a run every draw is at once.
 const LIVE_DRAW_MS = (navigator.hardwareConcurrency || 2) <= 2 ? 100 : 0;
 app.liveDrawMs = LIVE_DRAW_MS;
 let streaming = false, lastDraw = 0, drawTimer = null;
@@ -1137,6 +1133,9 @@ function buildTunePanel(keep = null) {
       }
       for (const el of [cb, loI, hiI, lg]) el.addEventListener('change', updateUrl);
       cb.setAttribute('aria-label', `tune ${name}`);
+      loI.setAttribute('aria-label', `${name}: low end of the range`);
+      hiI.setAttribute('aria-label', `${name}: high end of the range`);
+      lg.setAttribute('aria-label', `${name}: log scale`);
       const unit = spec.unit ? ` [${spec.unit}]` : '';
       const cells = [cb, Object.assign(document.createElement('span'), { textContent: name + unit, title: spec.doc }), loI, hiI, lg];
       for (const c of cells) { const td = document.createElement('td'); td.append(c); tr.append(td); }

@@ -10,7 +10,11 @@ const DEG = 180 / Math.PI;
 export const angular = (spec) => spec.unit === 'rad' || spec.unit === 'rad/s';
 const shownUnit = (spec) => (spec.unit === 'rad' ? 'deg' : spec.unit === 'rad/s' ? 'deg/s' : spec.unit);
 const tidy = (x) => String(Number(x.toPrecision(12)));
-const mapNumbers = (text, f) => text.replace(/^\[|\]$/g, '').split(',').map((p) => (p.trim() !== '' && Number.isFinite(Number(p)) ? f(Number(p)) : p)).join(',');
+// A decimal number as the core parses it (Rust's f64 grammar, finite values): JavaScript's
+// Number() also takes '0x10', '0b1' and '' (0), which the core refuses on Run.
+const DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
+export const parseDecimal = (s) => (DECIMAL.test(s.trim()) ? Number(s.trim()) : NaN);
+const mapNumbers = (text, f) => text.replace(/^\[|\]$/g, '').split(',').map((p) => (Number.isFinite(parseDecimal(p)) ? f(parseDecimal(p)) : p)).join(',');
 export const toShown = (spec, si) => (angular(spec) && si.trim() !== '' ? mapNumbers(si, (v) => tidy(v * DEG)) : si);
 export const toSI = (spec, shown) => (angular(spec) && shown.trim() !== '' ? mapNumbers(shown, (v) => String(v / DEG)) : shown);
 const shownRange = (spec) => (angular(spec) ? [tidy(spec.min * DEG), tidy(spec.max * DEG)] : [spec.min, spec.max]);
@@ -21,7 +25,7 @@ function check(spec, text) {
   const t = text.trim();
   const k = angular(spec) ? 1 / DEG : 1;
   const inRange = (v) => Number.isFinite(v) && v * k >= spec.min && v * k <= spec.max;
-  const num = (s) => (s.trim() === '' ? NaN : Number(s));
+  const num = parseDecimal;
   const [lo, hi] = shownRange(spec);
   switch (spec.type) {
     case 'real': { const v = num(t); return inRange(v) ? null : !Number.isFinite(v) ? 'must be a finite number' : `${v} is outside the valid range [${lo}, ${hi}]`; }

@@ -150,7 +150,11 @@ fn the_riccati_solution_meets_the_hinf_bound_and_the_smallest_gamma_is_tight() {
     // No stabilising feedback does better than γ*, and the sweep can only underestimate the
     // norm: a sweep at or above γ* says the bisection did not overestimate it (1.019 against
     // γ* = 0.931 and γ = 1.1 γ* = 1.024: the design at γ nearly reaches its bound).
-    assert!(n >= gmin && n > 0.98 * d.gamma, "‖T_zd‖∞ ≈ {n}, γ* = {gmin}, γ = {}", d.gamma);
+    assert!(
+        n >= gmin && n > 0.98 * d.gamma,
+        "‖T_zd‖∞ ≈ {n}, γ* = {gmin}, γ = {}",
+        d.gamma
+    );
     // Below γ* the design is refused, naming the field; just above it works.
     let (a, b) = pendulum_ab();
     let q = hinf_smc::uncertainty_bound(6, &[3, 4, 5], 0.2);
@@ -689,8 +693,8 @@ fn the_h2_weights_are_21_tunable_dimensions() {
     let ws: Vec<Vec<f64>> = cands
         .iter()
         .map(|c| {
-            let r = control_playground::report::run(c.clone().with("sim.duration", "0.01"))
-                .unwrap();
+            let r =
+                control_playground::report::run(c.clone().with("sim.duration", "0.01")).unwrap();
             (1..=3)
                 .flat_map(|f| {
                     r.params["controller"][format!("ws{f}")]
@@ -717,8 +721,14 @@ fn the_h2_weights_are_21_tunable_dimensions() {
         .collect();
     assert_eq!(dflt.len(), 21);
     for i in 0..21 {
-        assert!(ws.iter().all(|w| (10.0..=100.0).contains(&w[i])), "element {i}: {ws:?}");
-        assert!(ws.iter().any(|w| w[i] != dflt[i]), "element {i} never drawn: {ws:?}");
+        assert!(
+            ws.iter().all(|w| (10.0..=100.0).contains(&w[i])),
+            "element {i}: {ws:?}"
+        );
+        assert!(
+            ws.iter().any(|w| w[i] != dflt[i]),
+            "element {i} never drawn: {ws:?}"
+        );
     }
     let evals: Vec<_> = cands.iter().map(|c| evaluate(c, &obj)).collect();
     // Every W_s in [10, 100]⁷ is a stable weight with a solvable H2 design: no candidate is
