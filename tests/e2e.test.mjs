@@ -125,7 +125,7 @@ test('step and sine on two plants: charts drawn, metrics equal the CLI', async (
   await page.goto(base + '/');
   await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
   figures.ready_ms = await page.evaluate(() => __app.readyMs);
-  assert.ok(figures.ready_ms > 0 && figures.ready_ms < 6000, `page ready after ${figures.ready_ms} ms (CI: ~0.6 s)`);
+  assert.ok(figures.ready_ms > 0 && figures.ready_ms < 2000, `page ready after ${figures.ready_ms} ms (CI: 0.45–0.6 s)`);
   // Through the controls, as a student would: pick, then Run.
   for (const [plant, controller, scenario] of [['soft-joint', 'pid', 'step'], ['soft-joint', 'pid', 'sine'], ['direct-drive', 'ctc-pd', 'step'], ['direct-drive', 'ctc-pd', 'sine']]) {
     await page.selectOption('#plant', plant);
@@ -354,8 +354,8 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
     const r = await waitEnd(page);
     assert.equal(r.state, 'done', `${plant}: ${JSON.stringify(r.error)}`);
     figures.rtf[plant] = Math.round(r.rtf);
-    // Bounds that catch a 10x regression (CI has measured 89-334x real time on this machine).
-    assert.ok(r.rtf >= 8, `${plant}: real-time factor ${r.rtf}`);
+    // A bound that catches a 5x regression of the slowest plant (~200x real time in CI).
+    assert.ok(r.rtf >= 40, `${plant}: real-time factor ${r.rtf}`);
   }
   // A long run at 1 kHz (300 s, 300 001 samples) while it streams: main-thread frame times.
   await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'pid', scenario: 'sine', set: [['sim.duration', '300']] }, { autorun: '1' }));
@@ -363,19 +363,29 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   const ft = (await page.evaluate(() => __app.frameTimes)).sort((a, b) => a - b);
   figures.frames = ft.length;
   figures.frame_p95_ms = ft[Math.floor(0.95 * (ft.length - 1))];
-  assert.ok(figures.frame_p95_ms <= 400, `p95 frame ${figures.frame_p95_ms} ms while streaming (CI: ~42 ms)`);
-  // On two cores the live redraw is throttled (the worker gets the CPU): no two frames of a
-  // streaming run closer than the throttle's interval. A run of paper 1's Fine 4 ms, whose
-  // batches arrive ~30 times a second.
-  await page.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'sine', set: [['controller.strategy', 'fine-4ms'], ['sim.duration', '10']] }, { autorun: '1' }));
-  assert.equal((await waitEnd(page)).state, 'done');
-  const { starts, live, cores } = await page.evaluate(() => ({ starts: __app.frameStarts, live: __app.liveDrawMs, cores: navigator.hardwareConcurrency }));
-  const gaps = starts.slice(1).map((t, i) => t - starts[i]);
-  figures.live_draw = { cores, interval_ms: live, frames: starts.length, min_gap_ms: gaps.length ? Math.min(...gaps) : null };
-  assert.equal(live, cores <= 2 ? 100 : 0, `throttle for ${cores} cores`);
-  if (live) {
-    assert.ok(starts.length >= 2, `only ${starts.length} live frames`);
-    assert.ok(Math.min(...gaps) >= live - 1, `live frames ${JSON.stringify(gaps.map(Math.round))} ms apart`);
+  assert.ok(figures.frame_p95_ms <= 150, `p95 frame ${figures.frame_p95_ms} ms while streaming (CI: 14–42 ms)`);
+  // On two cores or fewer the live redraw is throttled (the worker gets the CPU): no two frames
+  // of a streaming run closer than the throttle's interval; on more cores every batch is drawn.
+  // Both branches on every machine: the page is told its core count. A run of paper 1's Fine
+  // 4 ms, whose batches arrive ~30 times a second.
+  for (const n of [2, 8]) {
+    const p = await newPage();
+    await p.addInitScript((k) => Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => k }), n);
+    await p.goto(base + '/?' + qs({ plant: 'hybrid-pam', controller: 'ilqg-mpc', scenario: 'sine', set: [['controller.strategy', 'fine-4ms'], ['sim.duration', '10']] }, { autorun: '1' }));
+    assert.equal((await waitEnd(p)).state, 'done');
+    const { starts, live, cores } = await p.evaluate(() => ({ starts: __app.frameStarts, live: __app.liveDrawMs, cores: navigator.hardwareConcurrency }));
+    assert.equal(cores, n);
+    const gaps = starts.slice(1).map((t, i) => t - starts[i]);
+    if (n === 2) figures.live_draw = { cores, interval_ms: live, frames: starts.length, min_gap_ms: gaps.length ? Math.min(...gaps) : null };
+    assert.ok(starts.length >= 2, `${n} cores: only ${starts.length} live frames`);
+    if (n === 2) {
+      assert.equal(live, 100);
+      assert.ok(Math.min(...gaps) >= live - 1, `live frames ${JSON.stringify(gaps.map(Math.round))} ms apart`);
+    } else {
+      assert.equal(live, 0);
+      assert.ok(Math.min(...gaps) < 99, `${n} cores: frames at least ${Math.round(Math.min(...gaps))} ms apart, as if throttled`);
+    }
+    await p.close();
   }
   // The linear MPC on paper 4's problem in the browser: solve times as the page measures them.
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'mpc-linear', scenario: 'step-sequence' }, { autorun: '1' }));
@@ -383,8 +393,9 @@ test('figures: real-time factor per plant, frame time while streaming, wasm size
   assert.equal(mpc.state, 'done');
   const st = mpc.summary.metrics.solve_time;
   figures.wasm_mpc = { timing: await page.evaluate(() => document.getElementById('timing-note').textContent), p50_us: st.p50_us, p99_us: st.p99_us, max_us: st.max_us, misses: st.deadline_misses };
-  // Median solve ~45 us in CI against the 3.3 ms period: 10x slower still fits, 100x does not.
-  assert.ok(st.p50_us > 0 && st.p50_us <= 500, `median MPC solve ${st.p50_us} us`);
+  // Median solve 15–45 µs in CI against the 3.3 ms period: a bound that a 3x regression of the
+  // slowest CI figure crosses.
+  assert.ok(st.p50_us > 0 && st.p50_us <= 150, `median MPC solve ${st.p50_us} us`);
   const wasm = readFileSync(join(WWW, 'pkg', readdirSync(join(WWW, 'pkg')).find((f) => f.endsWith('.wasm'))));
   figures.wasm_kb = Math.round(wasm.length / 1024);
   figures.wasm_gzip_kb = Math.round(gzipSync(wasm, { level: 9 }).length / 1024);
