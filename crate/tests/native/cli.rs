@@ -911,12 +911,26 @@ fn export_qp_of_paper5s_nmpc_sl() {
     }
 }
 
-/// Every command line README.md shows (its `cargo run … --` lines, any section) runs as
-/// written and prints what the README says it prints; every link it shows is a valid
-/// configuration. A renamed option or id in the code breaks this test, not a reader.
+/// Every command line README.md and docs/*.md show (their `cargo run … --` lines, any
+/// section) runs as written and prints what the text says it prints; every link they show is
+/// a valid configuration. A renamed option or id in the code breaks this test, not a reader.
 #[test]
 fn every_readme_command_and_link_works_as_written() {
-    let readme = include_str!("../../../README.md");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut pages = vec![root.join("README.md")];
+    let mut docs: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    docs.sort();
+    pages.extend(docs);
+    // One text, page after page: a command may read a file an earlier one of its page wrote.
+    let readme: String = pages
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap() + "\n")
+        .collect();
+    let readme = readme.as_str();
     const PREFIX: &str = "cargo run --release -p control-playground -- ";
     let mut commands = 0;
     // `> FILE` writes stdout to FILE (in a scratch directory), which later commands may read.
@@ -973,7 +987,7 @@ fn every_readme_command_and_link_works_as_written() {
         }
         commands += 1;
     }
-    assert!(commands >= 9, "found only {commands} README commands");
+    assert!(commands >= 15, "found only {commands} README and docs commands");
     assert!(
         !written.is_empty(),
         "the README's `train … > weights.json` was not run"
@@ -1005,6 +1019,15 @@ fn every_readme_command_and_link_works_as_written() {
             }
         }
         match experiment {
+            // A paper's headline link, at its full length: the experiment and its overrides
+            // resolve (the full runs are `cargo xtask bench`'s).
+            Some(id) if !cfg.set.iter().any(|(k, _)| k == "sim.duration") => {
+                let exp = control_playground::experiments::find(&id)
+                    .unwrap_or_else(|e| panic!("README link ?{query}: {e}"));
+                if let Err(e) = control_playground::experiments::jobs(exp, &cfg.set) {
+                    panic!("README link ?{query}: {e}");
+                }
+            }
             Some(id) => {
                 let mut args = vec!["experiment".to_string(), "run".into(), id];
                 for (k, v) in &cfg.set {
@@ -1023,7 +1046,7 @@ fn every_readme_command_and_link_works_as_written() {
         }
         links += 1;
     }
-    assert!(links >= 3, "found only {links} README links");
+    assert!(links >= 8, "found only {links} README and docs links");
 }
 
 /// The native half of "wasm gives the same numbers, bit for bit": this run's JSON goes to
