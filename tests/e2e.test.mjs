@@ -118,6 +118,14 @@ async function checkAgainstCli(page, cfg) {
   const keys = Object.keys(shown).filter((k) => !k.startsWith('solve_time'));
   assert.ok(keys.length >= 6, `metrics table has ${keys.length} entries`);
   for (const k of keys) assert.equal(shown[k], at(ref, k), `${cfg.plant}/${cfg.scenario}: ${k} page ${shown[k]} vs CLI ${at(ref, k)}`);
+  // The table shows angle errors in degrees (deg), as the charts do, and says so.
+  const cells = await page.$$eval('#metrics td[data-metric$="rms_error"], #metrics td[data-metric$="max_error"]', (tds) => tds.map((td) => [td.textContent, Number(td.dataset.value)]));
+  assert.ok(cells.length >= 2);
+  for (const [text, v] of cells) {
+    assert.match(text, / deg$/, `${cfg.plant}: '${text}'`);
+    const deg = Number(text.replace(/ deg$/, ''));
+    assert.ok(Math.abs(deg - (v * 180) / Math.PI) <= 1e-3 * Math.max(1, Math.abs(deg)), `${cfg.plant}: ${text} for ${v} rad`);
+  }
 }
 
 test('step and sine on two plants: charts drawn, metrics equal the CLI', async () => {
@@ -606,6 +614,7 @@ test('Keep pins a run; the next run is drawn over it; pinned runs survive a cont
   await page.goto(base + '/?' + qs({ plant: 'direct-drive', controller: 'ctc-pd', scenario: 'step', set: [['sim.duration', '2'], ['sim.control_period', '0.001']] }, { autorun: '1' }));
   assert.equal((await waitEnd(page)).state, 'done');
   await page.click('#keep');
+  assert.match(await page.textContent('#status'), /^Kept as #1 .*: the next run is drawn beside it/);
   await page.selectOption('#controller', 'pid');
   await page.fill('input[data-key="sim.duration"]', '2');
   await page.fill('input[data-key="sim.control_period"]', '0.001');
@@ -805,9 +814,10 @@ test('papers 3 and 5 from links: the SCARA tip path, the PI/MPC comparison and t
   assert.equal((await waitEnd(page, 120000)).state, 'done');
   assert.equal(await page.$$eval('#exp-summary tr', (r) => r.length), 5);
   assert.match(await page.textContent('#exp-summary'), /diverged/);
-  // The two PI variants' Ziegler–Nichols experiments, per joint.
+  // The two PI variants share one Ziegler–Nichols experiment per joint (the same K_u and T_u):
+  // shown once, not once per variant.
   assert.ok(await page.isVisible('#zn'));
-  assert.equal(await page.$$eval('#zn-charts canvas', (c) => c.length), 4);
+  assert.equal(await page.$$eval('#zn-charts canvas', (c) => c.length), 2);
   assert.ok(await colorPixels(page, 'zn-0-0', '#1f77b4') > 300, 'the oscillation is drawn');
   assert.deepEqual(page.errors, []);
   await page.close();

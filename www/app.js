@@ -609,6 +609,7 @@ function keep() {
   charts.set_label(cur.id, cur.label);
   renderLegend();
   scheduleDraw();
+  $('status').textContent = `Kept as ${cur.label}: the next run is drawn beside it`;
 }
 
 // ---------- paper 4's learned model (section 3.4) ----------
@@ -706,7 +707,10 @@ function renderMetrics(s) {
     const tr = document.createElement('tr');
     for (const c of cells) {
       const td = document.createElement(head ? 'th' : 'td');
-      if (typeof c === 'object' && c !== null) { td.textContent = num(c.v); td.dataset.metric = c.k; td.dataset.value = String(c.v); }
+      if (typeof c === 'object' && c !== null) {
+        td.textContent = c.unit !== undefined ? `${num(c.shown)} ${c.unit}` : num(c.v);
+        td.dataset.metric = c.k; td.dataset.value = String(c.v);
+      }
       else td.textContent = c;
       tr.append(td);
     }
@@ -716,9 +720,14 @@ function renderMetrics(s) {
   s.metrics.outputs.forEach((o, i) => {
     const ms = o.mean_step;
     const k = (f) => `outputs.${i}.${f}`;
-    row([o.name, { k: k('ise'), v: o.ise }, { k: k('iae'), v: o.iae }, { k: k('itae'), v: o.itae }, { k: k('rms_error'), v: o.rms_error }, { k: k('max_error'), v: o.max_error },
+    // Errors in the charts' unit (degrees for angles), named in each cell; data-value keeps
+    // the core's SI value (what the CLI prints).
+    const out = meta && meta.outputs[i];
+    const sc = out ? out.display_scale : 1, du = out ? out.display_unit : '';
+    const e = (f, v, p = 1, tail = '') => (v === null || v === undefined ? '—' : { k: k(f), v, shown: v * sc ** p, unit: `${du}${p === 2 ? '²' : ''}${tail}` });
+    row([o.name, e('ise', o.ise, 2, '·s'), e('iae', o.iae, 1, '·s'), e('itae', o.itae, 1, '·s²'), e('rms_error', o.rms_error), e('max_error', o.max_error),
       ms ? { k: k('mean_step.rise_time'), v: ms.rise_time } : '—', ms ? { k: k('mean_step.overshoot_pct'), v: ms.overshoot_pct } : '—',
-      ms ? { k: k('mean_step.settling_time'), v: ms.settling_time } : '—', ms ? { k: k('mean_step.steady_state_error'), v: ms.steady_state_error } : '—',
+      ms ? { k: k('mean_step.settling_time'), v: ms.settling_time } : '—', ms ? e('mean_step.steady_state_error', ms.steady_state_error) : '—',
       ms ? { k: k('mean_step.oscillations'), v: ms.oscillations } : '—']);
   });
   const st = s.metrics.solve_time;
@@ -765,7 +774,10 @@ function replay() {
 function renderZn(paramsList) {
   const box = $('zn-charts');
   box.replaceChildren();
-  const tests = paramsList.flatMap((p) => (p && p.controller && p.controller.zn_test) || []);
+  // Variants that share one Ziegler–Nichols experiment (same joint, K_u and T_u) show it once.
+  const seen = new Set();
+  const tests = paramsList.flatMap((p) => (p && p.controller && p.controller.zn_test) || [])
+    .filter((z) => { const key = `${z.joint}|${z.gain}|${z.tu}`; if (seen.has(key)) return false; seen.add(key); return true; });
   $('zn').hidden = tests.length === 0;
   for (const z of tests) {
     const canvas = Object.assign(document.createElement('canvas'), { className: 'chart', id: `zn-${z.joint}-${box.children.length}` });
