@@ -335,11 +335,17 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
     ['plant=robot&autorun=1', /plant: unknown plant 'robot'/],
     ['plant=soft-joint&controller=pid&scenario=step&plant.inertia=abc&autorun=1', /plant\.inertia/],
     ['plant=soft-joint&controller=pid&scenario=step&plant.wobble=1&autorun=1', /plant\.wobble: unknown parameter/],
+    // A 70 KB link is served (the server reset the connection over 64 KiB) and its error named.
+    [`plant=soft-joint&controller=pid&scenario=step&plant.wobble=${'7'.repeat(70000)}&autorun=1`, /plant\.wobble: unknown parameter/],
   ]) {
     await page.goto(base + '/?' + q);
     await page.waitForFunction(() => window.__app && window.__app.error);
     assert.match(await page.textContent('#error'), want);
   }
+  // Over the server's 1 MiB a link gets an answer that says why, not a dropped connection.
+  const huge = await fetch(base + '/?plant.wobble=' + '7'.repeat(1100000));
+  assert.equal(huge.status, 414);
+  assert.match(await huge.text(), /the link is over 1024 KiB/);
   await page.close();
 });
 

@@ -499,6 +499,9 @@ pub fn serve_dir(dir: &Path, addr: &str, isolated: bool) {
     }
 }
 
+/// The longest request head served (the request line holds the page's link).
+const MAX_HEAD: usize = 1024 * 1024;
+
 /// One request on one connection: read the head, answer, close.
 fn serve_connection(
     mut stream: std::net::TcpStream,
@@ -520,8 +523,19 @@ fn serve_connection(
             return Ok(()); // a preconnect closed without a request
         }
         head.extend_from_slice(&buf[..n]);
-        if head.len() > 64 * 1024 {
-            return Err(std::io::Error::other("request head over 64 KiB"));
+        // A link holds a whole configuration, tuning ranges included: room for 1 MiB (Chromium
+        // takes URLs up to 2 MB); beyond, a 414 that says why instead of a dropped connection.
+        if head.len() > MAX_HEAD {
+            let body = format!("the link is over {} KiB: shorten it", MAX_HEAD / 1024);
+            let answer = format!(
+                "HTTP/1.1 414 URI Too Long\r\nContent-Type: text/plain\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+                body.len()
+            );
+            stream.write_all(answer.as_bytes())?;
+            stream.shutdown(std::net::Shutdown::Write)?;
+            stream.set_read_timeout(Some(Duration::from_secs(5)))?;
+            while matches!(stream.read(&mut buf), Ok(n) if n > 0) {}
+            return Ok(());
         }
     }
     let text = String::from_utf8_lossy(&head);

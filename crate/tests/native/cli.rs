@@ -987,7 +987,10 @@ fn every_readme_command_and_link_works_as_written() {
         }
         commands += 1;
     }
-    assert!(commands >= 15, "found only {commands} README and docs commands");
+    assert!(
+        commands >= 15,
+        "found only {commands} README and docs commands"
+    );
     assert!(
         !written.is_empty(),
         "the README's `train … > weights.json` was not run"
