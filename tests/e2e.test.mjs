@@ -266,7 +266,11 @@ test('without cross-origin isolation (a ~100 µs clock) solve times are within 2
   };
   figures.coarse_clock = {};
   for (const [plant, controller] of combos) {
-    const q = new URLSearchParams({ plant, controller, scenario: plant === 'triple-pendulum' ? 'regulate' : 'step', 'sim.duration': '0.5', autorun: '1' });
+    // The pendulum regulates: its solves lighten as it settles, while the calibration (and
+    // the clock scale's prior) are set at the heavy initial state, so its level needs more
+    // readings than 0.5 s gives (iLQG there: ×1.77–1.93 at 0.5 s, ×1.07–1.58 at 2 s).
+    const pendulum = plant === 'triple-pendulum';
+    const q = new URLSearchParams({ plant, controller, scenario: pendulum ? 'regulate' : 'step', 'sim.duration': pendulum ? '2' : '0.5', autorun: '1' });
     let ratio, tries = 0;
     const sub = subMicro.some(([p, c]) => p === plant && c === controller);
     do {
