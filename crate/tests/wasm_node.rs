@@ -1,7 +1,7 @@
 //! The wasm build in Node: the same runs, errors as `{ field, message }`, no panics.
 #![cfg(target_arch = "wasm32")]
 
-use control_playground::web::{catalog, run_to_end, validate, WebRun};
+use control_playground::web::{catalog, robot_picture, run_to_end, validate, WebRun};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsValue;
@@ -94,6 +94,49 @@ fn catalog_lists_every_plant() {
     let c = catalog().unwrap();
     let plants = js_sys::Reflect::get(&c, &"plants".into()).unwrap();
     assert_eq!(js_sys::Array::from(&plants).length(), 6);
+}
+
+/// The Start-here cards' pictures: every plant of the catalogue has one, with a state of its
+/// own size, and the lengths of the plants that have them are the catalogue's defaults.
+#[wasm_bindgen_test]
+fn every_plant_has_a_picture_with_its_own_lengths() {
+    let c: serde_json::Value = serde_wasm_bindgen::from_value(catalog().unwrap()).unwrap();
+    for p in c["plants"].as_array().unwrap() {
+        let id = p["id"].as_str().unwrap();
+        let pic: serde_json::Value =
+            serde_wasm_bindgen::from_value(robot_picture(id).unwrap()).unwrap();
+        let state = pic["state"].as_array().unwrap();
+        assert_eq!(state.len(), p["states"].as_array().unwrap().len(), "{id}");
+        assert!(
+            state.iter().all(|v| v.as_f64().unwrap().is_finite()),
+            "{id}"
+        );
+        let lengths: Vec<f64> = pic["meta"]["link_lengths"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!(lengths.iter().all(|&l| l > 0.0), "{id}: {lengths:?}");
+        let default = |k: &str| {
+            p["params"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|s| s["key"] == k)
+                .unwrap()["default"]
+                .as_f64()
+                .unwrap()
+        };
+        match id {
+            "scara" => assert_eq!(lengths, [default("l1"), default("l2")]),
+            "triple-pendulum" => {
+                assert_eq!(lengths, [default("l1"), default("l2"), 2.0 * default("h3")])
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(field(&robot_picture("robot").err().unwrap()), "plant");
 }
 
 #[wasm_bindgen_test]

@@ -101,6 +101,38 @@ pub fn without_wall_clock(json: &str) -> Result<String, JsValue> {
     Ok(crate::report::without_wall_clock(v).to_string())
 }
 
+/// The link lengths the robot drawing (www/robot.js) scales its picture by, in m: the
+/// plant's own where it has them; the pictures' proportions where it has none (the soft
+/// arm's forearm, the direct-drive arm: their models carry inertias, not lengths).
+fn drawing_lengths(p: &dyn crate::plant::Plant) -> Vec<f64> {
+    let p_json = p.params_json();
+    let len = |k: &str| p_json.get(k).and_then(|v| v.as_f64());
+    match p.info().id {
+        "scara" => vec![len("l1").unwrap_or(0.39), len("l2").unwrap_or(0.156)],
+        "soft-arm" => vec![len("l1").unwrap_or(0.36), 0.3],
+        "triple-pendulum" => vec![
+            len("l1").unwrap_or(0.5),
+            len("l2").unwrap_or(0.4),
+            2.0 * len("h3").unwrap_or(0.245),
+        ],
+        "direct-drive" => vec![0.6, 0.4],
+        _ => vec![0.3],
+    }
+}
+
+/// A still picture of a plant with its default parameters at its operating point, for the
+/// page's Start-here cards: `{ meta: { plant, link_lengths }, state }`, what the robot
+/// drawing takes. An unknown plant is an error naming `plant`.
+#[wasm_bindgen]
+pub fn robot_picture(plant: &str) -> Result<JsValue, JsValue> {
+    let p = crate::plant::build(plant, &[]).map_err(|e| to_js_err(&e))?;
+    let (x, _) = p.operating_point();
+    ser(&serde_json::json!({
+        "meta": { "plant": plant, "link_lengths": drawing_lengths(p.as_ref()) },
+        "state": x,
+    }))
+}
+
 /// Build, run to the end and return the CLI's JSON (for tests and exact comparisons).
 #[wasm_bindgen]
 pub fn run_to_end(config: JsValue) -> Result<String, JsValue> {
@@ -466,19 +498,7 @@ impl WebRun {
                 .collect()
         };
         let st = s.settings();
-        let p = s.plant().params_json();
-        let len = |k: &str| p.get(k).and_then(|v| v.as_f64());
-        let link_lengths = match info.id {
-            "scara" => vec![len("l1").unwrap_or(0.39), len("l2").unwrap_or(0.156)],
-            "soft-arm" => vec![len("l1").unwrap_or(0.36), 0.3],
-            "triple-pendulum" => vec![
-                len("l1").unwrap_or(0.5),
-                len("l2").unwrap_or(0.4),
-                2.0 * len("h3").unwrap_or(0.245),
-            ],
-            "direct-drive" => vec![0.6, 0.4],
-            _ => vec![0.3],
-        };
+        let link_lengths = drawing_lengths(s.plant());
         ser(&RunMeta {
             plant: info.id.into(),
             states: sig(&info.states),
