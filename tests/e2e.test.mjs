@@ -5,6 +5,7 @@ import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
 import { readFileSync, mkdirSync, readdirSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
+import { createServer } from 'node:http';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
@@ -110,6 +111,12 @@ const summaryTime = (page) => page.evaluate(() => new Promise((resolve) => {
 }));
 
 const tableMetrics = (page) => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#metrics [data-metric]')].map((td) => [td.dataset.metric, Number(td.dataset.value)])));
+// A parameter field, as a student reaches it: its group (collapsed by default) opened first.
+async function fillParam(page, key, value) {
+  const group = `details.group[data-ns="${key.slice(0, key.indexOf('.'))}"]`;
+  if (!(await page.$eval(group, (d) => d.open))) await page.click(`${group} > summary`);
+  await page.fill(`input[data-key="${key}"]`, value);
+}
 const at = (obj, path) => path.split('.').reduce((o, k) => (o == null ? o : o[k]), obj);
 
 async function checkAgainstCli(page, cfg) {
@@ -139,7 +146,7 @@ test('step and sine on two plants: charts drawn, metrics equal the CLI', async (
     await page.selectOption('#plant', plant);
     await page.selectOption('#controller', controller);
     await page.selectOption('#scenario', scenario);
-    await page.fill('input[data-key="sim.duration"]', '3');
+    await fillParam(page, 'sim.duration', '3');
     await page.click('#run');
     const r = await waitEnd(page);
     assert.equal(r.state, 'done', JSON.stringify(r.error));
@@ -160,25 +167,25 @@ test('an invalid parameter shows an error naming it, and the next valid run work
   await page.goto(base + '/?' + qs({ plant: 'soft-joint', controller: 'pid', scenario: 'step', set: [['sim.duration', '1']] }));
   await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
   // Caught as typed …
-  await page.fill('input[data-key="plant.inertia"]', '-1');
+  await fillParam(page, 'plant.inertia', '-1');
   assert.match(await page.textContent('.param[data-key="plant.inertia"] .msg'), /plant\.inertia: .*outside the valid range/);
   await page.click('#run');
   assert.ok(await page.isVisible('#error'));
   assert.match(await page.textContent('#error'), /plant\.inertia/);
   // The typing check speaks the core's number grammar: JavaScript's Number('0x10') is 16,
   // the core refuses it, so the form must too (it passed while typing and failed on Run).
-  await page.fill('input[data-key="plant.inertia"]', '0x10');
+  await fillParam(page, 'plant.inertia', '0x10');
   assert.match(await page.textContent('.param[data-key="plant.inertia"] .msg'), /plant\.inertia: must be a finite number/);
   const kp0 = await page.inputValue('input[data-key="controller.kp"]');
-  await page.fill('input[data-key="controller.kp"]', '0x10');
+  await fillParam(page, 'controller.kp', '0x10');
   assert.match(await page.textContent('.param[data-key="controller.kp"] .msg'), /controller\.kp: '0x10' must be a number/);
-  await page.fill('input[data-key="controller.kp"]', kp0);
+  await fillParam(page, 'controller.kp', kp0);
   // … and by the core when only it can tell (a relation between fields).
-  await page.fill('input[data-key="plant.inertia"]', '0.025');
-  await page.fill('input[data-key="plant.p_min"]', '30');
+  await fillParam(page, 'plant.inertia', '0.025');
+  await fillParam(page, 'plant.p_min', '30');
   await page.click('#run');
   assert.match(await page.textContent('#error'), /plant\.p_max: must exceed p_min/);
-  await page.fill('input[data-key="plant.p_min"]', '0');
+  await fillParam(page, 'plant.p_min', '0');
   await page.click('#run');
   const r = await waitEnd(page);
   assert.equal(r.state, 'done');
@@ -204,7 +211,7 @@ test('Stop ends a long run promptly', async () => {
   assert.match(sum.status, /^Stopped at t = \d+\.\d\d s/);
   assert.ok(sum.rows >= 6, `metrics table has ${sum.rows} entries`);
   // The worker stays usable.
-  await page.fill('input[data-key="sim.duration"]', '1');
+  await fillParam(page, 'sim.duration', '1');
   await page.click('#run');
   assert.equal((await waitEnd(page)).state, 'done');
   await page.close();
@@ -360,6 +367,102 @@ test('embed=1 shows only the charts and a run button', async () => {
   assert.ok(await page.isHidden('#controls'));
   assert.ok(await page.isVisible('#run'));
   assert.ok(await page.isVisible('#chart-angles'));
+  await page.close();
+});
+
+test('Share: the copied embed code, pasted into a course page on another origin, runs the configured run there', async () => {
+  const context = await browser.newContext({ viewport: { width: 1366, height: 900 }, permissions: ['clipboard-read', 'clipboard-write'] });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  const cfg = { plant: 'scara', controller: 'ctc-pd', scenario: 'line', set: [['sim.duration', '2.5'], ['sim.noise', '0.0005'], ['sim.noise_kind', 'uniform']] };
+  await page.goto(base + '/?' + qs(cfg));
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  assert.ok(await page.isHidden('#share-panel'));
+  await page.click('#share-open');
+  assert.equal(await page.getAttribute('#share-open', 'aria-expanded'), 'true');
+  // A bad size names its field and leaves nothing to copy.
+  await page.fill('#share-width', '12.5');
+  assert.match(await page.textContent('#share-msg'), /^share\.width: expected a whole number of pixels/);
+  assert.ok(await page.isDisabled('#share-copy-code'));
+  assert.equal(await page.inputValue('#share-code'), '');
+  await page.fill('#share-width', '820');
+  await page.fill('#share-height', '700');
+  assert.ok(await page.isEnabled('#share-copy-code'));
+  await page.click('#share-copy-link');
+  await page.waitForFunction(() => document.getElementById('share-msg').textContent === 'Copied the link.');
+  const link = new URL(await page.evaluate(() => navigator.clipboard.readText()));
+  assert.equal(link.origin, base);
+  assert.equal(link.searchParams.get('autorun'), '1');
+  assert.equal(link.searchParams.has('embed'), false);
+  // The page's own link (what it shows) plus autorun; whether it runs what cfg says is the
+  // course page's run against the CLI below.
+  const own = new URL(await page.evaluate(() => location.href));
+  own.searchParams.set('autorun', '1');
+  assert.deepEqual([...link.searchParams].sort(), [...own.searchParams].sort());
+  await page.click('#share-copy-code');
+  await page.waitForFunction(() => document.getElementById('share-msg').textContent === 'Copied the embed code.');
+  const code = await page.evaluate(() => navigator.clipboard.readText());
+  assert.match(code, /^<iframe src="[^"]+" width="820" height="700" title="Control Playground: [^"]+"/);
+  // The course page: another origin (another server, host and port), the code pasted as an
+  // instructor would. It is served on loopback too: Chromium blocks a public page's frame
+  // from a loopback address (local network access checks), as it should, so a page the
+  // browser's router invents would be refused where a real course site would not.
+  const courseServer = createServer((req, res) => {
+    res.writeHead(200, { 'content-type': 'text/html; charset=utf-8' });
+    res.end(`<!doctype html><html lang="en"><title>Week 3</title><h1>Week 3: computed torque</h1>\n${code}\n<p>Change the gains and run again.</p></html>`);
+  });
+  await new Promise((ok) => courseServer.listen(0, '127.0.0.1', ok));
+  const courseUrl = `http://localhost:${courseServer.address().port}/week3.html`;
+  const course = await context.newPage();
+  course.on('pageerror', (e) => errors.push(e.message));
+  await course.goto(courseUrl);
+  assert.notEqual(await course.evaluate(() => location.origin), new URL(base).origin);
+  const box = await course.locator('iframe').boundingBox();
+  assert.deepEqual([Math.round(box.width), Math.round(box.height)], [822, 702], 'the size asked for, plus the 1 px border');
+  const handle = await course.waitForSelector('iframe');
+  const frame = await handle.contentFrame();
+  await frame.waitForFunction(() => window.__app && ['done', 'stopped'].includes(window.__app.state) || (window.__app && window.__app.error), null, { timeout: 60000 });
+  assert.equal(await frame.evaluate(() => __app.state), 'done', JSON.stringify(await frame.evaluate(() => __app.error)));
+  assert.equal(await frame.evaluate(() => crossOriginIsolated), false, 'an iframe in an ordinary page is not isolated');
+  assert.ok(await frame.evaluate(() => document.body.classList.contains('embed')));
+  assert.ok(await frame.isHidden('#controls'));
+  await checkAgainstCli(frame, cfg); // the same run, seeded noise and all, as the CLI's
+  assert.deepEqual(errors, []);
+  await context.close();
+  courseServer.close();
+});
+
+// axe-core (npm, pinned in package-lock.json): the WCAG rules over the page in each state a
+// student or an instructor meets. Every violation's id and impact go to the figures; a
+// critical or serious one fails.
+const AXE = readFileSync(new URL('./node_modules/axe-core/axe.min.js', import.meta.url), 'utf8');
+async function axeCheck(page, label) {
+  if (!(await page.evaluate(() => typeof window.axe === 'object'))) await page.addScriptTag({ content: AXE });
+  const found = await page.evaluate(async () => (await window.axe.run(document, { resultTypes: ['violations'] })).violations
+    .map((v) => ({ id: v.id, impact: v.impact, help: v.help, nodes: v.nodes.length, first: v.nodes.slice(0, 3).map((n) => n.target.join(' ')) })));
+  (figures.axe ||= {})[label] = found.map((v) => `${v.id} (${v.impact}, ${v.nodes})`);
+  const bad = found.filter((v) => v.impact === 'critical' || v.impact === 'serious');
+  assert.deepEqual(bad, [], `${label}: ${JSON.stringify(bad, null, 1)}`);
+}
+
+test('axe-core finds no critical or serious accessibility violation: start page, a run, Share, an experiment, Tune', async () => {
+  const page = await newPage();
+  await page.goto(base + '/');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  await axeCheck(page, 'start page');
+  await page.goto(base + '/?' + qs({ plant: 'scara', controller: 'ctc-pd', scenario: 'line', set: [['sim.duration', '2']] }, { autorun: '1' }));
+  assert.equal((await waitEnd(page)).state, 'done');
+  await page.click('#share-open');
+  await axeCheck(page, 'a run, Share open');
+  await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=2&autorun=1');
+  assert.equal((await waitEnd(page, 120000)).state, 'done');
+  await axeCheck(page, 'experiment paper5-pi-vs-ctc');
+  await page.goto(base + '/?' + tuneQuery(1));
+  await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
+  assert.equal(await page.evaluate(() => __app.state), 'tuned');
+  await axeCheck(page, 'Tune, finished');
+  assert.deepEqual(page.errors, []);
   await page.close();
 });
 
@@ -626,8 +729,8 @@ test('Keep pins a run; the next run is drawn over it; pinned runs survive a cont
   await page.click('#keep');
   assert.match(await page.textContent('#status'), /^Kept as #1 .*: the next run is drawn beside it/);
   await page.selectOption('#controller', 'pid');
-  await page.fill('input[data-key="sim.duration"]', '2');
-  await page.fill('input[data-key="sim.control_period"]', '0.001');
+  await fillParam(page, 'sim.duration', '2');
+  await fillParam(page, 'sim.control_period', '0.001');
   const before = await page.evaluate(() => __app.runCount);
   await page.click('#run');
   await page.waitForFunction((n) => window.__app.runCount > n, before);
@@ -776,6 +879,77 @@ test('a panic inside wasm is reported with its configuration, and the next run w
   const after = await page.evaluate(() => ({ state: __app.state, error: __app.error }));
   assert.equal(after.state, 'done', JSON.stringify(after.error));
   assert.ok(await page.isHidden('#error'));
+  await page.close();
+});
+
+test('first visit on a phone: Run is in the first screen, stays in view and is the first Tab stop; the parameter groups are collapsed and say what they hold', async () => {
+  const context = await browser.newContext({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true });
+  const page = await context.newPage();
+  await page.goto(base + '/');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  const inView = () => page.evaluate(() => { const r = document.getElementById('run').getBoundingClientRect(); return r.top >= 0 && r.bottom <= innerHeight && r.width > 0; });
+  assert.ok(await inView(), 'Run in the first phone screen');
+  await page.evaluate(() => document.getElementById('chart-extra').scrollIntoView());
+  assert.ok(await page.evaluate(() => scrollY) > 500, 'the page scrolled');
+  assert.ok(await inView(), 'Run still in view beside the charts');
+  await page.evaluate(() => scrollTo(0, 0));
+  // Run is the first Tab stop after the header's Start-here link (it was the 46th).
+  const stops = [];
+  for (let i = 0; i < 3 && stops.at(-1) !== 'run'; i++) {
+    await page.keyboard.press('Tab');
+    stops.push(await page.evaluate(() => document.activeElement.id || document.activeElement.textContent));
+  }
+  assert.deepEqual(stops, ['Start here', 'run']);
+  const groups = await page.$$eval('details.group', (ds) => ds.map((d) => ({ ns: d.dataset.ns, open: d.open, text: d.querySelector('summary').textContent })));
+  assert.deepEqual(groups.map((g) => g.ns), ['plant', 'controller', 'scenario', 'sim', 'true']);
+  for (const g of groups) {
+    assert.equal(g.open, false, g.ns);
+    const n = await page.$$eval(`details.group[data-ns="${g.ns}"] .param`, (r) => r.length);
+    assert.ok(g.text.endsWith(` · ${n} values`), `${g.ns}: '${g.text}'`);
+  }
+  // A link's override opens its group and is counted; a bad value typed there is counted too.
+  await page.goto(base + '/?plant=soft-joint&controller=pid&scenario=step&controller.kp=3');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  assert.deepEqual(await page.$$eval('details.group[open]', (ds) => ds.map((d) => d.dataset.ns)), ['controller']);
+  assert.match(await page.textContent('details.group[data-ns="controller"] summary'), / · \d+ values, 1 changed$/);
+  await fillParam(page, 'sim.duration', '-1');
+  assert.match(await page.textContent('details.group[data-ns="sim"] summary'), /1 changed, 1 invalid$/);
+  // Closed again, the group still says it holds an error; Run opens it at the field.
+  await page.click('details.group[data-ns="sim"] > summary');
+  await page.click('#run');
+  assert.equal(await page.$eval('details.group[data-ns="sim"]', (d) => d.open), true);
+  assert.equal(await page.evaluate(() => document.activeElement.dataset.key), 'sim.duration');
+  await context.close();
+});
+
+test('first visit: five paper cards, each with its robot drawn, its question and a thing to try; a card opens and runs its headline experiment', async () => {
+  const page = await newPage();
+  await page.goto(base + '/');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  assert.ok(await page.isVisible('#start'));
+  const cards = await page.$$eval('#start-cards li', (lis) => lis.map((li) => {
+    const c = li.querySelector('canvas');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let inked = 0;
+    for (let i = 3; i < d.length; i += 4) if (d[i] > 0) inked++;
+    return { exp: li.dataset.experiment, q: li.querySelector('.question').textContent, t: li.querySelector('.try').textContent,
+      href: li.querySelector('a.open').getAttribute('href'), ink: inked / (c.width * c.height), png: c.toDataURL() };
+  }));
+  assert.deepEqual(cards.map((c) => c.exp), ['paper1-fig3', 'paper2-cases', 'paper3-line', 'paper4-models', 'paper5-pi-vs-mpc']);
+  for (const c of cards) {
+    assert.match(c.q, /^[A-Z].{40,}\?$/, c.exp);
+    assert.match(c.t, /^Try this: .{30,}/, c.exp);
+    assert.ok(c.ink > 0.01, `${c.exp}: its picture is blank (${c.ink})`);
+    assert.equal(new URL(c.href, base).searchParams.get('experiment'), c.exp);
+  }
+  assert.equal(new Set(cards.map((c) => c.png)).size, 5, 'five different robots');
+  await page.click('#start-cards li[data-experiment="paper3-line"] a.open');
+  await page.waitForURL(/experiment=paper3-line/);
+  const r = await waitEnd(page, 120000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  assert.ok(await page.isHidden('#start'), 'a configured page shows no cards');
+  assert.equal(await page.evaluate(() => __app.experiment.id), 'paper3-line');
+  assert.deepEqual(page.errors, []);
   await page.close();
 });
 
@@ -973,8 +1147,8 @@ test('paper 4 learned model: trained in the worker with a loss curve (= CLI trai
 
   // Stop during a long training answers within 200 ms and keeps the best network so far;
   // Run then uses it without training again.
-  await page.fill('input[data-key="controller.nn_data"]', '600');
-  await page.fill('input[data-key="controller.nn_epochs"]', '5000');
+  await fillParam(page, 'controller.nn_data', '600');
+  await fillParam(page, 'controller.nn_epochs', '5000');
   await page.click('#run');
   await page.waitForFunction(() => __app.state === 'training' && (__app.trainEpochs || 0) >= 3, null, { timeout: 60000 });
   const ms = await stopTime(page, 'training');

@@ -3,11 +3,13 @@
 // the charts: a single run (with runs the student keeps drawn under it), an experiment (a
 // paper's comparison: its variants overlaid, the summary beside the paper's numbers) and
 // tuning (PSO or Nelder–Mead over a pool of workers).
-import init, { catalog, validate, experiments, experiment_jobs, experiment_tuning, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
+import init, { robot_picture, catalog, validate, experiments, experiment_jobs, experiment_tuning, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
 import { renderClaims, claimsLine, computeReport, computeSweep, drawSweep, claimsByPaper } from './claims.js';
 import { drawRobot } from './robot.js';
 import { Form } from './form.js';
 import { Pool } from './pool.js';
+import { SharePanel } from './share.js';
+import { renderCards } from './start.js';
 
 // Compiled once here and handed to every worker (see worker.js).
 const WASM_URL = new URL('./pkg/control_playground_bg.wasm', import.meta.url);
@@ -73,6 +75,9 @@ for (const [k] of query.entries()) {
 
 // ---------- form ----------
 const form = new Form(CAT, $('params'), () => { updateUrl(); syncTrainPanel(); });
+// Share: the page's link and an <iframe> code for a course page (share.js).
+const share = new SharePanel($, () => linkFor(), () => (experimentId ? byId(EXPS, experimentId).title
+  : [byId(CAT.plants, sel.plant), byId(CAT.controllers, sel.controller), byId(CAT.scenarios, sel.scenario)].map((e) => e.name).join(', ')));
 function buildForm() {
   form.build(sel, urlOverrides);
   const pe = byId(CAT.plants, sel.plant);
@@ -108,6 +113,7 @@ function linkFor(extra = {}) {
 
 function updateUrl() {
   history.replaceState(null, '', linkFor());
+  share.refresh();
 }
 
 function fillSelect(el, items, value) {
@@ -471,7 +477,10 @@ function showBoard() {
     } else {
       const done = rows.filter((r) => r.verdict !== 'pending');
       sec.append(Object.assign(document.createElement('p'), { className: 'hint', textContent: done.length ? claimsLine(done) + (done.length < rows.length ? ` (${rows.length - done.length} not computed yet)` : '') : `${rows.length} claims, not computed yet` }));
-      const wrap = Object.assign(document.createElement('div'), { className: 'scroll' });
+      // Wide tables scroll sideways: focusable, so a keyboard can scroll them too.
+      const wrap = Object.assign(document.createElement('div'), { className: 'scroll', tabIndex: 0 });
+      wrap.setAttribute('role', 'region');
+      wrap.setAttribute('aria-label', `claims of paper ${p}`);
       const t = Object.assign(document.createElement('table'), { className: 'claims' });
       renderClaims(t, rows);
       wrap.append(t);
@@ -1315,6 +1324,15 @@ buildForm();
 if (experimentId) urlOverrides = new Map();
 showExperimentCard();
 showClaimsMode();
+// A first visit (a link with nothing in it): the five papers' cards above the charts.
+if (!location.search) {
+  $('start').hidden = false;
+  renderCards($('start-cards'), {
+    picture: (canvas, plant) => { const p = robot_picture(plant); drawRobot(canvas, p.meta, p.state, null, { labels: false }); },
+    link: (id) => `${location.pathname}?experiment=${encodeURIComponent(id)}&autorun=1`,
+    titleOf: (id) => byId(EXPS, id).title,
+  });
+}
 sizeCharts();
 if (query.get('tune') === '1') {
   $('tune-panel').open = true;

@@ -109,6 +109,8 @@ export class Form {
       msg.textContent = err ? `${key}: ${err}` : '';
       row.classList.toggle('invalid', !!err);
       row.classList.toggle('changed', input.value.trim() !== shownDef);
+      const group = row.closest('details.group');
+      if (group) this.count(group);
     };
     input.refresh = refresh;
     input.addEventListener('input', () => { refresh(); this.onChange(); });
@@ -129,27 +131,44 @@ export class Form {
       ['scenario', `Scenario: ${byId(CAT.scenarios, sel.scenario).name}`, byId(CAT.scenarios, sel.scenario).params],
       ['sim', 'Simulation', CAT.sim],
     ];
+    // One collapsed group per namespace (a student sees four lines, not 100 fields, before
+    // the charts); a group opens where the link changed one of its values.
+    sections.push(['true', 'True plant differs from the model (parameter variation)', byId(CAT.plants, sel.plant).params]);
     for (const [ns, title, specs] of sections) {
-      const fs = document.createElement('fieldset');
-      fs.append(Object.assign(document.createElement('legend'), { textContent: title }));
+      const group = document.createElement('details');
+      group.className = 'group';
+      group.dataset.ns = ns;
+      const summary = document.createElement('summary');
+      summary.append(Object.assign(document.createElement('span'), { className: 'title', textContent: title }), Object.assign(document.createElement('span'), { className: 'count' }));
+      group.append(summary);
       for (const s of specs) {
         const key = `${ns}.${s.key}`;
-        fs.append(this.row(key, s, urlOverrides.get(key) ?? d.get(key), d.get(key)));
+        group.append(this.row(key, s, urlOverrides.get(key) ?? d.get(key), d.get(key)));
       }
-      el.append(fs);
+      if ([...urlOverrides.keys()].some((k) => k.startsWith(ns + '.'))) group.open = true;
+      el.append(group);
+      this.count(group);
     }
-    // Parameter variation: the simulated plant differs from the controller's model.
-    const det = document.createElement('details');
-    det.append(Object.assign(document.createElement('summary'), { textContent: 'True plant differs from the model (parameter variation)' }));
-    for (const s of byId(CAT.plants, sel.plant).params) {
-      const key = `true.${s.key}`;
-      const def = d.get(key);
-      det.append(this.row(key, s, urlOverrides.get(key) ?? def, def));
-    }
-    if ([...urlOverrides.keys()].some((k) => k.startsWith('true.'))) det.open = true;
-    el.append(det);
     // Unknown override keys from the link are reported, not silently dropped.
     this.unknown = [...urlOverrides.keys()].filter((k) => !this.specOf(k)).map((k) => ({ field: k, message: 'unknown parameter in the link' }));
+  }
+
+  // A group's summary: how many values it holds, how many differ from the defaults, and
+  // whether one is invalid (so that a closed group does not hide an error).
+  count(group) {
+    const rows = group.querySelectorAll('.param');
+    const changed = group.querySelectorAll('.param.changed').length, invalid = group.querySelectorAll('.param.invalid').length;
+    const parts = [`${rows.length} values`];
+    if (changed) parts.push(`${changed} changed`);
+    if (invalid) parts.push(`${invalid} invalid`);
+    group.querySelector('summary .count').textContent = ` · ${parts.join(', ')}`;
+    group.classList.toggle('invalid', invalid > 0);
+  }
+
+  /** Open the group that holds `key` (a test, a student's error, Apply best). */
+  reveal(key) {
+    const group = this.input(key)?.closest('details.group');
+    if (group) group.open = true;
   }
 
   inputs() {
@@ -187,6 +206,7 @@ export class Form {
     input.dataset.shown = toShown(input.spec, si);
     input.value = input.dataset.shown;
     input.refresh();
+    this.reveal(key);
     return true;
   }
 
@@ -206,6 +226,8 @@ export class Form {
     const row = input.closest('.param');
     row.classList.add('invalid');
     row.querySelector('.msg').textContent = `${err.field}: ${err.message}`;
+    const group = row.closest('details.group');
+    if (group) { group.open = true; this.count(group); }
     input.focus();
   }
 

@@ -34,7 +34,9 @@ function label(ctx, text, x, y) {
   ctx.fillStyle = '#5b6475'; ctx.font = '12px system-ui, sans-serif'; ctx.fillText(text, x, y);
 }
 
-export function drawRobot(canvas, meta, state, reference) {
+// `labels: false` leaves out the angle readout (the Start-here cards' small pictures).
+export function drawRobot(canvas, meta, state, reference, { labels = true } = {}) {
+  const say = labels ? label : () => {};
   const ctx = canvas.getContext('2d');
   const W = canvas.width, H = canvas.height;
   ctx.clearRect(0, 0, W, H);
@@ -50,7 +52,7 @@ export function drawRobot(canvas, meta, state, reference) {
       ctx.fillStyle = '#c9ced8'; ctx.fillRect(W / 2 - 40, H - 16, 80, 8);
       for (let i = 0; i < 3; i++) link(ctx, p[i][0], p[i][1], p[i + 1][0], p[i + 1][1], 9 - i);
       p.slice(0, 3).forEach(([x, y]) => joint(ctx, x, y, 5));
-      label(ctx, `θ = ${deg(state[0])}, ${deg(state[1])}, ${deg(state[2])}`, 8, 16);
+      say(ctx, `θ = ${deg(state[0])}, ${deg(state[1])}, ${deg(state[2])}`, 8, 16);
       break;
     }
     case 'scara':
@@ -66,7 +68,7 @@ export function drawRobot(canvas, meta, state, reference) {
       link(ctx, p[1][0], p[1][1], p[2][0], p[2][1], 8);
       joint(ctx, p[0][0], p[0][1], 8); joint(ctx, p[1][0], p[1][1]);
       ctx.fillStyle = INK; ctx.beginPath(); ctx.arc(p[2][0], p[2][1], 3, 0, 2 * Math.PI); ctx.fill();
-      label(ctx, `q = ${deg(state[0])}, ${deg(state[1])}` + (meta.plant === 'scara' ? '  (top view)' : ''), 8, 16);
+      say(ctx, `q = ${deg(state[0])}, ${deg(state[1])}` + (meta.plant === 'scara' ? '  (top view)' : ''), 8, 16);
       break;
     }
     case 'soft-arm': {
@@ -81,7 +83,7 @@ export function drawRobot(canvas, meta, state, reference) {
       link(ctx, p[0][0], p[0][1], p[1][0], p[1][1], 14, '#8fa8c8');
       link(ctx, p[1][0], p[1][1], p[2][0], p[2][1], 11, '#8fa8c8');
       joint(ctx, p[0][0], p[0][1]); joint(ctx, p[1][0], p[1][1]);
-      label(ctx, `q = ${deg(state[0])}, ${deg(state[1])}`, 8, 16);
+      say(ctx, `q = ${deg(state[0])}, ${deg(state[1])}`, 8, 16);
       break;
     }
     case 'soft-joint': {
@@ -92,7 +94,7 @@ export function drawRobot(canvas, meta, state, reference) {
       const p = chain(ox, oy, [1], [state[0]], l, up);
       link(ctx, ox, oy, p[1][0], p[1][1], 16, '#8fa8c8');
       joint(ctx, ox, oy, 7);
-      label(ctx, `θ = ${deg(state[0])}   P0 = ${state[2].toFixed(1)}  P1 = ${state[3].toFixed(1)} psi`, 8, 16);
+      say(ctx, `θ = ${deg(state[0])}   P0 = ${state[2].toFixed(1)}  P1 = ${state[3].toFixed(1)} psi`, 8, 16);
       break;
     }
     default: {
@@ -110,7 +112,7 @@ export function drawRobot(canvas, meta, state, reference) {
       link(ctx, ox, oy, ox - 10, oy - 110, 12, '#c9ced8');
       link(ctx, ox, oy, p[1][0], p[1][1], 12);
       joint(ctx, ox, oy, 8);
-      label(ctx, `θ = ${deg(state[0])}   P = ${(state[2]).toFixed(3)} MPa`, 8, 16);
+      say(ctx, `θ = ${deg(state[0])}   P = ${(state[2]).toFixed(3)} MPa`, 8, 16);
     }
   }
 }

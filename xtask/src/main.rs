@@ -245,8 +245,20 @@ fn run_e2e(cli: &Path) -> (usize, usize) {
     c.args(["ci", "--no-audit", "--no-fund"])
         .current_dir(&tests);
     run(c);
+    // The page's pure modules' unit tests (tests/unit, no browser) run in the same node
+    // test run, so that one summary counts both.
+    let mut units: Vec<String> = std::fs::read_dir(tests.join("unit"))
+        .map(|d| {
+            d.filter_map(|e| e.ok()?.file_name().into_string().ok())
+                .filter(|n| n.ends_with(".test.mjs"))
+                .map(|n| format!("unit/{n}"))
+                .collect()
+        })
+        .unwrap_or_default();
+    units.sort();
     let mut c = Command::new("node");
     c.args(["--test", "--test-reporter=spec", "e2e.test.mjs"])
+        .args(&units)
         .current_dir(&tests)
         .env("CP_CLI", cli)
         .env("CP_XTASK", std::env::current_exe().expect("xtask path"))

@@ -1008,6 +1008,8 @@ fn every_readme_command_and_link_works_as_written() {
             .chars()
             .take_while(|c| !c.is_whitespace() && !"\"`)".contains(*c))
             .collect();
+        // An embed code's link is HTML-escaped (docs/page.md shows one).
+        let query = query.replace("&amp;", "&");
         let mut cfg = control_playground::config::RunConfig::default();
         let mut experiment = None;
         for kv in query.split('&') {
