@@ -739,7 +739,10 @@ test('Keep pins a run; the next run is drawn over it; pinned runs survive a cont
   assert.deepEqual(layers.map((l) => l.kind), ['kept', 'current']);
   assert.ok(layers.every((l) => l.visible && l.samples === 2001), JSON.stringify(layers));
   assert.match(layers[0].label, /^#1 ctc-pd/);
-  for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-angles', hex) > 200, hex);
+  // Both drawn, each in its own colour (the runs' keys are the shared legend's, none is
+  // drawn inside the chart: these are the lines' pixels; where the two runs coincide the
+  // current one covers the kept one, 170–180 of the kept run's stay visible).
+  for (const hex of ['#1f77b4', '#d62728']) { const n = await colorPixels(page, 'chart-angles', hex); assert.ok(n > 100, `${hex}: ${n}`); }
   await page.click('#clear');
   assert.deepEqual((await page.evaluate(() => __app.layers)).map((l) => l.kind), ['current']);
   await page.close();
@@ -943,6 +946,11 @@ test('first visit: five paper cards, each with its robot drawn, its question and
     assert.equal(new URL(c.href, base).searchParams.get('experiment'), c.exp);
   }
   assert.equal(new Set(cards.map((c) => c.png)).size, 5, 'five different robots');
+  // The empty charts say what will be there, with no made-up axes ("angle []", every tick
+  // "0.0") and no keys.
+  assert.deepEqual(await page.evaluate(() => __app.keys), { angles: [], inputs: [], solve: [], extra: [] });
+  const blank = await ink(page);
+  assert.ok(blank.every((f) => f > 0 && f < 0.01), `empty charts' ink: ${blank}`);
   await page.click('#start-cards li[data-experiment="paper3-line"] a.open');
   await page.waitForURL(/experiment=paper3-line/);
   const r = await waitEnd(page, 120000);
@@ -1013,6 +1021,29 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   const r = await waitEnd(page, 120000);
   assert.equal(r.state, 'done', JSON.stringify(r.error));
   assert.equal((await page.$$eval('#legend li', (li) => li.length)), 12);
+  // One shared legend outside the plots: a key per variant in a colour of its own. The
+  // charts' own keys (the chart model the page draws them from) name no variant; the solve
+  // chart's says its timing method in a few words, the calibration sentence is the note's.
+  const legend = await page.$$eval('#legend li', (li) => li.map((l) => ({ label: l.querySelector('.label').textContent, rgb: getComputedStyle(l.querySelector('.swatch')).backgroundColor })));
+  const colours = legend.map((k) => '#' + k.rgb.match(/\d+/g).slice(0, 3).map((v) => Number(v).toString(16).padStart(2, '0')).join(''));
+  assert.equal(new Set(colours).size, 12, JSON.stringify(colours));
+  const model = await page.evaluate(() => __app.keys);
+  for (const [chart, keys] of Object.entries(model)) for (const k of keys) assert.ok(!legend.some((v) => v.label === k.label), `${chart}: '${k.label}' keyed inside a chart`);
+  assert.match(model.solve[0].label, /^each run's solve times \((wall clock, [0-9.]+ µs ticks|estimated \((coarse clock|calibrated model)\))\)$/);
+  assert.ok(model.solve.every((k) => k.label.length < 100 && !k.label.includes('work ×')), JSON.stringify(model.solve));
+  assert.ok(model.solve.some((k) => /^budget: control period 1000 µs$/.test(k.label) && k.mark === 'line'));
+  assert.match(await page.textContent('#keys-solve'), /budget: control period 1000 µs/);
+  assert.match(await page.textContent('#timing-note'), /^Solve time: .+ Why: .+\.$/);
+  // Each variant alone is drawn in its key's colour, and in no other variant's.
+  const only = async (i) => { for (let j = 1; j <= 12; j++) { const cb = `#legend li:nth-child(${j}) input`; if ((await page.isChecked(cb)) !== (j === i)) await page.click(cb); } await page.waitForTimeout(300); };
+  for (const i of [1, 7, 12]) {
+    await only(i);
+    const own = await colorPixels(page, 'chart-angles', colours[i - 1]);
+    const others = [];
+    for (const c of colours) if (c !== colours[i - 1]) others.push(await colorPixels(page, 'chart-angles', c));
+    assert.ok(own > 50 && Math.max(...others) < own / 10, `variant ${i} (${colours[i - 1]}): ${own} own pixels, others ${others}`);
+  }
+  for (let j = 1; j <= 12; j++) if (!(await page.isChecked(`#legend li:nth-child(${j}) input`))) await page.click(`#legend li:nth-child(${j}) input`);
   // The summary is the CLI's, cell for cell, with the paper's numbers beside ours.
   const cli = cliJson(['experiment', 'run', 'paper2-cases']);
   const cols = cli.summary.columns.map((c) => c.key);
@@ -1030,8 +1061,10 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   for (let i = 2; i <= 12; i++) await page.click(`#legend li:nth-child(${i}) input`);
   await page.waitForTimeout(300);
   assert.equal(await page.inputValue('#extra-kind'), 'phase');
-  // One variant alone: each joint (or signal) in its palette colour.
-  const drawn = async () => { const n = []; for (const hex of ['#1f77b4', '#d62728', '#2ca02c']) n.push(await colorPixels(page, 'chart-extra', hex)); return n; };
+  // One variant alone: in its own colour (its key's), later joints (or signals) in lighter
+  // shades of it (38 % and 75 % of the way to white).
+  const shade = (hex, k) => '#' + [1, 3, 5].map((i) => { const v = parseInt(hex.slice(i, i + 2), 16); return Math.round(v + (255 - v) * Math.min(0.38 * k, 0.75)).toString(16).padStart(2, '0'); }).join('');
+  const drawn = async () => { const n = []; for (const k of [0, 1, 2]) n.push(await colorPixels(page, 'chart-extra', shade(colours[0], k))); return n; };
   const phase = await drawn();
   // (1-px lines, antialiased: only their cores match the colour.)
   assert.ok(phase.every((n) => n > 5) && phase[0] + phase[1] + phase[2] > 100, `phase planes of θ1..θ3: ${phase}`);

@@ -185,7 +185,7 @@ const charts = new Charts(...CHART_IDS);
 // What the solve-time chart last drew (values, below-resolution markers, legend).
 app.solveDrawn = () => charts.solve_drawn();
 // A full redraw at the canvases' present size, timed (e2e: a long run's charts stay usable).
-app.redrawMs = () => { const t = performance.now(); sizeCharts(); charts.draw(true); return performance.now() - t; };
+app.redrawMs = () => { const t = performance.now(); sizeCharts(); drawCharts(true); return performance.now() - t; };
 // Layers on the charts: {id, label, color, kind: 'current' | 'kept' | 'variant' | 'tune', plant, visible}.
 let layers = [];
 let drawPending = false;
@@ -227,6 +227,29 @@ const track = {
 track.clear();
 let samples = 0;
 
+// Each chart's key, drawn under it from the chart model (Charts.keys: what the chart shows
+// besides the runs, which the shared legend above the charts keys). Redrawn only on change.
+const KEY_LISTS = { angles: 'keys-angles', inputs: 'keys-inputs', solve: 'keys-solve', extra: 'keys-extra' };
+const shownKeys = {};
+function drawCharts(force) {
+  charts.draw(force);
+  const keys = charts.keys();
+  app.keys = keys;
+  for (const [k, id] of Object.entries(KEY_LISTS)) {
+    const text = JSON.stringify(keys[k]);
+    if (shownKeys[k] === text) continue;
+    shownKeys[k] = text;
+    $(id).replaceChildren(...keys[k].map((key) => {
+      const li = document.createElement('li');
+      const mark = Object.assign(document.createElement('span'), { className: `mark ${key.mark}` });
+      mark.style.setProperty('--c', key.color);
+      mark.setAttribute('aria-hidden', 'true');
+      li.append(mark, document.createTextNode(key.label));
+      return li;
+    }));
+  }
+}
+
 function sizeCanvas(c) {
   const dpr = window.devicePixelRatio || 1;
   c.width = Math.max(200, Math.round(c.clientWidth * dpr));
@@ -243,7 +266,7 @@ let streaming = false, lastDraw = 0, drawTimer = null;
 const drawFrame = () => requestAnimationFrame(() => {
   drawPending = false;
   const t = (lastDraw = performance.now());
-  try { charts.draw(false); } catch (err) { showError(errorOf(err)); }
+  try { drawCharts(false); } catch (err) { showError(errorOf(err)); }
   if (samples && meta) drawRobot($('robot'), meta, ...track.last);
   app.frameTimes.push(performance.now() - t);
   if (streaming) app.frameStarts.push(t);
@@ -305,7 +328,7 @@ function renderLegend() {
     cb.setAttribute('aria-label', `show ${l.label}`);
     cb.addEventListener('change', () => setVisible(l, cb.checked));
     const sw = Object.assign(document.createElement('span'), { className: 'swatch' });
-    sw.style.background = COLORS[l.color];
+    sw.style.background = COLORS[l.color % COLORS.length];
     const name = Object.assign(document.createElement('span'), { className: 'label', textContent: l.label + (other ? ` (${l.plant}: hidden)` : '') });
     const lab = document.createElement('label');
     lab.append(cb, sw, name);
@@ -356,6 +379,20 @@ function setExtra() {
   scheduleDraw();
 }
 
+// The note under the solve-time chart: how its times were measured and why that way (the
+// worker times each solve by the wall clock only where one spans ten or more of the page's
+// clock ticks; a page that is not cross-origin isolated has ~100 µs ticks).
+function timingNote(meta, clock) {
+  const res = clock.resolutionUs.toPrecision(2);
+  let why;
+  if (meta.timing.startsWith('work ×')) why = 'sim.timing=iterations asked for the deterministic clock: the same times on every machine';
+  else if (clock.quick) why = 'this run was asked for the clock without a calibration (a tuner\'s best run so far, drawn for its path; or the debug_wall_clock link hook)';
+  else if (meta.timing_short.startsWith('wall clock')) why = `one solve (~${clock.solveUs.toPrecision(2)} µs) spans ten or more of this page's ${res} µs clock ticks, so each is timed by the clock`;
+  else if (!clock.isolated) why = `this page is not cross-origin isolated (in an iframe of another site, say), so its clock ticks only every ${res} µs: each solve is charged by a model calibrated on this machine`;
+  else why = `one solve (~${clock.solveUs.toPrecision(2)} µs) is shorter than ten of this page's ${res} µs clock ticks, so each is charged by a model calibrated on this machine`;
+  return `Solve time: ${meta.timing}. Why: ${why}.`;
+}
+
 // ---------- single runs ----------
 function onRunMessage(m) {
   if (m.type === 'meta') {
@@ -365,7 +402,7 @@ function onRunMessage(m) {
     const label = `${runConfig.controller} on ${runConfig.scenario}` + (runConfig.set.length ? ` (${runConfig.set.map(([k, v]) => `${k}=${v}`).join(', ')})` : '');
     addLayer(meta, label, 'current', 0);
     charts.set_log($('logscale').checked);
-    $('timing-note').textContent = `Solve time: ${meta.timing}` + (m.clock.isolated ? ' (page is cross-origin isolated)' : ' (page is not cross-origin isolated: coarse clock)');
+    $('timing-note').textContent = timingNote(meta, m.clock);
     app.clock = m.clock;
     return;
   }
@@ -411,7 +448,7 @@ function onRunEnd(m) {
   $('results').hidden = false;
   $('share').href = linkFor({ autorun: '1' });
   app.state = m.stopped ? 'stopped' : 'done';
-  charts.draw(true);
+  drawCharts(true);
   setIdle(true);
 }
 
@@ -1005,7 +1042,7 @@ async function runExperiment() {
       if (m.type === 'meta') {
         bars[i].st.textContent = 'running';
         if (first) layer = addLayer(m.meta, e.variants[j.variant].label, 'variant', j.variant, j.variant);
-        if (first && j.variant === 0) { meta = m.meta; charts.set_log($('logscale').checked); $('timing-note').textContent = `Solve time: ${m.meta.timing}`; }
+        if (first && j.variant === 0) { meta = m.meta; charts.set_log($('logscale').checked); $('timing-note').textContent = timingNote(m.meta, m.clock); }
       } else if (m.type === 'batch') {
         bars[i].fill.style.width = `${(100 * m.progress).toFixed(1)}%`;
         if (layer) charts.append(layer.id, m.batch);
@@ -1045,7 +1082,7 @@ async function runExperiment() {
   $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished in ${app.experimentTotal.toFixed(1)} s${searched}`;
   $('exp-share').href = linkFor({ autorun: '1' });
   app.state = stopped ? 'stopped' : 'done';
-  charts.draw(true);
+  drawCharts(true);
   setIdle(true);
 }
 
@@ -1351,7 +1388,7 @@ $('keep').addEventListener('click', keep);
 $('clear').addEventListener('click', () => removeLayers((l) => l.kind === 'kept'));
 $('tune-start').addEventListener('click', startTune);
 $('tune-apply').addEventListener('click', applyBest);
-$('logscale').addEventListener('change', () => { charts.set_log($('logscale').checked); charts.draw(true); });
+$('logscale').addEventListener('change', () => { charts.set_log($('logscale').checked); drawCharts(true); });
 $('extra-kind').addEventListener('change', () => { $('extra-kind').dataset.touched = '1'; setExtra(); updateUrl(); });
 $('dl-csv').addEventListener('click', () => main.post({ type: 'export', format: 'csv', byMessage: debugExportByMessage }));
 $('dl-json').addEventListener('click', () => main.post({ type: 'export', format: 'json', byMessage: debugExportByMessage }));
@@ -1367,13 +1404,13 @@ window.addEventListener('resize', () => {
   clearTimeout(resizeTimer);
   resizeTimer = setTimeout(() => {
     sizeCharts();
-    charts.draw(true);
+    drawCharts(true);
     if (app.experiment) renderSummary(app.experiment);
     if (app.tune) new ConvergenceChart('chart-convergence').draw(app.tune.history, app.tune.settings.iterations);
   }, 100);
 });
 charts.set_log(true);
-charts.draw(true);
+drawCharts(true);
 $('run').disabled = false;
 $('status').textContent = 'Ready';
 app.state = 'idle';

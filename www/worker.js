@@ -92,7 +92,7 @@ function startRun(msg) {
     else run.use_clock_scale(res);
   }
   const meta = run.meta();
-  self.postMessage({ type: 'meta', job, meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost } });
+  self.postMessage({ type: 'meta', job, meta, clock: { resolutionUs: res, isolated: !!self.crossOriginIsolated, costUs: cost, solveUs: run.calibrated_solve_us(), quick: !!msg.quick } });
   const t0 = performance.now();
   const loop = () => {
     if (mine !== token) return;

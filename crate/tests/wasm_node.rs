@@ -421,3 +421,81 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
         &failures[..failures.len().min(10)]
     );
 }
+
+/// sRGB channel to linear light.
+fn linear(v: u8) -> f64 {
+    let v = v as f64 / 255.0;
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// WCAG 2 contrast of `#rrggbb` against white.
+fn contrast_on_white(rgb: [u8; 3]) -> f64 {
+    let l = 0.2126 * linear(rgb[0]) + 0.7152 * linear(rgb[1]) + 0.0722 * linear(rgb[2]);
+    1.05 / (l + 0.05)
+}
+
+/// CIE76 ΔE between two colours (CIELAB, D65).
+fn delta_e(a: [u8; 3], b: [u8; 3]) -> f64 {
+    let lab = |c: [u8; 3]| {
+        let (r, g, b) = (linear(c[0]), linear(c[1]), linear(c[2]));
+        let x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+        let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+        let f = |t: f64| {
+            if t > 0.008856 {
+                t.cbrt()
+            } else {
+                7.787 * t + 16.0 / 116.0
+            }
+        };
+        [
+            116.0 * f(y) - 16.0,
+            500.0 * (f(x) - f(y)),
+            200.0 * (f(y) - f(z)),
+        ]
+    };
+    let (a, b) = (lab(a), lab(b));
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn rgb(hex: &str) -> [u8; 3] {
+    let h = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).unwrap();
+    [h(1), h(3), h(5)]
+}
+
+/// The charts' palette: sixteen colours (paper 2's twelve variants and more each get one),
+/// each at least 3:1 on white (WCAG's minimum for graphics) and at least 25 apart in CIELAB
+/// from every other, from the pause marks' magenta and from the axes' black.
+#[wasm_bindgen_test]
+fn palette_has_sixteen_colours_each_3_to_1_on_white_and_apart() {
+    // The formulas against known values: black on white 21:1; Tableau's orange (the old
+    // palette's) under 3:1.
+    assert!((contrast_on_white([0, 0, 0]) - 21.0).abs() < 1e-9);
+    assert!(contrast_on_white(rgb("#ff7f0e")) < 3.0);
+    assert!(delta_e([0, 0, 0], [255, 255, 255]) > 99.9);
+    let p: Vec<[u8; 3]> = control_playground::web::charts::palette()
+        .iter()
+        .map(|h| rgb(h))
+        .collect();
+    assert!(p.len() >= 16, "{} colours", p.len());
+    for (i, &c) in p.iter().enumerate() {
+        let k = contrast_on_white(c);
+        assert!(k >= 3.0, "colour {i} {c:?}: {k:.2}:1 on white");
+        assert!(
+            delta_e(c, [190, 0, 190]) >= 25.0,
+            "colour {i} {c:?} is close to the pause marks"
+        );
+        assert!(
+            delta_e(c, [0, 0, 0]) >= 25.0,
+            "colour {i} {c:?} is close to the axes' black"
+        );
+        for (j, &d) in p.iter().enumerate().skip(i + 1) {
+            let de = delta_e(c, d);
+            assert!(de >= 25.0, "colours {i} {c:?} and {j} {d:?}: ΔE {de:.1}");
+        }
+    }
+}

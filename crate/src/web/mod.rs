@@ -101,6 +101,15 @@ pub fn without_wall_clock(json: &str) -> Result<String, JsValue> {
     Ok(crate::report::without_wall_clock(v).to_string())
 }
 
+/// A clock step in µs as the chart's key says it: "5", "0.1", "100".
+fn tick(us: f64) -> String {
+    if us >= 1.0 {
+        format!("{us:.0}")
+    } else {
+        format!("{us:.1}")
+    }
+}
+
 /// The link lengths the robot drawing (www/robot.js) scales its picture by, in m: the
 /// plant's own where it has them; the pictures' proportions where it has none (the soft
 /// arm's forearm, the direct-drive arm: their models carry inertias, not lengths).
@@ -294,8 +303,12 @@ pub struct RunMeta {
     pub control_period: f64,
     /// The control-period budget in µs.
     pub budget_us: f64,
-    /// How the solve times are measured (shown on the chart).
+    /// How the solve times are measured (the note under the chart).
     pub timing: String,
+    /// The same in a few words, for the chart's key ("wall clock, 5 µs ticks", "estimated
+    /// (coarse clock)").
+    #[serde(default)]
+    pub timing_short: String,
     /// The wall clock's resolution in µs when solves are timed by it (readings below it are
     /// drawn as "below resolution", not as values); 0 otherwise.
     #[serde(default)]
@@ -350,6 +363,7 @@ pub struct WebRun {
     result: Option<RunResult>,
     sent: usize,
     timing: String,
+    timing_short: String,
     resolution_us: f64,
     /// [`Self::debug_panic_at`]'s step.
     panic_at: Option<usize>,
@@ -375,12 +389,17 @@ impl WebRun {
                 )
             }
         };
+        let timing_short = match sim.settings().timing {
+            crate::sim::settings::Timing::Wall => "wall clock".to_string(),
+            crate::sim::settings::Timing::Iterations => "deterministic: work model".to_string(),
+        };
         Ok(WebRun {
             config,
             sim: Some(sim),
             result: None,
             sent: 0,
             timing,
+            timing_short,
             resolution_us: 0.0,
             panic_at: None,
             export: None,
@@ -400,6 +419,7 @@ impl WebRun {
             Some(s) => {
                 let c = s.calibrate(budget_ms * 1e3);
                 self.resolution_us = 0.0;
+                self.timing_short = "estimated (calibrated model)".into();
                 self.timing = format!(
                     "calibrated: {:.3} µs + work × {:.3} µs (work: iterations; iLQG: stage passes × variables; fastest of {} windows; slowest steady window ×{:.1})",
                     c.fixed_us,
@@ -424,6 +444,7 @@ impl WebRun {
     pub fn use_clock_scale(&mut self, resolution_us: f64) {
         if let Some(s) = self.sim.as_mut().filter(|s| s.calibrated_solve_us() > 0.0) {
             s.use_clock_scale(resolution_us);
+            self.timing_short = "estimated (coarse clock)".into();
             self.timing += &format!(
                 "; its level held to this run's solves as the {resolution_us:.1} µs clock sums them"
             );
@@ -440,6 +461,7 @@ impl WebRun {
         {
             s.set_wall_timing();
             self.timing = format!("wall clock per solve, resolution {resolution_us:.1} µs");
+            self.timing_short = format!("wall clock, {} µs ticks", tick(resolution_us));
             self.resolution_us = resolution_us.max(0.0);
         }
     }
@@ -509,6 +531,7 @@ impl WebRun {
             control_period: st.control_period,
             budget_us: st.control_period * 1e6 / st.slowdown,
             timing: self.timing.clone(),
+            timing_short: self.timing_short.clone(),
             resolution_us: self.resolution_us,
             link_lengths,
             signals: s

@@ -28,33 +28,86 @@ pub use series::Charts;
 use super::plain_err;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-/// Tableau 10: distinct on white, and the page's legend uses the same list.
-/// Tableau 10 and two more (black, navy) so that paper 2's twelve variants each get their
-/// own colour.
-const PALETTE: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(0, 0, 0),
-    RGBColor(0, 0, 128),
+/// Sixteen colours, one per variant of the largest experiment (paper 2's twelve, paper 1's
+/// frequency sweep): each at least 3:1 against white (WCAG's minimum for graphics) and at
+/// least 25 apart in CIELAB from every other, from the pause marks' magenta and from the
+/// axes' black (crate/tests/wasm_node.rs computes all three). Tableau's blue, red, green and purple first,
+/// then each the farthest from those before it.
+const PALETTE: [RGBColor; 16] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0xb8, 0x86, 0x0b),
+    RGBColor(0xff, 0x14, 0x93),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0x00, 0x00, 0x80),
+    RGBColor(0x46, 0x99, 0x90),
+    RGBColor(0x55, 0x6b, 0x2f),
+    RGBColor(0x2f, 0x4f, 0x4f),
+    RGBColor(0xc4, 0x5a, 0x00),
+    RGBColor(0x1e, 0x90, 0xff),
+    RGBColor(0x7b, 0x3f, 0x00),
+    RGBColor(0x80, 0x00, 0x00),
+    RGBColor(0xcd, 0x5c, 0x5c),
 ];
+
+/// The solve-time chart's pause marks: outside the palette, so that no run is mistaken for
+/// them.
+const PAUSE: RGBColor = RGBColor(190, 0, 190);
+/// Marks that stand for no run (references, notes): the page's muted text colour.
+const MUTED: RGBColor = RGBColor(0x5b, 0x64, 0x75);
+
+/// `#rrggbb`.
+fn css(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// One entry of a chart's key, which the page draws under the chart (www/app.js), never
+/// inside it: what the mark looks like (`line`, `dash`, `dot`, `triangle`, `cross`), its
+/// colour and what it stands for. The runs themselves are keyed once, in the page's shared
+/// legend, in the colours [`palette`] gives.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub(crate) struct Key {
+    pub label: String,
+    pub color: String,
+    pub mark: &'static str,
+}
+
+impl Key {
+    fn new(label: impl Into<String>, color: RGBColor, mark: &'static str) -> Self {
+        Self {
+            label: label.into(),
+            color: css(color),
+            mark,
+        }
+    }
+}
+
+/// A chart with nothing to show: no axes (they would be made up), one line of what will be
+/// here.
+fn empty(root: &Area, what: &str) -> Result<(), JsValue> {
+    let (w, h) = root.dim_in_pixel();
+    let style =
+        ("sans-serif", 14)
+            .into_font()
+            .color(&MUTED)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ));
+    root.draw_text(what, &style, ((w / 2) as i32, (h / 2) as i32))
+        .map_err(draw_err)?;
+    root.present().map_err(draw_err)
+}
 
 /// The palette as CSS colours, for the page's legend swatches.
 #[wasm_bindgen]
 pub fn palette() -> Vec<String> {
-    PALETTE
-        .iter()
-        .map(|c| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2))
-        .collect()
+    PALETTE.iter().map(|&c| css(c)).collect()
 }
 
 /// Colour `c` lightened towards white by `k` steps (later joints of one layer).

@@ -198,6 +198,9 @@ pub struct Charts {
     buf: Vec<(f64, f64)>,
     dirty: bool,
     solve_drawn: SolveDrawn,
+    /// Each canvas's key as last drawn (angles, inputs, solve, extra): the page draws it
+    /// under the chart.
+    keys: [Vec<Key>; 4],
 }
 
 /// What the last drawing of the solve-time chart put on it (for the end-to-end tests: that
@@ -230,7 +233,16 @@ impl Charts {
             buf: Vec::new(),
             dirty: true,
             solve_drawn: SolveDrawn::default(),
+            keys: Default::default(),
         }
+    }
+
+    /// The chart model's keys as last drawn, `{angles, inputs, solve, extra}`, each a list of
+    /// `{label, color, mark}` ([`Key`]): what each chart shows besides the runs, which the
+    /// page's shared legend keys in their own colours ([`palette`]).
+    pub fn keys(&self) -> Result<JsValue, JsValue> {
+        let [a, i, s, e] = &self.keys;
+        ser(&serde_json::json!({ "angles": a, "inputs": i, "solve": s, "extra": e }))
     }
 
     /// What the last drawing of the solve-time chart showed: `{plotted, below,
@@ -367,7 +379,7 @@ impl Charts {
             Extra::Xy => self.draw_xy()?,
             Extra::Signals => self.draw_time(SIGNALS)?,
             Extra::Commands => self.draw_time(COMMANDS)?,
-            Extra::None => {}
+            Extra::None => self.keys[3].clear(),
         }
         self.dirty = false;
         Ok(())
@@ -379,6 +391,14 @@ impl Charts {
         (0..self.layers.len())
             .filter(|&i| self.layers[i].visible)
             .collect()
+    }
+
+    /// One run on the charts and nothing else: its series in palette colours, each keyed
+    /// under its chart. With several runs (kept ones, an experiment's variants), each run
+    /// keeps its own colour even when it is the only one shown, so that it always matches
+    /// its key in the shared legend.
+    fn single(&self, vis: &[usize]) -> bool {
+        vis.len() == 1 && self.layers.len() == 1
     }
 
     fn duration(&self, vis: &[usize]) -> f64 {
@@ -399,11 +419,25 @@ impl Charts {
         } else {
             &self.ids[c]
         };
+        let canvas = c.min(3);
         let back = backend(id)?;
         let cols = back.get_size().0 as usize;
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let vis = self.visible();
+        let mut keys = Vec::new();
+        if vis.is_empty() {
+            self.keys[canvas] = keys;
+            return empty(
+                &root,
+                match c {
+                    ANGLES => "Joint angles and their references: press Run",
+                    INPUTS => "Actuator torques: press Run",
+                    COMMANDS => "Actuator commands: press Run",
+                    _ => "The controller's signals: press Run",
+                },
+            );
+        }
         let dur = self.duration(&vis);
         let first = vis.first().map(|&i| &self.layers[i].meta);
         let y_desc = match c {
@@ -436,7 +470,8 @@ impl Charts {
             &y_desc,
             None,
         )?;
-        let single = vis.len() == 1;
+        let single = self.single(&vis);
+        let mut most = 0;
         let mut buf = std::mem::take(&mut self.buf);
         for &li in &vis {
             let l = &mut self.layers[li];
@@ -451,35 +486,38 @@ impl Charts {
                     .collect(),
                 _ => l.meta.signals.clone(),
             };
+            most = most.max(names.len());
             for (i, name) in names.iter().enumerate() {
                 let color = if single {
                     PALETTE[(i + if c == INPUTS { 2 } else { 0 }) % PALETTE.len()]
                 } else {
                     shade(l.color, i)
                 };
-                // In an overlay the legend names the layer once, at its first series.
-                let label = if single {
-                    name.clone()
-                } else if i == 0 {
-                    l.label.clone()
-                } else {
-                    String::new()
-                };
+                // One run: a key per series. An overlay: the shared legend keys the runs.
+                if single {
+                    keys.push(Key::new(name.clone(), color, "line"));
+                }
                 if c == ANGLES {
                     l.polyline(c, names.len() + i, cols, &mut buf);
-                    let rl = if single {
-                        format!("{name} ref")
-                    } else {
-                        String::new()
-                    };
-                    dashed(&mut chart, &buf, color, rl)?;
+                    dashed(&mut chart, &buf, color, String::new())?;
                 }
                 l.polyline(c, i, cols, &mut buf);
-                line(&mut chart, &buf, color.stroke_width(2), label)?;
+                line(&mut chart, &buf, color.stroke_width(2), String::new())?;
             }
         }
+        if c == ANGLES {
+            keys.push(Key::new("dashed: its reference", MUTED, "dash"));
+        }
+        if !single && most > 1 {
+            keys.push(Key::new(
+                "later joints or actuators: lighter shades of the run's colour",
+                shade(MUTED, 1),
+                "line",
+            ));
+        }
+        self.keys[canvas] = keys;
         self.buf = buf;
-        finish(&mut chart, &root)
+        root.present().map_err(draw_err)
     }
 
     fn draw_solve(&mut self) -> Result<(), JsValue> {
@@ -488,13 +526,20 @@ impl Charts {
         let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let vis = self.visible();
+        if vis.is_empty() {
+            self.keys[SOLVE].clear();
+            self.solve_drawn = SolveDrawn::default();
+            return empty(&root, "Solve time of every control step: press Run");
+        }
         let dur = self.duration(&vis);
-        let (budget, timing, res) = vis.first().map_or((1e3, String::new(), 0.0), |&i| {
-            (
-                self.layers[i].meta.budget_us,
-                self.layers[i].meta.timing.clone(),
-                self.layers[i].meta.resolution_us,
-            )
+        let (budget, method, res) = vis.first().map_or((1e3, String::new(), 0.0), |&i| {
+            let m = &self.layers[i].meta;
+            let method = if m.timing_short.is_empty() {
+                m.timing.clone()
+            } else {
+                m.timing_short.clone()
+            };
+            (m.budget_us, method, m.resolution_us)
         });
         // A reading below the clock's resolution (0 included) has no value to plot: such
         // solves are marked on the axis floor as a separate, labelled series.
@@ -523,7 +568,19 @@ impl Charts {
             },
             Some(fmt),
         )?;
-        let single = vis.len() == 1;
+        let single = self.single(&vis);
+        // Pauses above the scale are drawn at its top, inside the frame.
+        let top = tf(hi);
+        let mut keys = vec![Key::new(
+            if single {
+                format!("solve time ({method})")
+            } else {
+                format!("each run's solve times ({method})")
+            },
+            if single { PALETTE[0] } else { MUTED },
+            "dot",
+        )];
+        let (mut any_low, mut any_pause) = (false, false);
         let mut buf = std::mem::take(&mut self.buf);
         let mut drawn = SolveDrawn {
             min_plotted_us: f64::INFINITY,
@@ -540,73 +597,91 @@ impl Charts {
             drawn.below += lows.len();
             drawn.min_plotted_us = values.iter().fold(drawn.min_plotted_us, |m, p| m.min(p.1));
             let color = if single { PALETTE[0] } else { l.color };
-            let label = if single {
-                format!("solve time ({timing})")
-            } else {
-                l.label.clone()
-            };
             chart
                 .draw_series(
                     values
                         .iter()
                         .map(|&(t, y)| Circle::new((t, tf(y)), 1, color.filled())),
                 )
-                .map_err(draw_err)?
-                .label(label.clone())
-                .legend(move |(x, y)| Circle::new((x + 7, y), 3, color.filled()));
-            drawn.legend.push(label);
+                .map_err(draw_err)?;
             if !lows.is_empty() {
+                any_low = true;
                 let floor = tf(lo);
-                let label = if res > 0.0 {
-                    format!("below the clock's resolution ({res:.1} µs): not a value")
-                } else {
-                    "below the clock's resolution: not a value".to_string()
-                };
-                drawn.legend.push(label.clone());
                 chart
                     .draw_series(
                         lows.iter().map(|&(t, _)| {
                             TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())
                         }),
                     )
-                    .map_err(draw_err)?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        TriangleMarker::new((x + 7, y), 3, color.mix(0.6).filled())
-                    });
+                    .map_err(draw_err)?;
             }
             // Pauses of the machine: measured, shown, not the controller's deadline misses.
             l.polyline(SOLVE, 1, cols, &mut buf);
-            if buf.iter().any(|p| p.1.is_finite()) {
-                // Outside the palette, so that no layer is mistaken for it.
-                let pause_c = RGBColor(190, 0, 190);
+            let pauses: Vec<(f64, f64)> = buf
+                .iter()
+                .filter(|p| p.1.is_finite() && !below(p.1))
+                .map(|&(t, y)| (t, tf(y).min(top)))
+                .collect();
+            if !pauses.is_empty() {
+                any_pause = true;
                 chart
                     .draw_series(
-                        buf.iter()
-                            .filter(|p| p.1.is_finite() && !below(p.1))
-                            .map(|&(t, y)| Cross::new((t, tf(y)), 4, pause_c.stroke_width(2))),
+                        pauses
+                            .iter()
+                            .map(|&p| Cross::new(p, 4, PAUSE.stroke_width(2))),
                     )
-                    .map_err(draw_err)?
-                    .label("pause of the browser or machine: not a deadline miss")
-                    .legend(move |(x, y)| Cross::new((x + 7, y), 4, pause_c.stroke_width(2)));
+                    .map_err(draw_err)?;
             }
         }
-        self.buf = buf;
-        self.solve_drawn = drawn;
+        if any_low {
+            keys.push(Key::new(
+                if res > 0.0 {
+                    format!("below the clock's resolution ({res:.1} µs): not a value")
+                } else {
+                    "below the clock's resolution: not a value".to_string()
+                },
+                MUTED,
+                "triangle",
+            ));
+        }
+        if any_pause {
+            keys.push(Key::new(
+                "pause of the browser or machine, not a deadline miss (at the top when above the scale)",
+                PAUSE,
+                "cross",
+            ));
+        }
         let budget_line = [(0.0, tf(budget)), (dur, tf(budget))];
         line(
             &mut chart,
             &budget_line,
             PALETTE[1].stroke_width(2),
-            format!("budget: control period {budget:.0} µs"),
+            String::new(),
         )?;
-        finish(&mut chart, &root)
+        keys.push(Key::new(
+            format!("budget: control period {budget:.0} µs"),
+            PALETTE[1],
+            "line",
+        ));
+        drawn.legend = keys.iter().map(|k| k.label.clone()).collect();
+        self.keys[SOLVE] = keys;
+        self.buf = buf;
+        self.solve_drawn = drawn;
+        root.present().map_err(draw_err)
     }
 
     fn draw_phase(&mut self) -> Result<(), JsValue> {
         let root = backend(&self.ids[3])?.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let vis = self.visible();
+        let mut keys = Vec::new();
+        if vis.is_empty() {
+            self.keys[3] = keys;
+            return empty(
+                &root,
+                "Phase plane, each joint's angle against its rate: press Run",
+            );
+        }
         let (rx, ry) = vis.iter().fold((Range::EMPTY, Range::EMPTY), |(a, b), &i| {
             (
                 a.join(self.layers[i].phase_range.0),
@@ -626,7 +701,7 @@ impl Charts {
             format!("rate θ̇ [{}]", units.1),
         );
         let mut chart = frame(&root, rx.padded(), ry.padded(), &xd, &yd, None)?;
-        let single = vis.len() == 1;
+        let single = self.single(&vis);
         for &li in &vis {
             let l = &self.layers[li];
             for (j, path) in l.phase.iter().enumerate() {
@@ -640,17 +715,26 @@ impl Charts {
                     .outputs
                     .get(j)
                     .map_or(format!("joint {j}"), |s| s.name.clone());
-                let label = if single {
-                    name
-                } else if j == 0 {
-                    l.label.clone()
-                } else {
-                    String::new()
-                };
-                line(&mut chart, path.points(), color.stroke_width(1), label)?;
+                if single {
+                    keys.push(Key::new(name, color, "line"));
+                }
+                line(
+                    &mut chart,
+                    path.points(),
+                    color.stroke_width(1),
+                    String::new(),
+                )?;
+            }
+            if !single && l.phase.len() > 1 && keys.is_empty() {
+                keys.push(Key::new(
+                    "later joints: lighter shades of the run's colour",
+                    shade(MUTED, 1),
+                    "line",
+                ));
             }
         }
-        finish(&mut chart, &root)
+        self.keys[3] = keys;
+        root.present().map_err(draw_err)
     }
 
     fn draw_xy(&mut self) -> Result<(), JsValue> {
@@ -663,6 +747,10 @@ impl Charts {
             .into_iter()
             .filter(|&i| self.layers[i].meta.has_tip)
             .collect();
+        if vis.is_empty() {
+            self.keys[3].clear();
+            return empty(&root, "The tip's path in the plane: press Run");
+        }
         let (rx, ry) = vis.iter().fold((Range::EMPTY, Range::EMPTY), |(a, b), &i| {
             (
                 a.join(self.layers[i].xy_range.0),
@@ -687,7 +775,7 @@ impl Charts {
             "y [m]",
             None,
         )?;
-        let single = vis.len() == 1;
+        let single = self.single(&vis);
         for &li in &vis {
             let l = &self.layers[li];
             let color = if single { PALETTE[0] } else { l.color };
@@ -695,23 +783,23 @@ impl Charts {
                 &mut chart,
                 l.tip_ref.points(),
                 if single { PALETTE[1] } else { color },
-                if single {
-                    "reference path".into()
-                } else {
-                    String::new()
-                },
+                String::new(),
             )?;
             line(
                 &mut chart,
                 l.tip.points(),
                 color.stroke_width(2),
-                if single {
-                    "tip".into()
-                } else {
-                    l.label.clone()
-                },
+                String::new(),
             )?;
         }
-        finish(&mut chart, &root)
+        self.keys[3] = if single {
+            vec![
+                Key::new("tip", PALETTE[0], "line"),
+                Key::new("reference path", PALETTE[1], "dash"),
+            ]
+        } else {
+            vec![Key::new("dashed: each run's reference path", MUTED, "dash")]
+        };
+        root.present().map_err(draw_err)
     }
 }
