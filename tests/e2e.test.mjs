@@ -961,6 +961,62 @@ test('first visit: five paper cards, each with its robot drawn, its question and
   await page.close();
 });
 
+test('every canvas is drawn at the screen\'s pixel ratio (1, 2 and 3) with text of at least 11 CSS px; bar labels never overlap', async () => {
+  for (const dpr of [1, 2, 3]) {
+    const context = await browser.newContext({ viewport: dpr === 3 ? { width: 390, height: 844 } : { width: 1366, height: 900 }, deviceScaleFactor: dpr });
+    // Every fillText on a canvas, with its font and the canvas's transform: the text's size
+    // in CSS px is font px × transform scale (rotated text too) × CSS width / backing-store
+    // width.
+    await context.addInitScript(() => {
+      window.__text = [];
+      const fill = CanvasRenderingContext2D.prototype.fillText;
+      CanvasRenderingContext2D.prototype.fillText = function (text, x, y, ...rest) {
+        const c = this.canvas;
+        const px = Number((this.font.match(/([0-9.]+)px/) || [])[1]);
+        if (c.id && String(text).trim()) window.__text.push({ id: c.id, text: String(text), css: (px * Math.hypot(this.getTransform().a, this.getTransform().b) * c.clientWidth) / c.width });
+        return fill.call(this, text, x, y, ...rest);
+      };
+    });
+    const page = await context.newPage();
+    const byCanvas = {};
+    const r = { canvases: [] };
+    // The ZN experiment's line charts, then paper 1's bar charts, each with the four run
+    // charts and the robot.
+    for (const link of ['experiment=paper5-pi-vs-ctc&sim.duration=2', 'experiment=paper1-fig8&sim.duration=2&sim.timing=iterations']) {
+      await page.goto(base + '/?' + link + '&autorun=1');
+      assert.equal((await waitEnd(page, 120000)).state, 'done', link);
+      const got = await page.evaluate(() => ({
+        text: window.__text,
+        canvases: [...document.querySelectorAll('canvas')].filter((c) => c.clientWidth > 0).map((c) => ({ id: c.id, ratio: c.width / c.clientWidth })),
+      }));
+      for (const t of got.text) byCanvas[t.id] = Math.min(byCanvas[t.id] ?? Infinity, t.css);
+      r.canvases.push(...got.canvases);
+      if (!link.includes('paper1-fig8')) continue;
+      // Bar labels never overlap: each, as drawn, fits its bar's slot (measured in the
+      // drawing's own font); a cut one is whole in the tooltip.
+      const bars = await page.evaluate((dpr) => {
+        const ctx = document.createElement('canvas').getContext('2d');
+        ctx.font = `${12 * dpr}px sans-serif`;
+        return Object.entries(__app.barLabels).map(([id, b]) => ({ id, slot: b.slot_px, full: b.full, labels: b.labels, widths: b.labels.map((l) => ctx.measureText(l).width), title: document.getElementById(id).title }));
+      }, dpr);
+      assert.ok(bars.length >= 2, JSON.stringify(bars));
+      for (const b of bars) {
+        for (const [i, w] of b.widths.entries()) assert.ok(w <= 0.95 * b.slot, `${dpr}×: '${b.labels[i]}' is ${w.toFixed(0)} px in a ${b.slot.toFixed(0)} px slot (${b.id})`);
+        for (const f of b.full) assert.ok(b.title.includes(f), `${b.id}: tooltip lacks '${f}'`);
+        if (dpr === 3) assert.ok(b.labels.some((l, i) => l !== b.full[i]), `${b.id}: on the phone some label must be cut: ${b.labels}`);
+      }
+    }
+    for (const id of ['chart-angles', 'chart-inputs', 'chart-solve', 'chart-extra', 'robot']) assert.ok(byCanvas[id] !== undefined, `${dpr}×: no text on ${id}`);
+    assert.ok(Object.keys(byCanvas).some((id) => id.startsWith('bars-')) && Object.keys(byCanvas).some((id) => id.startsWith('zn-')), Object.keys(byCanvas).join(' '));
+    for (const [id, css] of Object.entries(byCanvas)) assert.ok(css >= 11, `${dpr}×: text of ${css.toFixed(1)} CSS px on ${id}`);
+    // The robot is drawn at a fixed 320 CSS px, scaled down on a phone: its backing store
+    // still holds at least the screen's pixels.
+    for (const c of r.canvases) assert.ok(c.ratio >= dpr * 0.99 && (c.id === 'robot' || c.ratio <= dpr * 1.01), `${dpr}×: ${c.id} at ${c.ratio.toFixed(2)} device px per CSS px`);
+    (figures.text_css_px ||= {})[dpr] = Number(Math.min(...Object.values(byCanvas)).toFixed(1));
+    await context.close();
+  }
+});
+
 test('on a phone-sized screen nothing scrolls sideways and the charts fit', async () => {
   const page = await browser.newPage({ viewport: { width: 390, height: 844 } });
   await page.goto(base + '/?experiment=paper5-pi-vs-ctc&sim.duration=2&autorun=1');

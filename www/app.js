@@ -5,7 +5,7 @@
 // tuning (PSO or Nelder–Mead over a pool of workers).
 import init, { robot_picture, catalog, validate, experiments, experiment_jobs, experiment_tuning, experiment_report, experiment_csv, Charts, BarChart, ConvergenceChart, LineChart, WebTuner, palette } from './pkg/control_playground.js';
 import { renderClaims, claimsLine, computeReport, computeSweep, drawSweep, claimsByPaper } from './claims.js';
-import { drawRobot } from './robot.js';
+import { drawRobot, sizeRobot } from './robot.js';
 import { Form } from './form.js';
 import { Pool } from './pool.js';
 import { SharePanel } from './share.js';
@@ -255,7 +255,7 @@ function sizeCanvas(c) {
   c.width = Math.max(200, Math.round(c.clientWidth * dpr));
   c.height = Math.max(100, Math.round(c.clientHeight * dpr));
 }
-const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence']) sizeCanvas($(id)); };
+const sizeCharts = () => { for (const id of [...CHART_IDS, 'chart-convergence']) sizeCanvas($(id)); sizeRobot($('robot')); };
 
 // While a run streams on a machine of two cores or fewer, the charts redraw at most every
 // LIVE_DRAW_MS: each repaint is CPU the worker does not get, and the solve times it measures
@@ -1151,12 +1151,11 @@ function renderSummary(rep) {
       const v = path.replace(/^params\./, '').split('.').reduce((o, k) => (o == null ? o : o[k]), rep.variants[0].params);
       if (typeof v === 'number') line = [label, v * factor];
     }
-    new BarChart(canvas.id).draw({
-      title: `${col.label}${col.unit ? ` [${col.unit}]` : ''}`,
-      unit: col.unit,
-      bars: rep.summary.rows.map((r, i) => ({ label: r[0], value: typeof r[at] === 'number' ? r[at] : null, color: i, paper: paperAt >= 0 && typeof r[paperAt] === 'number' ? r[paperAt] : null })),
-      line,
-    });
+    const bars = rep.summary.rows.map((r, i) => ({ label: r[0], value: typeof r[at] === 'number' ? r[at] : null, color: i, paper: paperAt >= 0 && typeof r[paperAt] === 'number' ? r[paperAt] : null }));
+    const drawn = new BarChart(canvas.id).draw({ title: `${col.label}${col.unit ? ` [${col.unit}]` : ''}`, unit: col.unit, bars, line });
+    // Labels cut to fit their bars are given whole in the tooltip.
+    canvas.title = bars.map((b, i) => `${drawn.labels[i] === b.label ? '' : `${drawn.labels[i] || '(no room)'} = `}${b.label}: ${b.value ?? '–'}`).join('\n');
+    (app.barLabels ||= {})[canvas.id] = { ...drawn, full: bars.map((b) => b.label) };
   }
 }
 
@@ -1405,6 +1404,7 @@ window.addEventListener('resize', () => {
   resizeTimer = setTimeout(() => {
     sizeCharts();
     drawCharts(true);
+    if (samples && meta) drawRobot($('robot'), meta, ...track.last);
     if (app.experiment) renderSummary(app.experiment);
     if (app.tune) new ConvergenceChart('chart-convergence').draw(app.tune.history, app.tune.settings.iterations);
   }, 100);

@@ -34,12 +34,24 @@ function label(ctx, text, x, y) {
   ctx.fillStyle = '#5b6475'; ctx.font = '12px system-ui, sans-serif'; ctx.fillText(text, x, y);
 }
 
+// Every robot picture is laid out on 320 × 260 units; its backing store holds the screen's
+// pixel ratio times the canvas's CSS size (at least 320 px wide: the cards show it smaller),
+// so lines and text stay sharp on a 2× or 3× screen and the readout at least 12 CSS px.
+const W = 320, H = 260;
+export function sizeRobot(canvas, dpr = window.devicePixelRatio || 1) {
+  const css = Math.max(W, canvas.clientWidth || W);
+  canvas.width = Math.round(css * dpr);
+  canvas.height = Math.round((css * H * dpr) / W);
+}
+
 // `labels: false` leaves out the angle readout (the Start-here cards' small pictures).
 export function drawRobot(canvas, meta, state, reference, { labels = true } = {}) {
   const say = labels ? label : () => {};
   const ctx = canvas.getContext('2d');
-  const W = canvas.width, H = canvas.height;
-  ctx.clearRect(0, 0, W, H);
+  const k = canvas.width / W;
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.setTransform(k, 0, 0, k, 0, 0);
   if (!meta || !state) return;
   const L = meta.link_lengths;
   const deg = (r) => (r * 180 / Math.PI).toFixed(1) + '°';

@@ -2,6 +2,8 @@
 // experiment and one thing to try. The questions are ours, each a one-sentence reading of what
 // the paper sets out to show; the experiments and the claims they test say where in the paper.
 
+import { sizeRobot } from './robot.js';
+
 export const CARDS = [
   {
     paper: 1, plant: 'hybrid-pam', experiment: 'paper1-fig3',
@@ -38,7 +40,8 @@ export function renderCards(list, { picture, link, titleOf }) {
     li.className = 'start-card';
     li.dataset.experiment = c.experiment;
     // The robot drawing's own size (robot.js lays its pictures out for it), shown smaller.
-    const canvas = Object.assign(document.createElement('canvas'), { width: 320, height: 260 });
+    const canvas = document.createElement('canvas');
+    sizeRobot(canvas);
     canvas.setAttribute('role', 'img');
     canvas.setAttribute('aria-label', `drawing of paper ${c.paper}'s robot`);
     picture(canvas, c.plant);

@@ -1,5 +1,6 @@
 //! One number per variant as bars, the paper's value beside ours ([`BarChart`]).
 
+use super::super::ser;
 use super::*;
 use serde::Deserialize;
 
@@ -33,12 +34,24 @@ impl BarChart {
         BarChart { id: canvas.into() }
     }
 
-    /// `{title, unit, bars: [{label, value, color, paper}], line: [label, value] | null}`.
-    pub fn draw(&self, spec: JsValue) -> Result<(), JsValue> {
+    /// `{title, unit, bars: [{label, value, color, paper}], line: [label, value] | null}`;
+    /// returns `{labels, slot_px}`: the bar labels as drawn — each cut to its bar's slot of
+    /// the axis (`slot_px` device px) with "…", so that none runs into the next (the page
+    /// puts the full ones in the chart's tooltip; the bars' colours are the shared legend's).
+    pub fn draw(&self, spec: JsValue) -> Result<JsValue, JsValue> {
         let s: BarSpec = serde_wasm_bindgen::from_value(spec).map_err(|e| plain_err("chart", e))?;
-        let root = backend(&self.id)?.into_drawing_area();
+        let back = backend(&self.id)?;
+        let width = back.get_size().0 as f64;
+        let root = back.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let n = s.bars.len().max(1);
+        // The x axis runs over n slots between the y labels and the right margin.
+        let slot_px = (width - (px(60.0) + px(6.0) + px(18.0)) as f64) / n as f64;
+        let drawn: Vec<String> = s
+            .bars
+            .iter()
+            .map(|b| fit_label(&b.label, slot_px, 12.0 * dpr()))
+            .collect();
         let mut hi = 0.0f64;
         for b in &s.bars {
             hi = hi
@@ -49,7 +62,7 @@ impl BarChart {
             hi = hi.max(*v);
         }
         let hi = if hi > 0.0 { hi * 1.12 } else { 1.0 };
-        let labels: Vec<String> = s.bars.iter().map(|b| b.label.clone()).collect();
+        let labels = drawn.clone();
         let fmt_x = move |v: &f64| {
             let i = v.round();
             if (v - i).abs() < 0.01 && i >= 0.0 {
@@ -59,11 +72,11 @@ impl BarChart {
             }
         };
         let mut chart = ChartBuilder::on(&root)
-            .caption(&s.title, ("sans-serif", 14))
-            .margin(6)
-            .margin_right(18)
-            .x_label_area_size(28)
-            .y_label_area_size(60)
+            .caption(&s.title, font(14.0))
+            .margin(px(6.0))
+            .margin_right(px(18.0))
+            .x_label_area_size(px(28.0))
+            .y_label_area_size(px(60.0))
             .build_cartesian_2d(-0.6..(n as f64 - 0.4), 0.0..hi)
             .map_err(draw_err)?;
         chart
@@ -72,6 +85,8 @@ impl BarChart {
             .x_labels(n * 4 + 1)
             .x_label_formatter(&fmt_x)
             .y_desc(s.unit.clone())
+            .label_style(font(12.0))
+            .axis_desc_style(font(12.0))
             .light_line_style(RGBColor(240, 240, 240))
             .max_light_lines(2)
             .draw()
@@ -94,13 +109,19 @@ impl BarChart {
                 let series = chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [(x + 0.02, 0.0), (x + 0.38, p)],
-                        BLACK.stroke_width(2),
+                        BLACK.stroke_width(px(2.0)),
                     )))
                     .map_err(draw_err)?;
                 if !paper_legend {
                     paper_legend = true;
                     series.label("paper").legend(|(x, y)| {
-                        Rectangle::new([(x, y - 5), (x + 12, y + 5)], BLACK.stroke_width(2))
+                        Rectangle::new(
+                            [
+                                (x, y - px(5.0) as i32),
+                                (x + px(12.0) as i32, y + px(5.0) as i32),
+                            ],
+                            BLACK.stroke_width(px(2.0)),
+                        )
                     });
                 }
             }
@@ -110,10 +131,32 @@ impl BarChart {
             line(
                 &mut chart,
                 &pts,
-                PALETTE[1].stroke_width(2),
+                PALETTE[1].stroke_width(px(2.0)),
                 format!("{label}: {v:.0}"),
             )?;
         }
-        finish(&mut chart, &root)
+        finish(&mut chart, &root)?;
+        ser(&serde_json::json!({ "labels": drawn, "slot_px": slot_px }))
+    }
+}
+
+/// `label` cut with "…" to fit `slot` px at a font of `font_px` (sans-serif glyphs average
+/// about 0.55 em; 0.62 em is a safe bound for labels of letters, digits and spaces), with a
+/// tenth of the slot kept free between neighbours.
+fn fit_label(label: &str, slot: f64, font_px: f64) -> String {
+    let room = ((0.9 * slot) / (0.62 * font_px)).floor().max(0.0) as usize;
+    let n = label.chars().count();
+    if n <= room {
+        label.to_string()
+    } else if room >= 2 {
+        label
+            .chars()
+            .take(room - 1)
+            .collect::<String>()
+            .trim_end()
+            .to_string()
+            + "…"
+    } else {
+        String::new()
     }
 }

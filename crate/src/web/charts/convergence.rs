@@ -63,13 +63,13 @@ impl ConvergenceChart {
         line(
             &mut chart,
             &mean,
-            PALETTE[8].stroke_width(1),
+            MUTED.stroke_width(px(1.0)),
             "mean of the iteration's candidates".into(),
         )?;
         line(
             &mut chart,
             &best,
-            PALETTE[0].stroke_width(2),
+            PALETTE[0].stroke_width(px(2.0)),
             "best so far".into(),
         )?;
         finish(&mut chart, &root)

@@ -110,14 +110,16 @@ impl HeatmapChart {
             }
         };
         let mut chart = ChartBuilder::on(&root)
-            .caption(&s.title, ("sans-serif", 14))
-            .margin(8)
-            .x_label_area_size(36)
-            .y_label_area_size(if two { 64 } else { 12 })
+            .caption(&s.title, font(14.0))
+            .margin(px(8.0))
+            .x_label_area_size(px(36.0))
+            .y_label_area_size(px(if two { 64.0 } else { 12.0 }))
             .build_cartesian_2d(-0.5..(nx as f64 - 0.5), -0.5..(ny as f64 - 0.5))
             .map_err(draw_err)?;
         let mut mesh = chart.configure_mesh();
         mesh.disable_mesh()
+            .label_style(font(12.0))
+            .axis_desc_style(font(12.0))
             .x_labels(nx * 2 + 1)
             .x_label_formatter(&fx)
             .x_desc(format!(
@@ -162,7 +164,7 @@ impl HeatmapChart {
                     chart
                         .draw_series(LineSeries::new(
                             [(x - 0.4, y - 0.4), (x + 0.4, y + 0.4)],
-                            RGBColor(120, 120, 120).stroke_width(1),
+                            RGBColor(120, 120, 120).stroke_width(px(1.0)),
                         ))
                         .map_err(draw_err)?;
                 }
@@ -177,7 +179,7 @@ impl HeatmapChart {
                 && (j as usize) < ny
                 && cell(i as usize, j as usize).0
         };
-        let edge = BLACK.stroke_width(3);
+        let edge = BLACK.stroke_width(px(3.0));
         for i in 0..nx as isize {
             for j in 0..ny as isize {
                 if !holds_at(i, j) {
@@ -215,7 +217,7 @@ impl HeatmapChart {
             Some(0.0)
         };
         if let (Some(x), Some(y)) = (dx, dy) {
-            let red = RGBColor(214, 39, 40).stroke_width(3);
+            let red = RGBColor(214, 39, 40).stroke_width(px(3.0));
             for (a, b) in [
                 ((x - 0.3, y - 0.3), (x + 0.3, y + 0.3)),
                 ((x - 0.3, y + 0.3), (x + 0.3, y - 0.3)),

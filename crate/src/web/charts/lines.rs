@@ -48,9 +48,7 @@ impl LineChart {
             ser.y.iter().for_each(|&v| ry.add(v));
         }
         let (x0, x1) = (rx.0.min(rx.1), rx.1.max(rx.0));
-        let titled = root
-            .titled(&s.title, ("sans-serif", 13))
-            .map_err(draw_err)?;
+        let titled = root.titled(&s.title, font(13.0)).map_err(draw_err)?;
         let mut chart = frame(
             &titled,
             (x0, x1.max(x0 + 1e-9)),
@@ -64,7 +62,7 @@ impl LineChart {
             line(
                 &mut chart,
                 &pts,
-                PALETTE[ser.color % PALETTE.len()].stroke_width(2),
+                PALETTE[ser.color % PALETTE.len()].stroke_width(px(2.0)),
                 ser.label.clone(),
             )?;
         }

@@ -61,6 +61,26 @@ const PAUSE: RGBColor = RGBColor(190, 0, 190);
 /// Marks that stand for no run (references, notes): the page's muted text colour.
 const MUTED: RGBColor = RGBColor(0x5b, 0x64, 0x75);
 
+/// Device pixels per CSS pixel. The page sizes every chart canvas at the screen's pixel ratio
+/// (www/app.js `sizeCanvas`), so every size here — text, margins, strokes, marks — is a CSS
+/// size times this: text stays 12 CSS px on a phone at 3× (it was 4).
+fn dpr() -> f64 {
+    web_sys::window()
+        .map(|w| w.device_pixel_ratio())
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .map_or(1.0, |r| r.min(4.0))
+}
+
+/// `css` CSS px in device px (at least 1).
+fn px(css: f64) -> u32 {
+    (css * dpr()).round().max(1.0) as u32
+}
+
+/// The charts' font at `css` CSS px.
+fn font(css: f64) -> (&'static str, f64) {
+    ("sans-serif", css * dpr())
+}
+
 /// `#rrggbb`.
 fn css(c: RGBColor) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
@@ -91,14 +111,13 @@ impl Key {
 /// here.
 fn empty(root: &Area, what: &str) -> Result<(), JsValue> {
     let (w, h) = root.dim_in_pixel();
-    let style =
-        ("sans-serif", 14)
-            .into_font()
-            .color(&MUTED)
-            .pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Center,
-            ));
+    let style = font(14.0)
+        .into_font()
+        .color(&MUTED)
+        .pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ));
     root.draw_text(what, &style, ((w / 2) as i32, (h / 2) as i32))
         .map_err(draw_err)?;
     root.present().map_err(draw_err)
@@ -159,15 +178,17 @@ fn frame<'a>(
     y_fmt: Option<&dyn Fn(&f64) -> String>,
 ) -> Result<Chart<'a>, JsValue> {
     let mut chart = ChartBuilder::on(root)
-        .margin(6)
-        .margin_right(18)
-        .x_label_area_size(if x_desc.is_empty() { 22 } else { 34 })
-        .y_label_area_size(56)
+        .margin(px(6.0))
+        .margin_right(px(18.0))
+        .x_label_area_size(px(if x_desc.is_empty() { 22.0 } else { 34.0 }))
+        .y_label_area_size(px(56.0))
         .build_cartesian_2d(x.0..x.1.max(x.0 + 1e-9), y.0..y.1.max(y.0 + 1e-9))
         .map_err(draw_err)?;
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(x_desc)
         .y_desc(y_desc)
+        .label_style(font(12.0))
+        .axis_desc_style(font(12.0))
         .light_line_style(RGBColor(240, 240, 240))
         .max_light_lines(2)
         .x_labels(8)
@@ -191,7 +212,7 @@ fn line(
         .map_err(draw_err)?;
     if !label.is_empty() {
         s.label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + px(14.0) as i32, y)], style));
     }
     Ok(())
 }
@@ -203,13 +224,14 @@ fn dashed(
     c: RGBColor,
     label: String,
 ) -> Result<(), JsValue> {
-    let style = c.mix(0.7).stroke_width(1);
+    let style = c.mix(0.7).stroke_width(px(1.0));
     let s = chart
         .draw_series(DashedLineSeries::new(pts.iter().copied(), 6, 4, style))
         .map_err(draw_err)?;
     if !label.is_empty() {
-        s.label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.mix(0.6)));
+        s.label(label).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + px(14.0) as i32, y)], c.mix(0.6))
+        });
     }
     Ok(())
 }
@@ -219,6 +241,7 @@ fn finish(chart: &mut Chart, root: &Area) -> Result<(), JsValue> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
+        .label_font(font(12.0))
         .border_style(RGBColor(200, 200, 200))
         .draw()
         .map_err(draw_err)?;

@@ -502,7 +502,7 @@ impl Charts {
                     dashed(&mut chart, &buf, color, String::new())?;
                 }
                 l.polyline(c, i, cols, &mut buf);
-                line(&mut chart, &buf, color.stroke_width(2), String::new())?;
+                line(&mut chart, &buf, color.stroke_width(px(2.0)), String::new())?;
             }
         }
         if c == ANGLES {
@@ -601,18 +601,16 @@ impl Charts {
                 .draw_series(
                     values
                         .iter()
-                        .map(|&(t, y)| Circle::new((t, tf(y)), 1, color.filled())),
+                        .map(|&(t, y)| Circle::new((t, tf(y)), px(1.0), color.filled())),
                 )
                 .map_err(draw_err)?;
             if !lows.is_empty() {
                 any_low = true;
                 let floor = tf(lo);
                 chart
-                    .draw_series(
-                        lows.iter().map(|&(t, _)| {
-                            TriangleMarker::new((t, floor), 3, color.mix(0.6).filled())
-                        }),
-                    )
+                    .draw_series(lows.iter().map(|&(t, _)| {
+                        TriangleMarker::new((t, floor), px(3.0), color.mix(0.6).filled())
+                    }))
                     .map_err(draw_err)?;
             }
             // Pauses of the machine: measured, shown, not the controller's deadline misses.
@@ -628,7 +626,7 @@ impl Charts {
                     .draw_series(
                         pauses
                             .iter()
-                            .map(|&p| Cross::new(p, 4, PAUSE.stroke_width(2))),
+                            .map(|&p| Cross::new(p, px(4.0), PAUSE.stroke_width(px(2.0)))),
                     )
                     .map_err(draw_err)?;
             }
@@ -655,7 +653,7 @@ impl Charts {
         line(
             &mut chart,
             &budget_line,
-            PALETTE[1].stroke_width(2),
+            PALETTE[1].stroke_width(px(2.0)),
             String::new(),
         )?;
         keys.push(Key::new(
@@ -721,7 +719,7 @@ impl Charts {
                 line(
                     &mut chart,
                     path.points(),
-                    color.stroke_width(1),
+                    color.stroke_width(px(1.0)),
                     String::new(),
                 )?;
             }
@@ -788,7 +786,7 @@ impl Charts {
             line(
                 &mut chart,
                 l.tip.points(),
-                color.stroke_width(2),
+                color.stroke_width(px(2.0)),
                 String::new(),
             )?;
         }
