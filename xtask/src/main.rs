@@ -667,6 +667,23 @@ fn main() {
         "web" => {
             build_web("wasm-release");
         }
+        // The documentation's screenshots (docs/screenshots/), each from a real run.
+        "screenshots" => {
+            ensure_tools(false);
+            build_web("wasm-release");
+            let tests = root().join("tests");
+            let mut c = Command::new("npm");
+            c.args(["ci", "--no-audit", "--no-fund"])
+                .current_dir(&tests);
+            run(c);
+            let mut c = Command::new("node");
+            c.arg("screenshots.mjs")
+                .current_dir(&tests)
+                .env("CP_XTASK", std::env::current_exe().expect("xtask path"))
+                .env("CP_DOCS", root().join("docs"))
+                .env("TMPDIR", scratch_tmp());
+            run(c);
+        }
         "serve" => {
             // `--no-build` serves what www/pkg holds (the end-to-end tests use it).
             if !args.iter().any(|a| a == "--no-build") {
@@ -677,7 +694,7 @@ fn main() {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <serve [--port N] [--no-build] [--no-isolation] | test | bench | web | digests [--write FILE | --check FILE]>"
+                "usage: cargo xtask <serve [--port N] [--no-build] [--no-isolation] | test | bench | web | screenshots | digests [--write FILE | --check FILE]>"
             );
             exit(2);
         }
