@@ -406,7 +406,9 @@ fn generated_configurations_cross_the_boundary_without_panic_or_unnamed_errors()
     }
     let figures = serde_json::json!({
         "suite": "wasm", "cases": cases.len() + 6, "rejected": rejected, "accepted": accepted,
-        "ran": ran, "diverged": diverged, "panics": 0, "failures": failures.len(),
+        // No panic count: a panic in wasm traps and fails this test before it gets here, so
+        // a count could only ever be a written-in 0.
+        "ran": ran, "diverged": diverged, "panics_abort": true, "failures": failures.len(),
         "slowest_case_ms": slowest.first().map_or(0.0, |s| s.0), "slowest": slowest,
     });
     write_file_sync(

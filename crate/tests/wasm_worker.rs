@@ -19,20 +19,67 @@ fn steps_in_slices_streams_batches_and_finishes() {
         cost > 0.0 && cost.is_finite(),
         "calibrated fixed cost {cost}"
     );
-    let mut samples = 0;
-    while r.advance(50) {
+    // Every sample streamed once, in order: the batches, joined, are the run's own record
+    // (its JSON), state for state, and the same run in one go (run_to_end) gives it too.
+    let field = |b: &JsValue, k: &str| js_sys::Reflect::get(b, &k.into()).unwrap();
+    let floats = |v: JsValue| js_sys::Float64Array::from(v).to_vec();
+    let (mut t, mut theta, mut batches) = (Vec::new(), Vec::new(), 0);
+    let mut take = |r: &mut WebRun| {
         let b = r.take_batch().unwrap();
-        let t = js_sys::Reflect::get(&b, &"t".into()).unwrap();
-        samples += js_sys::Array::from(&t).length();
+        t.extend(floats(field(&b, "t")));
+        theta.extend(floats(js_sys::Array::from(&field(&b, "state")).get(0)));
+        batches += 1;
+    };
+    while r.advance(50) {
+        take(&mut r);
     }
-    let b = r.take_batch().unwrap();
-    samples += js_sys::Array::from(&js_sys::Reflect::get(&b, &"t".into()).unwrap()).length();
-    assert_eq!(samples, 601); // 2 s at 300 Hz, both ends
+    take(&mut r);
     let s = r.finish().unwrap();
     let st = js_sys::Reflect::get(&s, &"status".into()).unwrap();
     assert_eq!(
         js_sys::Reflect::get(&st, &"finished".into()).unwrap(),
         JsValue::TRUE
     );
-    assert!(r.result_csv().lines().count() == 602);
+    let rec: serde_json::Value = serde_json::from_str(&r.result_json()).unwrap();
+    let col = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    // The JSON's state is one row per sample.
+    let first = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|row| row[0].as_f64().unwrap())
+            .collect()
+    };
+    assert!(
+        batches > 3,
+        "{batches} batches: the run was not streamed in slices"
+    );
+    assert_eq!(t, col(&rec["t"]));
+    assert_eq!(theta, first(&rec["state"]));
+    let whole: serde_json::Value = serde_json::from_str(
+        &control_playground::web::run_to_end(
+            serde::Serialize::serialize(
+                &serde_json::json!({"plant": "soft-joint", "controller": "pid", "scenario": "step", "set": [["sim.duration", "2"]]}),
+                &serde_wasm_bindgen::Serializer::json_compatible(),
+            )
+            .unwrap(),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(theta, first(&whole["state"]));
+    // The CSV download is the same record: one line per sample, θ in its second column.
+    let csv = r.result_csv();
+    let csv_theta: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(csv_theta, theta);
 }

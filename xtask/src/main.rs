@@ -101,14 +101,19 @@ fn print_fuzz() {
                 format!("; slowest {ms:.0} ms: case {case}")
             })
             .unwrap_or_default();
+        // The wasm suite cannot count panics: one traps and fails it.
+        let panics = if v["panics_abort"] == true {
+            "a panic fails the suite".to_string()
+        } else {
+            format!("{} panics", n("panics"))
+        };
         eprintln!(
-            "xtask: fuzz {:<8} {:>5} cases: {} rejected, {} ran ({} diverged), {} panics, {} hangs, {} failures{slowest}",
+            "xtask: fuzz {:<8} {:>5} cases: {} rejected, {} ran ({} diverged), {panics}, {} hangs, {} failures{slowest}",
             v["suite"].as_str().unwrap_or("?"),
             n("cases"),
             n("rejected"),
             n("ran"),
             n("diverged"),
-            n("panics"),
             n("hangs"),
             v["failures"].as_array().map_or(n("failures"), |a| a.len() as u64),
         );
