@@ -344,6 +344,9 @@ test('a link with a full configuration and autorun=1 runs it; bad links say what
   assert.match(page.url(), /scenario\.size=0\.3(&|$)/);
   for (const [q, want] of [
     ['plant=robot&autorun=1', /plant: unknown plant 'robot'/],
+    // The page's own flags and numbers are checked too (they were ignored when malformed).
+    ['plant=soft-joint&controller=pid&scenario=step&autorun=yes', /autorun: expected 1 \(or 0\), got 'yes'/],
+    ['plant=soft-joint&controller=pid&scenario=step&tune=1&tune.workers=9&autorun=1', /tune\.workers: expected an integer from 1 to 8, got '9'/],
     ['plant=soft-joint&controller=pid&scenario=step&plant.inertia=abc&autorun=1', /plant\.inertia/],
     ['plant=soft-joint&controller=pid&scenario=step&plant.wobble=1&autorun=1', /plant\.wobble: unknown parameter/],
     // A 70 KB link is served (the server reset the connection over 64 KiB) and its error named.

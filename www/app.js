@@ -10,6 +10,7 @@ import { Form } from './form.js';
 import { Pool } from './pool.js';
 import { SharePanel } from './share.js';
 import { renderCards } from './start.js';
+import { readLink, writeLink } from './link.js';
 
 // Compiled once here and handed to every worker (see worker.js).
 const WASM_URL = new URL('./pkg/control_playground_bg.wasm', import.meta.url);
@@ -19,59 +20,40 @@ const CAT = catalog();
 const EXPS = experiments();
 const COLORS = palette();
 const $ = (id) => document.getElementById(id);
-const query = new URLSearchParams(location.search);
-const embed = query.get('embed') === '1';
+// What the link asks for (link.js): every part it cannot take is an error naming its field.
+const link = readLink(location.search, CAT, EXPS);
+const embed = link.flags.embed;
 if (embed) document.body.classList.add('embed');
 
 // Exposed for the end-to-end tests and for curious students (open the console).
-const app = (window.__app = { state: 'loading', frameTimes: [], frameStarts: [], liveDrawMs: 0, summary: null, json: null, error: null, urlErrors: [], experiment: null, tune: null });
+const app = (window.__app = { state: 'loading', frameTimes: [], frameStarts: [], liveDrawMs: 0, summary: null, json: null, error: null, urlErrors: [...link.errors], experiment: null, tune: null });
 
 const byId = (list, id) => list.find((e) => e.id === id);
 const controllersFor = (plant) => CAT.controllers.filter((c) => c.plants.includes(plant));
 const MAX_KEPT = 8;
 // Workers for experiments and tuning: one per core, at most 4 (more only contend).
 const hw = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, 8));
-const urlWorkers = Number(query.get('tune.workers'));
-const POOL_SIZE = Number.isInteger(urlWorkers) && urlWorkers >= 1 && urlWorkers <= 8 ? urlWorkers : Math.min(hw, 4);
+const POOL_SIZE = link.workers ?? Math.min(hw, 4);
 
-// ---------- selection from the URL, with clear errors for bad ids ----------
-function pickFromUrl(kind, list, fallback) {
-  const want = query.get(kind);
-  if (want === null) return fallback;
-  if (byId(list, want)) return want;
-  app.urlErrors.push({ field: kind, message: `unknown ${kind} '${want}' in the link (known: ${list.map((e) => e.id).join(', ')})` });
-  return fallback;
-}
-const sel = {};
-sel.plant = pickFromUrl('plant', CAT.plants, 'soft-joint');
-sel.controller = pickFromUrl('controller', controllersFor(sel.plant), controllersFor(sel.plant)[0].id);
-sel.scenario = pickFromUrl('scenario', CAT.scenarios, 'step');
-let experimentId = query.get('experiment');
-if (experimentId !== null && !byId(EXPS, experimentId)) {
-  app.urlErrors.push({ field: 'experiment', message: `unknown experiment '${experimentId}' in the link (known: ${EXPS.map((e) => e.id).join(', ')})` });
-  experimentId = null;
-}
-const RESERVED = new Set(['plant', 'controller', 'scenario', 'autorun', 'embed', 'experiment', 'chart', 'tune', 'claims', 'sweep', 'grid', 'paper', 'debug_panic_at', 'debug_pause_at', 'debug_worker_die_at', 'debug_wall_clock', 'debug_export_by_message']);
+// ---------- selection and test hooks from the link ----------
+const sel = { ...link.sel };
+let experimentId = link.experiment;
 // Test hook (end-to-end tests only): the next single run panics inside wasm at this control
 // step, so that the crash report and the recovery can be checked.
-let debugPanicAt = query.has('debug_panic_at') ? Number.parseInt(query.get('debug_panic_at'), 10) : null;
+let debugPanicAt = link.debug.panicAt;
 // Test hook (end-to-end tests only): the next single run's worker is held up 30 ms inside the
 // timed window of this control step, as a garbage collection would hold it.
-let debugPauseAt = query.has('debug_pause_at') ? Number.parseInt(query.get('debug_pause_at'), 10) : null;
+let debugPauseAt = link.debug.pauseAt;
 // Test hook (end-to-end tests only): the next single run's worker dies of an uncaught error at
 // this control step.
-let debugDieAt = query.has('debug_worker_die_at') ? Number.parseInt(query.get('debug_worker_die_at'), 10) : null;
+let debugDieAt = link.debug.dieAt;
 // Test hook (end-to-end tests only): single runs time every solve by the wall clock, never
 // by the calibrated model — so that readings below the clock's resolution occur and their
 // drawing can be checked.
-const debugWallClock = query.get('debug_wall_clock') === '1';
+const debugWallClock = link.flags.debug_wall_clock;
 // Test hook: downloads by posted parts, as where the browser has no private file system.
-const debugExportByMessage = query.get('debug_export_by_message') === '1';
-const isReserved = (k) => RESERVED.has(k) || k.startsWith('tune.');
-let urlOverrides = new Map([...query.entries()].filter(([k]) => !isReserved(k) && k.includes('.')));
-for (const [k] of query.entries()) {
-  if (!isReserved(k) && !k.includes('.')) app.urlErrors.push({ field: k, message: `unknown link parameter '${k}' (overrides are written namespace.key=value)` });
-}
+const debugExportByMessage = link.flags.debug_export_by_message;
+let urlOverrides = new Map(link.overrides);
 
 // ---------- form ----------
 const form = new Form(CAT, $('params'), () => { updateUrl(); syncTrainPanel(); });
@@ -95,20 +77,10 @@ function config() {
 }
 
 function linkFor(extra = {}) {
-  const q = new URLSearchParams();
-  if (experimentId) {
-    q.set('experiment', experimentId);
-    for (const [k, v] of expOverrides().set) q.append(k, v);
-  } else {
-    const cfg = config();
-    q.set('plant', cfg.plant); q.set('controller', cfg.controller); q.set('scenario', cfg.scenario);
-    for (const [k, v] of cfg.set) q.set(k, v);
-    if ($('tune-panel').open) for (const [k, v] of tuneUrl()) q.append(k, v);
-  }
-  if ($('extra-kind').value && $('extra-kind').value !== defaultExtra()) q.set('chart', $('extra-kind').value);
-  if (embed) q.set('embed', '1');
-  for (const [k, v] of Object.entries(extra)) q.set(k, v);
-  return `${location.pathname}?${q}`;
+  const chart = $('extra-kind').value && $('extra-kind').value !== defaultExtra() ? $('extra-kind').value : null;
+  return location.pathname + (experimentId
+    ? writeLink({ experiment: experimentId, expSet: expOverrides().set, chart, embed, extra })
+    : writeLink({ config: config(), tune: $('tune-panel').open ? tuneUrl() : null, chart, embed, extra }));
 }
 
 function updateUrl() {
@@ -353,7 +325,7 @@ function extraKinds() {
   // Controllers name their signals when they run: offered once a run has reported some.
   // An experiment that asks for them offers them from the start.
   const expSignals = experimentId && (byId(EXPS, experimentId).charts || []).includes('signals');
-  if (signalsSeen || expSignals || query.get('chart') === 'signals') kinds.push(['signals', 'controller signals']);
+  if (signalsSeen || expSignals || link.chart === 'signals') kinds.push(['signals', 'controller signals']);
   // Where the inputs are not the torques (volts, pressures), the commands get a chart too.
   if (plantIds.some((p) => byId(CAT.plants, p).inputs.some((i) => i.unit !== 'N·m'))) kinds.push(['commands', 'actuator commands']);
   kinds.push(['none', 'none']);
@@ -366,7 +338,7 @@ function defaultExtra() {
 }
 function fillExtraKinds() {
   const el = $('extra-kind');
-  const want = query.get('chart') && !el.dataset.touched ? query.get('chart') : el.value;
+  const want = link.chart && !el.dataset.touched ? link.chart : el.value;
   el.replaceChildren(...extraKinds().map(([v, t]) => new Option(t, v)));
   el.value = extraKinds().some(([v]) => v === want) ? want : defaultExtra();
   setExtra();
@@ -483,18 +455,12 @@ function busyUi(state) {
 }
 
 // ---------- claims: the scoreboard (?claims=1) and a claim's sweep (?sweep=ID) ----------
-const boardMode = query.get('claims') === '1';
+const boardMode = link.flags.claims;
 // `paper=N` limits the scoreboard to one paper (a course page embeds one paper's claims).
-const boardPaper = query.has('paper') ? Number(query.get('paper')) : null;
-if (boardMode && boardPaper !== null && !(Number.isInteger(boardPaper) && boardPaper >= 1 && boardPaper <= 5)) {
-  app.urlErrors.push({ field: 'paper', message: `expected a paper from 1 to 5, got '${query.get('paper')}'` });
-}
+const boardPaper = link.paper;
 const onBoard = (p) => boardPaper === null || p === boardPaper;
-const sweepId = query.get('sweep');
-const sweepGrid = query.has('grid') ? Number(query.get('grid')) : 9;
-if (sweepId !== null && !(Number.isInteger(sweepGrid) && sweepGrid >= 2 && sweepGrid <= 41)) {
-  app.urlErrors.push({ field: 'grid', message: `expected an integer from 2 to 41, got '${query.get('grid')}'` });
-}
+const sweepId = link.sweep;
+const sweepGrid = link.grid ?? 9;
 let boardStop = false;
 const boardDone = new Map(); // claim id → evaluated claim
 function showBoard() {
@@ -1168,7 +1134,7 @@ function buildTunePanel(keep = null) {
   const head = document.createElement('tr');
   for (const h of ['', 'parameter', 'low', 'high', 'log']) head.append(Object.assign(document.createElement('th'), { textContent: h }));
   t.append(head);
-  const wanted = keep || new Map(query.getAll('tune.param').map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
+  const wanted = keep || new Map(link.tuneParams.map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
   for (const { key, spec, si } of form.numeric()) {
     const vals = String(si).replace(/^\[|\]$/g, '').split(',').map(Number);
     const names = spec.type === 'vector' && vals.length > 1 ? vals.map((_, i) => `${key}[${i}]`) : [key];
@@ -1370,11 +1336,9 @@ if (!location.search) {
   });
 }
 sizeCharts();
-if (query.get('tune') === '1') {
+if (link.flags.tune) {
   $('tune-panel').open = true;
-  for (const [id, k] of [['tune-method', 'tune.method'], ['tune-objective', 'tune.objective'], ['tune-iterations', 'tune.iterations'], ['tune-agents', 'tune.agents'], ['tune-seed', 'tune.seed'], ['tune-workers', 'tune.workers']]) {
-    if (query.get(k) !== null) $(id).value = query.get(k);
-  }
+  for (const k of ['method', 'objective', 'iterations', 'agents', 'seed', 'workers']) if (link.tune[k] !== undefined) $(`tune-${k}`).value = link.tune[k];
 }
 const syncAgents = () => { $('tune-agents-label').hidden = $('tune-method').value !== 'pso'; };
 syncAgents();
@@ -1422,7 +1386,7 @@ main.warm();
 (window.requestIdleCallback || ((f) => setTimeout(f, 300)))(() => pool.warm());
 renderLegend();
 if (app.urlErrors.length) fail(app.urlErrors[0]);
-if (query.get('autorun') === '1' && !app.urlErrors.length) {
-  if (query.get('tune') === '1' && !experimentId) startTune();
+if (link.flags.autorun && !app.urlErrors.length) {
+  if (link.flags.tune && !experimentId) startTune();
   else run();
 }
