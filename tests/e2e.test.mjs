@@ -1132,12 +1132,18 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   const sig = await drawn();
   assert.ok(sig[0] > 20 && sig[1] > 20, `s1, s2: ${sig}`);
   // PSO: Table 2's 1 010 runs on the pool, the convergence streamed, the optimum = the CLI's.
+  const wall0 = Date.now();
   await page.goto(base + '/?experiment=paper2-pso&autorun=1');
   await page.waitForFunction(() => window.__app && window.__app.expTuneStats && window.__app.expTuneStats.evaluations > 0, null, { timeout: 60000 });
   const r2 = await waitEnd(page, 240000);
+  const wall = (Date.now() - wall0) / 1000;
   assert.equal(r2.state, 'done', JSON.stringify(r2.error));
   const stats = await page.evaluate(() => window.__app.expTuneStats);
   assert.equal(stats.evaluations, 1010);
+  // The status's time is the experiment's, its search included (it once said 0.2 s after
+  // 12.8 s): at least the search's own, at most the wall time from the link to the end.
+  const said = Number((await page.textContent('#status')).match(/^Finished in ([0-9.]+) s \(a search, then 2 runs\)/)?.[1]);
+  assert.ok(said >= stats.seconds - 0.05 && said <= wall + 0.1, `status ${said} s, search ${stats.seconds} s, wall ${wall} s`);
   figures.paper2_pso_page = { seconds: Number(stats.seconds.toFixed(2)), workers: stats.workers, runs: stats.evaluations };
   const rep = await page.evaluate(() => window.__app.experiment);
   const cliPso = cliJson(['experiment', 'run', 'paper2-pso']);
