@@ -20,6 +20,7 @@
 //! | `signal_mean_abs@NAME`, `signal_max_abs@NAME` | mean / largest \|s\| of a controller signal over the run (paper 4's `P_sum_error`) |
 //! | `tip_max_error`, `tip_rms_error` | a planar arm's tip distance to the reference tip (m) |
 //! | `solve_time.mean_us`, `.p50_us`, `.p99_us`, `.max_us`, `.deadline_misses` | solve-time statistics |
+//! | `solve_time.max_unpaused_us`, `.pauses` | the longest solve that was not a pause of the machine, and how many readings were |
 //!
 //! Solve times are wall-clock measurements (unless `sim.timing=iterations`), so they are not
 //! [`Selector::reproducible`]: summaries may show them, objectives refuse them.
@@ -50,6 +51,8 @@ enum Quantity {
     SolveP50,
     SolveP99,
     SolveMax,
+    SolveMaxUnpaused,
+    Pauses,
     DeadlineMisses,
     TorqueMeanAbs,
     TorqueShare,
@@ -81,6 +84,8 @@ const NAMES: &[(&str, Quantity)] = &[
     ("solve_time.p50_us", Quantity::SolveP50),
     ("solve_time.p99_us", Quantity::SolveP99),
     ("solve_time.max_us", Quantity::SolveMax),
+    ("solve_time.max_unpaused_us", Quantity::SolveMaxUnpaused),
+    ("solve_time.pauses", Quantity::Pauses),
     ("solve_time.deadline_misses", Quantity::DeadlineMisses),
     ("torque_mean_abs", Quantity::TorqueMeanAbs),
     ("torque_share", Quantity::TorqueShare),
@@ -157,6 +162,8 @@ impl Selector {
                 | Quantity::SolveP50
                 | Quantity::SolveP99
                 | Quantity::SolveMax
+                | Quantity::SolveMaxUnpaused
+                | Quantity::Pauses
                 | Quantity::DeadlineMisses
         )
     }
@@ -228,6 +235,8 @@ impl Selector {
             Quantity::SolveP50 => st.p50_us,
             Quantity::SolveP99 => st.p99_us,
             Quantity::SolveMax => st.max_us,
+            Quantity::SolveMaxUnpaused => st.max_unpaused_us,
+            Quantity::Pauses => st.pauses as f64,
             Quantity::DeadlineMisses => st.deadline_misses as f64,
             Quantity::InputEnergy
             | Quantity::MaxInput
@@ -364,6 +373,8 @@ mod tests {
             cost: 7.5,
             solve_time: SolveTimeStats {
                 max_us: 12.0,
+                max_unpaused_us: 9.0,
+                pauses: 2,
                 deadline_misses: 3,
                 ..Default::default()
             },
@@ -421,6 +432,8 @@ mod tests {
         assert_eq!(v("max_input@tm1"), Ok(1.0));
         assert_eq!(v("cost"), Ok(7.5));
         assert_eq!(v("solve_time.deadline_misses"), Ok(3.0));
+        assert_eq!(v("solve_time.max_unpaused_us"), Ok(9.0));
+        assert_eq!(v("solve_time.pauses"), Ok(2.0));
         // Step metrics: only outputs with steps count.
         assert_eq!(v("overshoot_pct"), Ok(10.0));
         assert!(v("rise_time@q2")

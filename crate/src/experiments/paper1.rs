@@ -5,11 +5,14 @@
 //! PAM-only vs hybrid). Every run emulates the real-time deadline (`sim.deadline = true`):
 //! a solve that overruns the 4 ms period takes effect late, the previous command held.
 //!
-//! Solve times: the wall clock of this machine by default. `sim.timing = iterations` gives
-//! the reproducible clock — each solve charged its work (stage passes × variables,
+//! Solve times: by default the reproducible clock at the paper's hardware factor (issue 25:
+//! two runs of the same link must agree, and a loaded machine's pauses must not enter
+//! Fig. 3a) — each solve charged its work (stage passes × variables,
 //! [`crate::control::SolveStats::work`]) × [`ITERATION_COST_US`], the µs per unit measured on
-//! our machine (`cargo bench --bench ilqg`). `sim.slowdown` = [`PAPER_SLOWDOWN`] emulates the
-//! paper's hardware (see its docs).
+//! our machine (`cargo bench --bench ilqg`), × `sim.slowdown` = [`PAPER_SLOWDOWN`], which
+//! emulates the paper's hardware (see its docs). `sim.timing=wall sim.slowdown=1` times this
+//! machine's solver instead; the max-solve column then leaves the machine's pauses out and
+//! the pauses column counts them.
 
 use super::{Bars, ChartKind, Column, Experiment, PaperValue, Variant};
 
@@ -92,6 +95,9 @@ const COMMON: &[(&str, &str)] = &[
     ("sim.duration", "10"),
     ("sim.deadline", "true"),
     ("sim.iteration_cost_us", "0.06"),
+    ("sim.timing", "iterations"),
+    // PAPER_SLOWDOWN (crate/tests/native/paper1.rs checks that they agree).
+    ("sim.slowdown", "15.5"),
 ];
 
 const MODEL_NOTE: &str = "Our forearm's parameters are not the paper's (it gives none of I, the PAM force law, \
@@ -109,10 +115,11 @@ fine model steps, Coarse 20ms (N = 10) and Coarse 40ms (N = 5) on coarse ones, a
 followed by a fine 4 ms problem (N_f = 20) over the fast subsystem eq. (11) only — θ and θ̇ with the pressure frozen \
 at the coarse optimum, the motor's correction v as the only input — applied as eq. (9). A solve longer than 4 ms \
 takes effect late (deadline emulation). The cost column is eq. (12a) summed over the 2 500 control steps at the \
-true state and the applied input. Solve times are this machine's; sim.slowdown=15.5 stands for the paper's 10-thread \
-Xeon (derived in experiments::paper1 from Fig. 3a's statement that both fine strategies overran 4 ms and the others \
-did not) and sim.timing=iterations gives a reproducible clock (each solve charged its work × 0.06 µs, our measured \
-cost). What holds on our model: the two-stage cost is below Coarse 20ms's at every frequency, the coarse costs rise \
+true state and the applied input. Solve times are on the reproducible clock (sim.timing=iterations: each solve \
+charged its work × 0.06 µs, our measured cost) at sim.slowdown=15.5, which stands for the paper's 10-thread Xeon \
+(derived in experiments::paper1 from Fig. 3a's statement that both fine strategies overran 4 ms and the others did \
+not: the calibration target); sim.timing=wall sim.slowdown=1 times this machine's solver instead, with the machine's \
+pauses counted apart and left out of the longest solve. What holds on our model: the two-stage cost is below Coarse 20ms's at every frequency, the coarse costs rise \
 with frequency, the two-stage tracking error is the smallest. What does not: the paper finds Fine 4ms the worst \
 because its late solves ruin its tracking; on our forearm, even at the paper's slowdown (1–104 late solves per run, \
 taking effect up to 17 ms late) Fine 4ms costs no more than Coarse 20ms — a command 4–17 ms late barely matters to a joint whose \
@@ -137,7 +144,8 @@ longer, or its hardware far more delay-sensitive, for the fine strategies to fai
         Variant { label: "Two-stage @ 1 Hz", plant: "hybrid-pam", controller: "two-stage-mpc", scenario: "sine", set: &[("scenario.frequency", "1")], seeds: &[] },
     ],
     columns: &[
-        Column { key: "solve_max", label: "max solve time", value: "solve_time.max_us", unit: "µs", scale: 1.0 },
+        Column { key: "solve_max", label: "longest solve (pauses left out)", value: "solve_time.max_unpaused_us", unit: "µs", scale: 1.0 },
+        Column { key: "pauses", label: "pauses", value: "solve_time.pauses", unit: "", scale: 1.0 },
         Column { key: "misses", label: "deadline misses", value: "solve_time.deadline_misses", unit: "", scale: 1.0 },
         Column { key: "cost", label: "accumulated cost (12)", value: "running_cost", unit: "", scale: 1.0 },
         Column { key: "rms", label: "RMS tracking error", value: "rms_error", unit: "deg", scale: DEG },
@@ -207,7 +215,8 @@ emulation on; sim.slowdown and sim.timing as in paper1-fig3.",
     columns: &[
         Column { key: "cost", label: "accumulated cost (12)", value: "running_cost", unit: "", scale: 1.0 },
         Column { key: "rms", label: "RMS tracking error", value: "rms_error", unit: "deg", scale: DEG },
-        Column { key: "solve_max", label: "max solve time", value: "solve_time.max_us", unit: "µs", scale: 1.0 },
+        Column { key: "solve_max", label: "longest solve (pauses left out)", value: "solve_time.max_unpaused_us", unit: "µs", scale: 1.0 },
+        Column { key: "pauses", label: "pauses", value: "solve_time.pauses", unit: "", scale: 1.0 },
         Column { key: "share_m", label: "motor torque share", value: "torque_share@tau_m", unit: "", scale: 1.0 },
     ],
     paper_values: &[

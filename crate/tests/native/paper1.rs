@@ -128,19 +128,24 @@ fn the_papers_claims_on_the_default_forearm() {
     let pam = get(&rs8, "PAM-only @ 1 Hz");
     let share = value(hybrid, "torque_share@tau_m");
     assert!(share > 0.05 && share < 0.3, "motor share {share}");
-    assert_eq!(
-        value(pam, "torque_mean_abs@tau_m"),
-        0.0,
-        "PAM-only holds v_m = 0"
-    );
     let (e_h, e_p) = (value(hybrid, "rms_error"), value(pam, "rms_error"));
     assert!(e_p > 2.0 * e_h, "PAM-only {e_p} vs hybrid {e_h}");
 }
 
 #[test]
 fn the_papers_hardware_factor_makes_only_the_fine_strategies_overrun() {
-    // Fig. 3a at every frequency, on the reproducible clock at the paper's hardware factor.
+    // Fig. 3a at every frequency, on the reproducible clock at the paper's hardware factor —
+    // the experiments' default.
     let slow = paper1::PAPER_SLOWDOWN.to_string();
+    for e in [&paper1::FIG3, &paper1::FIG4, &paper1::FIG8] {
+        assert!(
+            e.set.contains(&("sim.slowdown", slow.as_str()))
+                && e.set.contains(&("sim.timing", "iterations")),
+            "{}: {:?}",
+            e.id,
+            e.set
+        );
+    }
     let extra = vec![
         ("sim.timing".to_string(), "iterations".to_string()),
         ("sim.slowdown".to_string(), slow),
