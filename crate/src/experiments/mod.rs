@@ -154,6 +154,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper1::FIG8,
     paper2::CASES,
     paper2::PSO,
+    paper2::CALIBRATE,
     paper3::LINE,
     paper4::PID_VS_MPC,
     paper4::MODELS,

@@ -90,7 +90,7 @@ const fn smc(
 
 const RANGE_NOTE: &str = "the paper gives the range over its four cases (least in the nominal case, most under parameter variation)";
 const H2_NOTE: &str = "derived: the H∞/SMC value plus the difference the text states for this case";
-const STARTUP_NOTE: &str = "the paper's H2 start-up torque, derived: the H∞/SMC mean start-up torque plus the difference the text states for this case; our H2 has its own control weight w_u = 1 (the paper gives none), and the start-up torque depends on it";
+const STARTUP_NOTE: &str = "the paper's H2 start-up torque, derived: the H∞/SMC mean start-up torque plus the difference the text states for this case; our H2's control weight (which the paper does not give) is fitted to the paper's H2 index 6.102 (paper2-calibrate), and the start-up torque depends on it: a prediction";
 
 /// Section 5's four cases × H∞/SMC, H2 and LQR.
 pub const CASES: Experiment = Experiment {
@@ -104,11 +104,13 @@ the controllers keep the nominal model); a 0.1 N·m sine on each link at 1 Hz (t
 uniform measurement noise of ±0.4 V on each potentiometer, ±0.6° at our 38.2 V/rad (±15° on ±10 V; the scale is \
 ours). H∞/SMC is section 4's design from our own linearisation (the paper's printed A, B, H, K do not follow from \
 its Table 1), at the paper's PSO optimum η = (168.4755, 1017.3), sign switching, γ = 1.1 γ*; its rank-1 \
-uncertainty bound needs a remedy (ε, ρ weights; see `design`). H2 uses the paper's W_s with our control weight \
-w_u = 1, full-information state feedback. LQR is the crate's DARE design (Q = 100 on angles, 1 on rates, R = 1). \
+uncertainty bound needs a remedy (ε, ρ weights; see `design`). H2 uses the paper's W_s with the control weight \
+w_u fitted to the paper's H2 performance index 6.102 (paper2-calibrate; the paper gives the index, not the weight), \
+full-information state feedback. LQR is the crate's DARE design (Q = 100 on angles, 1 on rates, R = 1). \
 The paper's claims on our model: H∞/SMC stabilises all four cases — holds; its start-up torques are below \
-H2's — holds, but by 4–48 %, not the paper's ~6×, a gap that rests on the H2's control weight, which the paper \
-does not give; under parameter variation it keeps its error while LQR degrades — does not hold: LQR's mean \
+H2's — does not hold at the calibrated weight: the weight that gives the paper's index prices the input so that \
+H2's start-up torques are the smaller (at w_u = 1 they were the larger: the unstated weight decides it, see \
+paper2-calibrate); under parameter variation it keeps its error while LQR degrades — does not hold: LQR's mean \
 error moves by under 1 %, H∞/SMC's by about 10 %. Why: the +10 %/+15 % change moves the entries of A's rate rows \
 by up to 1.42 (gravity and damping terms), seven times the bound Q = 0.2 the SMC is designed for, so its \
 robustness guarantee does not cover this case, while the LQR's margins absorb a change of that size; the \
@@ -221,6 +223,59 @@ switching's chattering energy grows with η: the optimum sits at the lower bound
         set: &[],
         apply_to: &["PSO optimum (ours)"],
         paper: "PSO converged at iteration 59 to J_O = 1488.76 with η = (168.4755, 1017.3) (section 5, Fig. 7); mostly within 16 iterations (section 6)",
+    }],
+    claims: &[],
+};
+
+/// Section 5's one number about the H2 design: its performance index, 6.102. The control
+/// weight w_u that H2 needs (z = [W_s θ̃; w_u u]) is not in the paper; it is fitted to that
+/// index and to nothing else, and the fit is the pendulum's default for `h2`
+/// (`plant::triple_pendulum`'s paper settings). Its start-up torques are then predictions.
+pub const CALIBRATE: Experiment = Experiment {
+    id: "paper2-calibrate",
+    title: "Triple inverted pendulum: the H2 control weight w_u fitted to the paper's performance index 6.102",
+    paper: "Paper 2 — triple inverted pendulum, hybrid H∞ / sliding-mode control tuned by PSO",
+    reproduces: "Section 5: the H2 design's performance index 6.102, the calibration target",
+    explanation: "H2 needs a price on the control input (D12 of full column rank); the paper prints its weighting \
+filters W_s but no control weight, and reports the design's performance index, 6.102, for its own generalised plant. \
+This experiment fits w_u — the one H2 parameter the paper leaves out — so that our design's H2 norm is 6.102: \
+Nelder–Mead (our tuner) over w_u in 0.01–100 (log), minimising the squared log ratio of the norm to 6.102. The norm \
+grows with w_u (a dearer input leaves more of the disturbance in the angles), so the fit is unique. The first variant \
+is the weight used before the calibration, w_u = 1 (controller.w_u=1 keeps it); the start-up torques of paper2-cases \
+are predictions at the fitted weight.",
+    set: COMMON,
+    variants: &[
+        Variant { label: "H2, w_u = 1 (before)", plant: "triple-pendulum", controller: "h2", scenario: "regulate",
+            set: &[("controller.w_u", "1")], seeds: &[] },
+        // The search starts from the weight before the calibration and its optimum is
+        // applied here (a search started at the stored default could not fail to find it).
+        Variant { label: "H2, calibrated", plant: "triple-pendulum", controller: "h2", scenario: "regulate",
+            set: &[("controller.w_u", "1")], seeds: &[] },
+    ],
+    columns: &[
+        Column { key: "w_u", label: "w_u", value: "params.controller.w_u", unit: "1/(N·m)", scale: 1.0 },
+        Column { key: "h2_norm", label: "H2 norm", value: "params.controller.h2_norm", unit: "", scale: 1.0 },
+        Column { key: "startup_tm1", label: "start-up torque tm1", value: "max_input@tm1", unit: "N·m", scale: 1.0 },
+        Column { key: "startup_tm2", label: "start-up torque tm2", value: "max_input@tm2", unit: "N·m", scale: 1.0 },
+    ],
+    paper_values: &[PaperValue { variant: "H2, calibrated", column: "h2_norm", value: 6.102, text: "", source: "section 5",
+        note: "calibration target: the H2 design's performance index" }],
+    charts: &[],
+    bars: &[],
+    tuning: &[Tuning {
+        label: "w_u on the H2 performance index 6.102",
+        base: "H2, calibrated",
+        method: "nelder-mead",
+        params: &["controller.w_u=0.01:100:log"],
+        objective: "params.controller.h2_norm=6.102:log",
+        iterations: 40,
+        agents: 0,
+        initial_step: 0.0,
+        seed: 1,
+        // The norm is the design's; the search needs no closed loop.
+        set: &[("sim.duration", "0.01")],
+        apply_to: &["H2, calibrated"],
+        paper: "the paper reports the index of its own design, not the weight",
     }],
     claims: &[],
 };

@@ -295,6 +295,9 @@ pub const ENTRY: PlantEntry = PlantEntry {
         ("ilqg-mpc.w_rate", "10"),
         ("ilqg-mpc.w_v", "0.1"),
         ("sim.control_period", "0.001"),
+        // H2's control weight (not in the paper), fitted to its performance index 6.102 by
+        // paper2-calibrate (Nelder–Mead from w_u = 1; crate/tests/native/claims.rs reruns it).
+        ("h2.w_u", "4.254880854133367"),
         // Paper 2 section 5.1: initial angles 0.5°, 1°, 2°.
         (
             "regulate.initial",

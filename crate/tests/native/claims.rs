@@ -162,6 +162,28 @@ fn paper5_calibration_reproduces_the_stored_sample_time() {
     );
 }
 
+/// Rerunning paper 2's calibration (Nelder–Mead over H2's control weight on the paper's
+/// performance index 6.102, from w_u = 1) gives the pendulum's stored default, whose design
+/// has that index.
+#[test]
+fn paper2_calibration_reproduces_the_stored_h2_weight() {
+    let best = calibrate("paper2-calibrate");
+    assert_eq!(best.len(), 1);
+    assert_eq!(best[0].0, "controller.w_u");
+    let fitted: f64 = best[0].1.parse().unwrap();
+    let stored_w = stored("triple-pendulum", "h2", "regulate", "controller.w_u");
+    assert!(
+        close(fitted, stored_w),
+        "fitted {fitted}, stored {stored_w}"
+    );
+    assert!((fitted - 1.0).abs() > 0.1, "the search moved from w_u = 1");
+    let norm = stored("triple-pendulum", "h2", "regulate", "controller.h2_norm");
+    assert!(
+        (norm / 6.102 - 1.0).abs() < 1e-4,
+        "H2 norm {norm} at the stored weight"
+    );
+}
+
 /// Rerunning paper 4's calibration (Nelder–Mead over a = b, I, K_d on Table 4.1's 2-state
 /// row) gives the soft joint's stored defaults.
 #[test]

@@ -548,16 +548,31 @@ fn the_four_cases_claims_on_our_pendulum() {
             "{smc}: {}",
             val(&smc, "mean_err")
         );
-        // Holds: its start-up torques are below H2's, on both motors.
+        // Does not hold at H2's calibrated control weight (w_u fitted to the paper's index
+        // 6.102, paper2-calibrate): the dearer input makes H2's start-up torques the smaller,
+        // on both motors, in every case.
         let h2 = format!("H2{s}");
         for k in ["startup1", "startup2"] {
             assert!(
-                val(&smc, k) < val(&h2, k),
+                val(&smc, k) > val(&h2, k),
                 "{smc} {k}: {} vs {}",
                 val(&smc, k),
                 val(&h2, k)
             );
         }
+    }
+    // It held at the weight used before the calibration, w_u = 1: the unstated weight, not
+    // the SMC, decides the comparison (paper2-calibrate's first variant is that H2).
+    let cal = experiments::run_serial(experiments::find("paper2-calibrate").unwrap(), &[]).unwrap();
+    let before = &cal["variants"][0]["values"];
+    assert_eq!(cal["variants"][0]["label"], "H2, w_u = 1 (before)");
+    for (k, c) in [("startup1", "startup_tm1"), ("startup2", "startup_tm2")] {
+        let h2_before = before[c].as_f64().unwrap();
+        assert!(
+            val("H∞/SMC", k) < h2_before,
+            "{k}: SMC {} vs H2 at w_u = 1 {h2_before}",
+            val("H∞/SMC", k)
+        );
     }
     // Does not hold on our model: under parameter variation LQR does not degrade — its
     // mean error moves by under 5 % while H∞/SMC's grows more. The +10 % inertias and
