@@ -437,19 +437,20 @@ test('Share: the copied embed code, pasted into a course page on another origin,
 });
 
 // axe-core (npm, pinned in package-lock.json): the WCAG rules over the page in each state a
-// student or an instructor meets. Every violation's id and impact go to the figures; a
-// critical or serious one fails.
+// student or an instructor meets. Every violation's id and impact go to the figures, and any
+// fails.
 const AXE = readFileSync(new URL('./node_modules/axe-core/axe.min.js', import.meta.url), 'utf8');
 async function axeCheck(page, label) {
   if (!(await page.evaluate(() => typeof window.axe === 'object'))) await page.addScriptTag({ content: AXE });
   const found = await page.evaluate(async () => (await window.axe.run(document, { resultTypes: ['violations'] })).violations
     .map((v) => ({ id: v.id, impact: v.impact, help: v.help, nodes: v.nodes.length, first: v.nodes.slice(0, 3).map((n) => n.target.join(' ')) })));
   (figures.axe ||= {})[label] = found.map((v) => `${v.id} (${v.impact}, ${v.nodes})`);
-  const bad = found.filter((v) => v.impact === 'critical' || v.impact === 'serious');
-  assert.deepEqual(bad, [], `${label}: ${JSON.stringify(bad, null, 1)}`);
+  // None of any impact (the last minor and moderate ones, an empty table header and a
+  // skipped heading level, are fixed too).
+  assert.deepEqual(found, [], `${label}: ${JSON.stringify(found, null, 1)}`);
 }
 
-test('axe-core finds no critical or serious accessibility violation: start page, a run, Share, an experiment, Tune', async () => {
+test('axe-core finds no accessibility violation of any impact: start page, a run, Share, an experiment, Tune, the claims scoreboard', async () => {
   const page = await newPage();
   await page.goto(base + '/');
   await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
@@ -465,6 +466,9 @@ test('axe-core finds no critical or serious accessibility violation: start page,
   await page.waitForFunction(() => window.__app && (window.__app.state === 'tuned' || window.__app.error), null, { timeout: 60000 });
   assert.equal(await page.evaluate(() => __app.state), 'tuned');
   await axeCheck(page, 'Tune, finished');
+  await page.goto(base + '/?claims=1&paper=5');
+  await page.waitForFunction(() => window.__app && window.__app.state === 'idle');
+  await axeCheck(page, 'claims scoreboard, paper 5');
   assert.deepEqual(page.errors, []);
   await page.close();
 });

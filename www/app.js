@@ -1132,7 +1132,11 @@ function buildTunePanel(keep = null) {
   const t = $('tune-params');
   t.replaceChildren();
   const head = document.createElement('tr');
-  for (const h of ['', 'parameter', 'low', 'high', 'log']) head.append(Object.assign(document.createElement('th'), { textContent: h }));
+  // The checkbox column's header is for screen readers only (the column is 20 px wide).
+  const use = document.createElement('th');
+  use.append(Object.assign(document.createElement('span'), { className: 'sr-only', textContent: 'tune' }));
+  head.append(use);
+  for (const h of ['parameter', 'low', 'high', 'log']) head.append(Object.assign(document.createElement('th'), { textContent: h }));
   t.append(head);
   const wanted = keep || new Map(link.tuneParams.map((p) => [p.slice(0, p.indexOf('=')), p.slice(p.indexOf('=') + 1)]));
   for (const { key, spec, si } of form.numeric()) {

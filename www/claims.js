@@ -20,7 +20,10 @@ export const sweepHref = (id) => `${location.pathname}?sweep=${encodeURIComponen
 /// role, and, while it does not hold, the reason with a link to its sweep.
 export function renderClaims(table, claims) {
   table.replaceChildren();
-  table.append(el('tr', {}, ...['', 'claim', 'paper', 'ours', 'role', 'why it does not hold'].map((h) => el('th', { textContent: h }))));
+  // The verdict column's header is for screen readers only (the column holds ✔ / ✘ / –).
+  const verdict = el('th', {});
+  verdict.append(el('span', { className: 'sr-only', textContent: 'verdict' }));
+  table.append(el('tr', {}, verdict, ...['claim', 'paper', 'ours', 'role', 'why it does not hold'].map((h) => el('th', { textContent: h }))));
   for (const c of claims) {
     const tr = el('tr', { className: `claim ${c.verdict}` });
     tr.dataset.claim = c.id;
