@@ -120,7 +120,7 @@ impl ActiveSetQp {
             .ok_or("P is not positive definite (the active-set method needs it; use ADMM)")?;
         // P⁻¹Aᵀ and M from A's nonzeros: an MPC's input and rate rows hold one or two
         // entries, so this is O(n³ + nnz(A)·(n + m)) rather than O(n²m + nm²) — what a
-        // re-linearised MPC pays at every step (soft arm: 1.2 → 0.58 ms per step).
+        // re-linearised MPC pays at every step (docs/benchmarks.md has the figure).
         let nz: Vec<Vec<(usize, f64)>> = (0..m)
             .map(|i| {
                 (0..n)

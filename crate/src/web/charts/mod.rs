@@ -16,6 +16,7 @@
 mod bars;
 mod convergence;
 mod heatmap;
+mod layer;
 mod lines;
 mod series;
 
