@@ -357,7 +357,7 @@ function setExtra() {
 function timingNote(meta, clock) {
   const res = clock.resolutionUs.toPrecision(2);
   let why;
-  if (meta.timing.startsWith('work ×')) why = 'sim.timing=iterations asked for the deterministic clock: the same times on every machine';
+  if (meta.timing_short.startsWith('deterministic')) why = 'sim.timing=iterations asked for the deterministic clock: the same times on every machine';
   else if (clock.quick) why = 'this run was asked for the clock without a calibration (a tuner\'s best run so far, drawn for its path; or the debug_wall_clock link hook)';
   else if (meta.timing_short.startsWith('wall clock')) why = `one solve (~${clock.solveUs.toPrecision(2)} µs) spans ten or more of this page's ${res} µs clock ticks, so each is timed by the clock`;
   else if (!clock.isolated) why = `this page is not cross-origin isolated (in an iframe of another site, say), so its clock ticks only every ${res} µs: each solve is charged by a model calibrated on this machine`;
