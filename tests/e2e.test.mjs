@@ -672,6 +672,27 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
   await page.close();
 });
 
+test('paper 1 from a link: the frequency experiment runs its 45 variants and its 1.8 Hz claim as the CLI does', async () => {
+  const page = await newPage();
+  await page.goto(base + '/?experiment=paper1-frequency&sim.duration=2&autorun=1');
+  const r = await waitEnd(page, 180000);
+  assert.equal(r.state, 'done', JSON.stringify(r.error));
+  const cli = cliJson(['experiment', 'run', 'paper1-frequency', '--set', 'sim.duration=2']);
+  const cols = cli.summary.columns.map((c) => c.key);
+  const shown = await page.$$eval('#exp-summary td[data-value]', (tds) => tds.map((td) => [td.dataset.variant, td.dataset.column, Number(td.dataset.value)]));
+  for (const [variant, column, value] of shown) {
+    const row = cli.summary.rows.find((rr) => rr[0] === variant);
+    assert.equal(value, row[cols.indexOf(column)], `${variant} ${column}`);
+  }
+  assert.equal(shown.length, 45 * cli.summary.columns.filter((c) => c.kind === 'ours').length);
+  assert.ok(shown.some(([v]) => v === 'Two-stage @ 1.8 Hz'));
+  const claims = await page.$$eval('#exp-claims tr.claim', (trs) => trs.map((tr) => [tr.dataset.claim, tr.dataset.verdict]));
+  assert.deepEqual(claims, cli.claims.map((c) => [c.id, c.verdict]));
+  assert.deepEqual(claims.map((c) => c[0]), ['paper1.s5.2.two_stage_1p8hz']);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('a pause of the page is drawn apart from the solve times and is no deadline miss', async () => {
   const page = await newPage();
   // The iLQG MPC's Fine 8 ms strategy (a solve ~0.3 ms natively, far above ten clock steps

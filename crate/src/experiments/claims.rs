@@ -468,7 +468,17 @@ pub const ANCHORS: &[(u32, &[&str])] = &[
     (
         3,
         &[
-            "Fig. 1", "Fig. 2", "Fig. 3", "Fig. 4", "Fig. 5", "Fig. 6", "Table 1",
+            "Fig. 1",
+            "Fig. 2",
+            "Fig. 3",
+            "Fig. 4",
+            "Fig. 5",
+            "Fig. 6",
+            "Table 1",
+            "§Kinematic and Dynamic Equations of 2 DoFs SCARA Robot",
+            "§MPC Controller Design",
+            "§Trajectory Control Simulations",
+            "§Results and Discussion",
         ],
     ),
     (

@@ -152,6 +152,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     paper1::FIG3,
     paper1::FIG4,
     paper1::FIG8,
+    paper1::FREQUENCY,
     paper2::CASES,
     paper2::PSO,
     paper2::CALIBRATE,

@@ -7,6 +7,7 @@
 //! - the disturbance's frequency: [`DISTURBANCE_HZ`];
 //! - the potentiometers' volts-to-angle scale: [`POT_V_PER_RAD`].
 
+use super::claims::{Claim, Expect, Ours, Reason, ReasonKind, Role, SweepAxis, Tolerance};
 use super::{Bars, ChartKind, Column, Experiment, PaperValue, Tuning, Variant};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -171,7 +172,7 @@ SMC's equivalent control, computed from the nominal model, carries the mismatch 
         Bars { column: "mean_err", line: None },
     ],
     tuning: &[],
-    claims: &[],
+    claims: CASES_CLAIMS,
 };
 
 /// Section 4's PSO over η (Table 2, Fig. 7) on the nominal case.
@@ -224,7 +225,7 @@ switching's chattering energy grows with η: the optimum sits at the lower bound
         apply_to: &["PSO optimum (ours)"],
         paper: "PSO converged at iteration 59 to J_O = 1488.76 with η = (168.4755, 1017.3) (section 5, Fig. 7); mostly within 16 iterations (section 6)",
     }],
-    claims: &[],
+    claims: PSO_CLAIMS,
 };
 
 /// Section 5's one number about the H2 design: its performance index, 6.102. The control
@@ -277,5 +278,155 @@ are predictions at the fitted weight.",
         apply_to: &["H2, calibrated"],
         paper: "the paper reports the index of its own design, not the weight",
     }],
-    claims: &[],
+    claims: &[Claim {
+        id: "paper2.s5.h2_index",
+        source: "§5",
+        statement: "\"The performance index of the controller is 6.102\" (the H2 design)",
+        paper: Expect::Number(6.102),
+        paper_text: "6.102",
+        unit: "",
+        ours: Ours::Value(("H2, calibrated", "h2_norm")),
+        tolerance: Tolerance { rel: 0.01, abs: 0.0, reason: "the calibration's goal (issue 25): within 1 %" },
+        role: Role::Calibration,
+        reason: None,
+        sweep: &[],
+    }],
 };
+
+/// The paper's differences and ranges are data tips of its own simulation of the same
+/// Table 1 plant; the linearisation (its printed A, B do not follow from Table 1) and the H2
+/// generalised plant beyond W_s are ours.
+const TIPS: Tolerance = Tolerance {
+    rel: 0.25,
+    abs: 0.0,
+    reason: "data tips of the paper's simulation of the same plant, with our linearisation and H2 plant: within a quarter",
+};
+
+/// Fig. 21's overshoot ranges over the four cases, widened by a tenth for our linearisation.
+const RANGE: Tolerance = Tolerance {
+    rel: 0.1,
+    abs: 0.0,
+    reason: "the range over the paper's four cases; a tenth of its upper end for our linearisation",
+};
+
+const ORDER: Tolerance = Tolerance::EXACT;
+
+/// The weights of our remedy for the rank-1 uncertainty bound (`control::hinf_smc`), which
+/// the paper's design does not need and so does not give.
+const RHO: SweepAxis = SweepAxis {
+    key: "controller.rho",
+    lo: 0.01,
+    hi: 100.0,
+    log: true,
+    why: "ρ of our H∞ remedy (unstated): the control weight added to D̃ᵀD̃, from a hundredth to a hundred times the uncertainty direction's own",
+};
+const EPSILON: SweepAxis = SweepAxis {
+    key: "controller.epsilon",
+    lo: 0.01,
+    hi: 100.0,
+    log: true,
+    why: "ε of our H∞ remedy (unstated): the state weight added to C̃ᵀC̃, over the same four decades",
+};
+const REMEDY: &[SweepAxis] = &[RHO, EPSILON];
+
+/// H2's control weight, fitted to the index 6.102 (paper2-calibrate) but not given.
+const W_U: SweepAxis = SweepAxis {
+    key: "controller.w_u",
+    lo: 0.01,
+    hi: 100.0,
+    log: true,
+    why: "H2's control weight w_u (unstated; calibrated to the index 6.102 at 4.25): four decades around it",
+};
+
+/// "Much less" read as a factor of two.
+const MUCH: Tolerance = Tolerance {
+    rel: 0.0,
+    abs: 0.0,
+    reason: "\"much less\" read as a factor of two",
+};
+
+const fn claim(
+    id: &'static str,
+    source: &'static str,
+    statement: &'static str,
+    paper: Expect,
+    paper_text: &'static str,
+    unit: &'static str,
+    ours: Ours,
+    tolerance: Tolerance,
+    reason: Option<Reason>,
+) -> Claim {
+    Claim {
+        id,
+        source,
+        statement,
+        paper,
+        paper_text,
+        unit,
+        ours,
+        tolerance,
+        role: Role::Prediction,
+        reason,
+        sweep: &[],
+    }
+}
+
+/// Section 5's and section 6's statements about the four cases.
+const CASES_CLAIMS: &[Claim] = &[
+    claim("paper2.s6.stable_nominal", "§6", "the hybrid H∞/SMC system \"was able to stabilize the nominal … system\"",
+        Expect::Yes, "stable", "", Ours::Finished(SMC), ORDER, None),
+    claim("paper2.s6.stable_varied", "§6", "… \"perturbed by parameter variation\" …",
+        Expect::Yes, "stable", "", Ours::Finished("H∞/SMC, varied"), ORDER, None),
+    claim("paper2.s6.stable_disturbed", "§6", "… \"perturbed by external disturbance\" …",
+        Expect::Yes, "stable", "", Ours::Finished("H∞/SMC, disturbed"), ORDER, None),
+    claim("paper2.s6.stable_noisy", "§6", "… \"and perturbed by measurement-noise system\"",
+        Expect::Yes, "stable", "", Ours::Finished("H∞/SMC, noisy"), ORDER, None),
+    Claim { sweep: REMEDY, ..claim("paper2.s6.mean_error", "§6, Fig. 20", "\"the average error was 0.053 deg\" (H∞/SMC, nominal: mean |e| over the three links)",
+        Expect::Number(0.053), "0.053°", "°", Ours::Value((SMC, "mean_err")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "the paper does not say over which time its \"error\" is taken. Ours is mean |e| over the whole 10 s, transient included: 0.16, 0.15 and 0.81° for θ1–θ3 (0.37° on average); over the last 5 s it is 0.005–0.010°, over 1–10 s 0.03–0.16°. The paper's 0.053° lies between these readings, and no value of our remedy's ρ × ε brings the whole-run mean to it (0.2–2.4°, the sweep)" })) },
+    Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot1", "§6, Fig. 21", "\"For the first … angle, the overshoot ranged from 6.035 to 6.472 deg\" (nominal: peak |θ1|)",
+        Expect::Range(6.035, 6.472), "6.035–6.472°", "°", Ours::Value((SMC, "peak1")), RANGE, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds in one cell of the sweep of our H∞ remedy's weights (ρ = 0.01, ε = 1: 5.4°); at ours (ρ = ε = 1) θ1's largest excursion is 3.8°, a swing to the other side of the upright. The paper does not define its overshoot of a regulation from a tilt; ours is the largest |θ1|" })) },
+    Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot2", "§6, Fig. 21", "\"… second … 9.263 to 10.072 deg\" (nominal: peak |θ2|)",
+        Expect::Range(9.263, 10.072), "9.263–10.072°", "°", Ours::Value((SMC, "peak2")), RANGE, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds in 2 of 25 cells of the ρ × ε sweep (9.3° at ρ = 0.01, ε = 0.1; 10.1° at ρ = 0.1, ε = 10); at ours θ2's largest |θ2| is 1.6°" })) },
+    Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot3", "§6, Fig. 21", "\"… third angle … 11.052 to 11.561 deg\" (nominal: peak |θ3|)",
+        Expect::Range(11.052, 11.561), "11.052–11.561°", "°", Ours::Value((SMC, "peak3")), RANGE, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds in 11 of 25 cells of the ρ × ε sweep (a larger ρ or a smaller ε than ours); at ours θ3 peaks at 12.8°, just above the range widened by a tenth (12.7°)" })) },
+    Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot3_most_varied", "§6, Fig. 21", "\"The least overshoots were in the nominal system case, while the highest were in the perturbed-by-parameter-variation case\" (θ3, varied / nominal)",
+        Expect::Above(1.0), "varied / nominal > 1", "", Ours::Ratio(("H∞/SMC, varied", "peak3"), (SMC, "peak3")), ORDER, Some(Reason { kind: ReasonKind::Unreachable, text: "holds nowhere in the ρ × ε sweep (varied / nominal 0.57–0.98): the +10 % inertia alone lowers θ3's peak from 12.8 to 11.9° (the +15 % damping changes it by 0.001°), heavier links answering the same start-up torque with a smaller excursion" })) },
+    claim("paper2.s6.steady_torque1", "§6, Fig. 22", "\"the required steady controller effort in all cases ranged from 0.13 to 0.621 N.m in amplitude\" (nominal, tm1)",
+        Expect::Range(0.13, 0.621), "0.13–0.621 N·m", "N·m", Ours::Value((SMC, "steady1")), RANGE, None),
+    claim("paper2.s6.steady_torque2", "§6, Fig. 22", "… (nominal, tm2)",
+        Expect::Range(0.13, 0.621), "0.13–0.621 N·m", "N·m", Ours::Value((SMC, "steady2")), RANGE, None),
+    Claim { sweep: &[W_U], ..claim("paper2.s5.1.overshoot3_h2", "§5.1, Fig. 8", "\"θ3 overshoots 17.323 deg higher in the H2 control system\" (H2 − H∞/SMC, peak |θ3|)",
+        Expect::Number(17.323), "+17.323°", "°", Ours::Difference(("H2", "peak3"), (SMC, "peak3")), TIPS, Some(Reason { kind: ReasonKind::Unreachable, text: "holds nowhere along the w_u sweep (H2 − H∞/SMC 1.6–4.5°): our H2 never overshoots θ3 by more than a few degrees beyond H∞/SMC's; the paper's H2 peaks at 28.4°" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.1.startup1_h2", "§5.1, Fig. 10", "\"The start-up torques tm1 and tm2 in the H2 control system are 9.633 and 11.872 N.m … higher\" (tm1, H2 − H∞/SMC)",
+        Expect::Number(9.633), "+9.633 N·m", "N·m", Ours::Difference(("H2", "startup1"), (SMC, "startup1")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≈ 0.18 (the sweep: +9.5 N·m), where our H2 index is 4.2, not 6.102: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques. At the weight fitted to the index (4.25) H2's start-up torque is 1.2 N·m below H∞/SMC's" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.1.startup2_h2", "§5.1, Fig. 10", "… (tm2, H2 − H∞/SMC)",
+        Expect::Number(11.872), "+11.872 N·m", "N·m", Ours::Difference(("H2", "startup2"), (SMC, "startup2")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≈ 0.15 (the sweep passes +11.9 N·m between 0.1 and 0.18), where our H2 index is about 4.2: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques. At the calibrated weight H2's is 1.4 N·m below H∞/SMC's" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.2.overshoot1_h2", "§5.2, Fig. 11", "\"The first and third angles overshoot by 1.299 and 22.47 deg, respectively, in the H2 control system, more\" (θ1, H2 − H∞/SMC)",
+        Expect::Number(1.299), "+1.299°", "°", Ours::Difference(("H2, varied", "peak1"), ("H∞/SMC, varied", "peak1")), TIPS, Some(Reason { kind: ReasonKind::Unreachable, text: "holds nowhere along the w_u sweep: our H2's θ1 peaks below H∞/SMC's for every weight (−0.5 to −1.8°)" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.2.overshoot2_smc", "§5.2, Fig. 11", "\"Only the second angle overshoots higher in the hybrid H/SMC system, by 1.503 deg\" (θ2, H∞/SMC − H2)",
+        Expect::Number(1.503), "+1.503°", "°", Ours::Difference(("H∞/SMC, varied", "peak2"), ("H2, varied", "peak2")), TIPS, Some(Reason { kind: ReasonKind::Unreachable, text: "holds nowhere along the w_u sweep (H∞/SMC − H2 between −3.5 and +0.12°)" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.2.overshoot3_h2", "§5.2, Fig. 11", "… (θ3, H2 − H∞/SMC: 22.47°)",
+        Expect::Number(22.47), "+22.47°", "°", Ours::Difference(("H2, varied", "peak3"), ("H∞/SMC, varied", "peak3")), TIPS, Some(Reason { kind: ReasonKind::Unreachable, text: "holds nowhere along the w_u sweep (H2 − H∞/SMC 0.7–4.0° against the paper's 22.47°)" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.2.startup1_h2", "§5.2, Fig. 13", "\"The start-up torques tm1 and tm2 in the H2 control system are again higher …, but by 8.227 and 10.2 N.m\" (tm1)",
+        Expect::Number(8.227), "+8.227 N·m", "N·m", Ours::Difference(("H2, varied", "startup1"), ("H∞/SMC, varied", "startup1")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≈ 0.18 (the sweep: +9.6 N·m), where our H2 index is 4.2: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.2.startup2_h2", "§5.2, Fig. 13", "… (tm2)",
+        Expect::Number(10.2), "+10.2 N·m", "N·m", Ours::Difference(("H2, varied", "startup2"), ("H∞/SMC, varied", "startup2")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≈ 0.18 (the sweep: +8.2 N·m), where our H2 index is 4.2: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.3.startup1_h2", "§5.3, Fig. 16", "\"tm1 at start-up in the H2 control system is higher by 13.567 N.m\"",
+        Expect::Number(13.567), "+13.567 N·m", "N·m", Ours::Difference(("H2, disturbed", "startup1"), ("H∞/SMC, disturbed", "startup1")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u between 0.1 and 0.18 (the sweep passes +13.6 N·m there), where our H2 index is about 4.2: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.3.startup2_h2", "§5.3, Fig. 16", "\"… and tm2 by 21.839 N.m\"",
+        Expect::Number(21.839), "+21.839 N·m", "N·m", Ours::Difference(("H2, disturbed", "startup2"), ("H∞/SMC, disturbed", "startup2")), TIPS, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≤ 0.06 (the sweep: +18 N·m), where our H2 index is about 4.1: on our H2 plant (the paper prints W_s, not the rest of its generalised plant) no one weight gives both the index 6.102 and these torques" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.4.startup1_less", "§5.4, Fig. 19", "\"the proposed hybrid H/SMC controller requires much less effort at start-up\" (noise, tm1: H∞/SMC / H2)",
+        Expect::Below(0.5), "H∞/SMC / H2 < 0.5", "", Ours::Ratio(("H∞/SMC, noisy", "startup1"), ("H2, noisy", "startup1")), MUCH, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≤ 0.56 (the sweep): a cheaper input lets H2 start harder. At the weight calibrated to the index (4.25) H∞/SMC's start-up torque under noise is 2.7 times H2's" })) },
+    Claim { sweep: &[W_U], ..claim("paper2.s5.4.startup2_less", "§5.4, Fig. 19", "… (noise, tm2: H∞/SMC / H2)",
+        Expect::Below(0.5), "H∞/SMC / H2 < 0.5", "", Ours::Ratio(("H∞/SMC, noisy", "startup2"), ("H2, noisy", "startup2")), MUCH, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds for w_u ≤ 0.56 (the sweep); at the calibrated weight H∞/SMC's is 2.4 times H2's" })) },
+];
+
+/// Section 5's PSO result.
+const PSO_CLAIMS: &[Claim] = &[
+    claim("paper2.s5.pso_cost", "§5, Fig. 7", "\"The PSO algorithm converges in the 59th iteration to the cost value of 1488.76\"",
+        Expect::Number(1488.76), "1488.76", "", Ours::Value(("PSO optimum (ours)", "eq49")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "the paper does not say in which units eq. (49) is summed, over which t_f, or which case it simulates; ours (angles in rad, t_f = 10 s, the nominal case) is orders of magnitude smaller, and its optimum sits at the lower corner η = (100, 100)" })),
+    claim("paper2.s5.pso_eta11", "§5", "\"The best solution returned by PSO is [η11 = 168.4755, η22 = 1.0173 × 10³]\" (η11)",
+        Expect::Number(168.4755), "168.4755", "", Ours::Value(("PSO optimum (ours)", "eta11")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "the optimum of eq. (49) as we read it (rad, t_f = 10 s) is the lower bound 100: on our model the error hardly depends on η while the chattering energy grows with it; the paper's reading of its cost is not stated (see paper2.s5.pso_cost)" })),
+    claim("paper2.s5.pso_eta22", "§5", "… (η22)",
+        Expect::Number(1017.3), "1017.3", "", Ours::Value(("PSO optimum (ours)", "eta22")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "as for η11: the lower bound 100 under our reading of eq. (49) (see paper2.s5.pso_eta11)" })),
+];

@@ -120,6 +120,57 @@ fn claims_json_has_its_keys_and_no_failure_is_unexplained() {
     assert_eq!(s["calibration_targets"], 7);
 }
 
+/// Papers 1–3 (every experiment with claims but paper 2's PSO, whose claims read its search):
+/// no failure is unexplained, Fig. 3a's statement — paper 1's calibration target — holds at
+/// every frequency, and the claims the papers' texts support on our models hold. The
+/// claims whose verdict holds carry no reason, so a change that breaks one (the SCARA
+/// leaving its line, the motor no longer helping the PAM) shows here as a defect.
+#[test]
+fn papers_1_to_3_claims_are_explained_and_fig3a_is_reproduced() {
+    let mut all = Vec::new();
+    for id in [
+        "paper1-fig3",
+        "paper1-fig4",
+        "paper1-fig8",
+        "paper1-frequency",
+        "paper2-cases",
+        "paper2-calibrate",
+        "paper3-line",
+    ] {
+        let e = experiments::find(id).unwrap();
+        let rep = experiments::run_report(e, &[], false, &control_playground::parallel::Threads(2))
+            .unwrap();
+        let cs = rep["claims"].as_array().unwrap().clone();
+        assert_eq!(cs.len(), e.claims.len(), "{id}");
+        all.extend(cs);
+    }
+    let by_id = |id: &str| {
+        all.iter()
+            .find(|c| c["id"] == id)
+            .unwrap_or_else(|| panic!("{id}"))
+    };
+    for c in &all {
+        if c["verdict"] != "holds" {
+            assert_ne!(c["reason_kind"], "defect", "{}: {}", c["id"], c["reason"]);
+        }
+    }
+    let s = claims::summary(&all);
+    // Paper 1's fifteen Fig. 3a statements and paper 2's H2 index are the calibration targets.
+    assert_eq!(s["calibration_targets"], 16);
+    for c in all.iter().filter(|c| c["role"] == "calibration") {
+        assert_eq!(c["verdict"], "holds", "{}: ours {}", c["id"], c["ours"]);
+    }
+    for id in [
+        "paper1.fig3b.two_stage_below_coarse20_1hz",
+        "paper1.fig6.two_stage_least_error_1hz",
+        "paper1.fig8b.motor_improves_1hz",
+        "paper2.s6.stable_noisy",
+        "paper3.fig4.tracks_with_force",
+    ] {
+        assert_eq!(by_id(id)["verdict"], "holds", "{id}: {}", by_id(id)["ours"]);
+    }
+}
+
 /// The value of the parameter `key` (`plant.a`, `sim.control_period`) in a default run of
 /// that plant: what the code stores as the calibrated default.
 fn stored(plant: &str, controller: &str, scenario: &str, key: &str) -> f64 {

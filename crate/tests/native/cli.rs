@@ -1084,3 +1084,35 @@ fn native_reference_run_for_the_wasm_comparison() {
     )
     .unwrap();
 }
+
+/// Paper 1's Fig. 3 experiment on its default, reproducible clock: the same JSON, byte for
+/// byte, from two runs and from one and two threads — solve times, deadline misses and the
+/// claims' verdicts included (issue 25: a loaded machine's pauses must not enter Fig. 3a).
+#[test]
+fn paper1_fig3_is_byte_identical_across_runs_and_thread_counts() {
+    let run = |threads: &'static str| {
+        let (code, out, err) = cli(&["experiment", "run", "paper1-fig3", "--threads", threads]);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let (a, b, one) = (run("2"), run("2"), run("1"));
+    assert_eq!(a, b, "two runs");
+    assert_eq!(a, one, "one thread against two");
+    let v: serde_json::Value = serde_json::from_str(&a).unwrap();
+    // Not vacuous: the solve times are in it, and they differ between strategies.
+    let cols: Vec<&str> = v["summary"]["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["key"].as_str().unwrap())
+        .collect();
+    let k = cols.iter().position(|c| *c == "solve_max").unwrap();
+    let maxima: Vec<f64> = v["summary"]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r[k].as_f64().unwrap())
+        .collect();
+    assert_eq!(maxima.len(), 15);
+    assert!(maxima.iter().any(|&m| m > 4000.0) && maxima.iter().any(|&m| m < 4000.0));
+}
