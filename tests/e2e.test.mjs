@@ -1145,9 +1145,9 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
   for (let i = 2; i <= 12; i++) await page.click(`#legend li:nth-child(${i}) input`);
   await page.waitForTimeout(300);
   assert.equal(await page.inputValue('#extra-kind'), 'phase');
-  // One variant alone: in its own colour (its key's), later joints (or signals) in lighter
-  // shades of it (38 % and 75 % of the way to white).
-  const shade = (hex, k) => '#' + [1, 3, 5].map((i) => { const v = parseInt(hex.slice(i, i + 2), 16); return Math.round(v + (255 - v) * Math.min(0.38 * k, 0.75)).toString(16).padStart(2, '0'); }).join('');
+  // One variant alone: in its own colour (its key's), later joints (or signals) in darker
+  // shades of it (30 % and 60 % of the way to black, so that each keeps 3:1 on white).
+  const shade = (hex, k) => '#' + [1, 3, 5].map((i) => { const v = parseInt(hex.slice(i, i + 2), 16); return Math.round(v * (1 - Math.min(0.3 * k, 0.6))).toString(16).padStart(2, '0'); }).join('');
   const drawn = async () => { const n = []; for (const k of [0, 1, 2]) n.push(await colorPixels(page, 'chart-extra', shade(colours[0], k))); return n; };
   const phase = await drawn();
   // (1-px lines, antialiased: only their cores match the colour.)

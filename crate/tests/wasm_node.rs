@@ -469,6 +469,33 @@ fn rgb(hex: &str) -> [u8; 3] {
     [h(1), h(3), h(5)]
 }
 
+/// Every colour a chart draws data in — each run's colour and its darker shades for later
+/// joints (the references are drawn opaque in those), the muted references, pause marks,
+/// limit lines and the sweep heatmap's marks — is at least 3:1 on white (WCAG 2.1 1.4.11).
+/// The lighter shades and the 70 % references drawn before fail it (the green's second joint
+/// was 2.1:1, its reference 2.3:1).
+#[wasm_bindgen_test]
+fn every_mark_colour_is_at_least_3_to_1_on_white() {
+    let marks: Vec<(String, String)> =
+        serde_wasm_bindgen::from_value(control_playground::web::charts::mark_colours().unwrap())
+            .unwrap();
+    assert!(marks.len() >= 16 * 4 + 5, "{} marks", marks.len());
+    for (what, hex) in &marks {
+        let k = contrast_on_white(rgb(hex));
+        assert!(k >= 3.0, "{what} {hex}: {k:.2}:1 on white");
+    }
+    // The old lighter shade of the green (38 % of the way to white), for comparison.
+    assert!(contrast_on_white([124, 196, 124]) < 3.0);
+    // Shades of one run stay apart from each other.
+    let green: Vec<[u8; 3]> = marks
+        .iter()
+        .filter(|(w, _)| w.starts_with("run colour 2,"))
+        .map(|(_, h)| rgb(h))
+        .collect();
+    assert_eq!(green.len(), 4);
+    assert!(delta_e(green[0], green[1]) >= 10.0, "{green:?}");
+}
+
 /// The charts' palette: sixteen colours (paper 2's twelve variants and more each get one),
 /// each at least 3:1 on white (WCAG's minimum for graphics) and at least 25 apart in CIELAB
 /// from every other, from the pause marks' magenta and from the axes' black.

@@ -3,6 +3,16 @@
 use super::*;
 use serde::Deserialize;
 
+/// A cell where the claim holds (the palette's green, 3.3:1 on white).
+pub(super) const HOLDS: RGBColor = RGBColor(44, 160, 44);
+/// A cell where it does not: a light fill, the background of the region's black outline.
+const FAILS: RGBColor = RGBColor(235, 235, 235);
+/// A cell without a value, crossed by a diagonal in [`NO_VALUE_MARK`].
+const NO_VALUE: RGBColor = RGBColor(200, 200, 200);
+pub(super) const NO_VALUE_MARK: RGBColor = RGBColor(120, 120, 120);
+/// The cross at the default's values.
+pub(super) const DEFAULT_MARK: RGBColor = RGBColor(214, 39, 40);
+
 #[derive(Deserialize)]
 struct HeatAxis {
     key: String,
@@ -139,9 +149,7 @@ impl HeatmapChart {
             mesh.y_labels(0);
         }
         mesh.draw().map_err(draw_err)?;
-        let hold = RGBColor(44, 160, 44);
-        let fail = RGBColor(235, 235, 235);
-        let none = RGBColor(200, 200, 200);
+        let (hold, fail, none) = (HOLDS, FAILS, NO_VALUE);
         for i in 0..nx {
             for j in 0..ny {
                 let (h, v) = cell(i, j);
@@ -164,7 +172,7 @@ impl HeatmapChart {
                     chart
                         .draw_series(LineSeries::new(
                             [(x - 0.4, y - 0.4), (x + 0.4, y + 0.4)],
-                            RGBColor(120, 120, 120).stroke_width(px(1.0)),
+                            NO_VALUE_MARK.stroke_width(px(1.0)),
                         ))
                         .map_err(draw_err)?;
                 }
@@ -217,7 +225,7 @@ impl HeatmapChart {
             Some(0.0)
         };
         if let (Some(x), Some(y)) = (dx, dy) {
-            let red = RGBColor(214, 39, 40).stroke_width(px(3.0));
+            let red = DEFAULT_MARK.stroke_width(px(3.0));
             for (a, b) in [
                 ((x - 0.3, y - 0.3), (x + 0.3, y + 0.3)),
                 ((x - 0.3, y + 0.3), (x + 0.3, y - 0.3)),

@@ -130,11 +130,46 @@ pub fn palette() -> Vec<String> {
     PALETTE.iter().map(|&c| css(c)).collect()
 }
 
-/// Colour `c` lightened towards white by `k` steps (later joints of one layer).
+/// Colour `c` darkened towards black by `k` steps (a run's later joints or actuators):
+/// darker, never lighter, so that every shade keeps the palette's 3:1 against the white
+/// background. The lighter shades drawn before (38 % and 75 % of the way to white) fell to
+/// 2.1:1 and 1.3:1 for the green; [`mark_colours`] lists every shade for the test that checks them.
 fn shade(c: RGBColor, k: usize) -> RGBColor {
-    let f = (0.38 * k as f64).min(0.75);
-    let mix = |v: u8| (v as f64 + (255.0 - v as f64) * f).round() as u8;
+    let f = (0.3 * k as f64).min(0.6);
+    let mix = |v: u8| (v as f64 * (1.0 - f)).round() as u8;
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+/// The most joints or actuators one run draws (the triple pendulum's three angles; a fourth
+/// shade is the cap of [`shade`]).
+const MOST_JOINTS: usize = 4;
+
+/// Every colour a chart draws data in — each run's colour and its shades, the references
+/// (drawn opaque in those colours, or muted), the pause marks, the bars' limit lines, the
+/// sweep heatmap's marks — as `[what, #rrggbb]`, for the accessibility test that each is at
+/// least 3:1 against the white background (WCAG 2.1's 1.4.11 for graphics).
+#[wasm_bindgen]
+pub fn mark_colours() -> Result<JsValue, JsValue> {
+    let mut v: Vec<(String, String)> = Vec::new();
+    for (i, &c) in PALETTE.iter().enumerate() {
+        for k in 0..MOST_JOINTS {
+            v.push((
+                format!("run colour {i}, joint {k} (and its reference)"),
+                css(shade(c, k)),
+            ));
+        }
+    }
+    v.push(("references and marks of no run".into(), css(MUTED)));
+    v.push(("later joints' key".into(), css(shade(MUTED, 1))));
+    v.push(("pause marks".into(), css(PAUSE)));
+    v.push(("bars' limit line".into(), css(BLACK)));
+    v.push(("heatmap: holds".into(), css(heatmap::HOLDS)));
+    v.push((
+        "heatmap: no-value diagonal".into(),
+        css(heatmap::NO_VALUE_MARK),
+    ));
+    v.push(("heatmap: default marker".into(), css(heatmap::DEFAULT_MARK)));
+    serde_wasm_bindgen::to_value(&v).map_err(|e| JsValue::from_str(&e.to_string()))
 }
 
 /// Running (min, max).
@@ -218,21 +253,21 @@ fn line(
     Ok(())
 }
 
-/// A dashed line (references) with its legend entry (none for an empty label).
+/// A dashed line (references) with its legend entry (none for an empty label), in `c` itself.
 fn dashed(
     chart: &mut Chart,
     pts: &[(f64, f64)],
     c: RGBColor,
     label: String,
 ) -> Result<(), JsValue> {
-    let style = c.mix(0.7).stroke_width(px(1.0));
+    // Opaque: at 70 % the green's reference was 2.3:1 on white (under WCAG's 3:1).
+    let style = c.stroke_width(px(1.0));
     let s = chart
         .draw_series(DashedLineSeries::new(pts.iter().copied(), 6, 4, style))
         .map_err(draw_err)?;
     if !label.is_empty() {
-        s.label(label).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + px(14.0) as i32, y)], c.mix(0.6))
-        });
+        s.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + px(14.0) as i32, y)], c));
     }
     Ok(())
 }

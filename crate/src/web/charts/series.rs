@@ -338,7 +338,7 @@ impl Charts {
         }
         if !single && most > 1 {
             keys.push(Key::new(
-                "later joints or actuators: lighter shades of the run's colour",
+                "later joints or actuators: darker shades of the run's colour",
                 shade(MUTED, 1),
                 "line",
             ));
@@ -436,9 +436,11 @@ impl Charts {
                 any_low = true;
                 let floor = tf(lo);
                 chart
-                    .draw_series(lows.iter().map(|&(t, _)| {
-                        TriangleMarker::new((t, floor), px(3.0), color.mix(0.6).filled())
-                    }))
+                    .draw_series(
+                        lows.iter().map(|&(t, _)| {
+                            TriangleMarker::new((t, floor), px(3.0), color.filled())
+                        }),
+                    )
                     .map_err(draw_err)?;
             }
             // Pauses of the machine: measured, shown, not the controller's deadline misses.
@@ -553,7 +555,7 @@ impl Charts {
             }
             if !single && l.phase.len() > 1 && keys.is_empty() {
                 keys.push(Key::new(
-                    "later joints: lighter shades of the run's colour",
+                    "later joints: darker shades of the run's colour",
                     shade(MUTED, 1),
                     "line",
                 ));
