@@ -341,3 +341,45 @@ fn a_run_is_reproducible_from_its_own_record() {
         assert_eq!(first.to_json(), second.to_json(), "{}", base.plant);
     }
 }
+
+/// The claims tables of docs/paperN.md are what the claims give today: each paper's
+/// experiments run as `control-playground claims --paper N` runs them, rendered as
+/// `--format markdown`, equal to the text between the markers that `cargo xtask docs`
+/// writes. A change that moves any verdict or number of ours fails here until the docs are
+/// regenerated.
+#[test]
+fn docs_claims_are_current() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
+    let mut stale = Vec::new();
+    for n in 1..=5u32 {
+        let mut all = Vec::new();
+        for e in EXPERIMENTS
+            .iter()
+            .filter(|e| !e.claims.is_empty() && claims::paper_number(e.id) == Some(n))
+        {
+            let rep =
+                experiments::run_report(e, &[], false, &control_playground::parallel::Threads(2))
+                    .unwrap();
+            all.extend(rep["claims"].as_array().unwrap().clone());
+        }
+        let want = claims::markdown(&all);
+        let path = root.join(format!("paper{n}.md"));
+        let doc = std::fs::read_to_string(&path).unwrap();
+        let b = doc
+            .find(claims::DOCS_BEGIN)
+            .unwrap_or_else(|| panic!("{}: no DOCS_BEGIN marker", path.display()))
+            + claims::DOCS_BEGIN.len();
+        let e = doc[b..]
+            .find(claims::DOCS_END)
+            .unwrap_or_else(|| panic!("{}: no DOCS_END marker", path.display()))
+            + b;
+        if doc[b..e].trim() != want.trim() {
+            stale.push(format!("docs/paper{n}.md"));
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "out of date, run `cargo xtask docs`: {}",
+        stale.join(", ")
+    );
+}

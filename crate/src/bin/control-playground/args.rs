@@ -106,9 +106,9 @@ pub fn parse(cmd: &str, args: &[String], allowed: &[&str]) -> Result<Args, Confi
                 a.paper = Some(n);
             }
             "--format" => {
-                // `claims` prints a table where the others print CSV.
+                // `claims` prints a table (or Markdown, for docs/) where the others print CSV.
                 let formats: &[&str] = if cmd == "claims" {
-                    &["json", "table"]
+                    &["json", "table", "markdown"]
                 } else {
                     &["json", "csv"]
                 };

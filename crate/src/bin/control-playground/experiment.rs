@@ -71,7 +71,7 @@ pub fn run_report(
     experiments::run_report(exp, set, traces, &parallel::Batch(threads))
 }
 
-/// `claims [--paper N] [--format json|table] [--threads N] [--set key=value]...`: every
+/// `claims [--paper N] [--format json|table|markdown] [--threads N] [--set key=value]...`: every
 /// experiment with claims (of paper N) run as `experiment run` runs it, and its claims
 /// collected: `{claims: [...], summary: {holds, fails, not_comparable, by_reason_kind,
 /// predictions, calibration_targets}}`. `--set` applies to every experiment.
@@ -99,6 +99,8 @@ pub fn claims(args: &[String]) -> Result<String, ConfigError> {
     }
     Ok(if a.format.as_deref() == Some("table") {
         experiments::claims::table(&all)
+    } else if a.format.as_deref() == Some("markdown") {
+        experiments::claims::markdown(&all).trim_end().to_string()
     } else {
         let summary = experiments::claims::summary(&all);
         serde_json::json!({"claims": all, "summary": summary}).to_string()

@@ -9,7 +9,7 @@
 //! control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
 //! control-playground experiment list
 //! control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
-//! control-playground claims [--paper N] [--format json|table] [--threads N] [--set key=value]...
+//! control-playground claims [--paper N] [--format json|table|markdown] [--threads N] [--set key=value]...
 //! control-playground sweep CLAIM_ID [--grid N] [--threads N] [--set key=value]...
 //! control-playground train --plant soft-joint [--set key=value]...   (weights JSON on stdout)
 //! control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead
@@ -38,7 +38,7 @@ const USAGE: &str = "usage:
   control-playground design --plant ID --controller hinf-smc|h2|lqr [--scenario ID] [--set key=value]...
   control-playground experiment list
   control-playground experiment run ID [--set key=value]... [--format json|csv] [--traces] [--threads N]
-  control-playground claims [--paper N] [--format json|table] [--threads N] [--set key=value]...   (runs the experiments that test the papers' claims and prints each claim's verdict)
+  control-playground claims [--paper N] [--format json|table|markdown] [--threads N] [--set key=value]...   (runs the experiments that test the papers' claims and prints each claim's verdict)
   control-playground sweep CLAIM_ID [--grid N] [--threads N] [--set key=value]...   (the claim's verdict over a grid of the unstated parameters it depends on)
   control-playground train --plant soft-joint [--set key=value]... [--scenario ID]   (paper 4's learned model; weights JSON on stdout, progress on stderr)
   control-playground tune --plant ID --controller ID --scenario ID --method pso|nelder-mead --param KEY=LO:HI[:log]... --objective SPEC [--iterations N] [--agents N] [--initial-step F] [--seed S] [--threads N] [--set key=value]...";
