@@ -11,6 +11,7 @@ import { Pool } from './pool.js';
 import { SharePanel } from './share.js';
 import { renderCards } from './start.js';
 import { readLink, writeLink } from './link.js';
+import { Session, experimentLine } from './session.js';
 
 // Compiled once here and handed to every worker (see worker.js).
 const WASM_URL = new URL('./pkg/control_playground_bg.wasm', import.meta.url);
@@ -26,7 +27,19 @@ const embed = link.flags.embed;
 if (embed) document.body.classList.add('embed');
 
 // Exposed for the end-to-end tests and for curious students (open the console).
-const app = (window.__app = { state: 'loading', frameTimes: [], frameStarts: [], liveDrawMs: 0, summary: null, json: null, error: null, urlErrors: [...link.errors], experiment: null, tune: null });
+const app = (window.__app = { frameTimes: [], frameStarts: [], liveDrawMs: 0, summary: null, json: null, error: null, urlErrors: [...link.errors], experiment: null, tune: null });
+
+// The page's one activity at a time and its status line (www/session.js): `app.state` reads
+// it, the tests wait on it.
+const session = new Session();
+Object.defineProperty(app, 'state', { get: () => session.state, enumerable: true });
+const showStatus = () => { $('status').textContent = session.line; };
+/** A progress line of the activity `token` (ignored once it has ended or been stopped). */
+const say = (line, token) => { if (session.say(line, token)) showStatus(); };
+/** The activity `token` ended `how` (www/session.js ENDS) with its last line. */
+const finish = (how, line, token) => { if (session.end(how, line, token)) showStatus(); };
+/** A remark while idle. */
+const note = (line) => { if (session.note(line)) showStatus(); };
 
 const byId = (list, id) => list.find((e) => e.id === id);
 const controllersFor = (plant) => CAT.controllers.filter((c) => c.plants.includes(plant));
@@ -117,7 +130,9 @@ function showError(err) {
 // last progress ("Running 2 runs…").
 function fail(err) {
   showError(err);
-  $('status').textContent = `Not running: error in ${err.field} (the message is above)`;
+  const line = `Not running: error in ${err.field} (the message is above)`;
+  if (!session.end('failed', line)) session.refuse(line);
+  showStatus();
 }
 const errorOf = (e) => (e && typeof e === 'object' && 'field' in e ? { field: e.field, message: e.message } : { field: 'internal', message: String(e && e.message ? e.message : e) });
 
@@ -387,7 +402,7 @@ function onRunMessage(m) {
       samples += b.t.length;
     }
     $('progress-fill').style.width = `${(100 * m.progress).toFixed(1)}%`;
-    $('status').textContent = `t = ${m.simTime.toFixed(2)} s · ${m.rtf >= 10 ? m.rtf.toFixed(0) : m.rtf.toFixed(1)}× real time`;
+    say(`t = ${m.simTime.toFixed(2)} s · ${m.rtf >= 10 ? m.rtf.toFixed(0) : m.rtf.toFixed(1)}× real time`, runToken);
     app.rtf = m.rtf;
     scheduleDraw();
   }
@@ -401,8 +416,7 @@ function onRunEnd(m) {
   }
   if (m.type === 'stopped') {
     // Stopped before the first sample (the controller was still being built).
-    $('status').textContent = 'Stopped before the run started';
-    app.state = 'stopped';
+    finish('stopped', 'Stopped before the run started', runToken);
     setIdle(true);
     return;
   }
@@ -411,20 +425,19 @@ function onRunEnd(m) {
   // a fixed decimation per series) and its JS heap (Chromium only), for the e2e check.
   app.memory = { samples, worker: m.memoryBytes, page: wasm.memory.buffer.byteLength, heap: performance.memory ? performance.memory.usedJSHeapSize : null };
   const st = m.summary.status;
-  $('status').textContent = m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
-    : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`;
+  finish(m.stopped ? 'stopped' : 'done', m.stopped ? `Stopped at t = ${(Math.max(0, samples - 1) * meta.control_period).toFixed(2)} s`
+    : st.diverged ? `Diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` : `Finished · ${app.rtf ? app.rtf.toFixed(0) : '?'}× real time`, runToken);
   if (st.diverged) showError({ field: 'simulation', message: `diverged at t = ${st.t.toFixed(3)} s: ${st.reason}` });
   if (m.summary.clock_scale) $('timing-note').textContent += ` — ×${m.summary.clock_scale.toPrecision(3)} of the calibration by the end`;
   renderMetrics(m.summary);
   renderZn([m.summary.params]);
   $('results').hidden = false;
   $('share').href = linkFor({ autorun: '1' });
-  app.state = m.stopped ? 'stopped' : 'done';
   drawCharts(true);
   setIdle(true);
 }
 
-function setIdle(keepState) {
+function setIdle() {
   streaming = false;
   // A run's last samples are drawn at the next frame, not at the throttle's next turn.
   if (drawTimer !== null) {
@@ -435,23 +448,25 @@ function setIdle(keepState) {
   $('run').disabled = false;
   $('stop').disabled = true;
   $('tune-start').disabled = false;
-  if (!keepState) app.state = 'idle';
   renderLegend();
 }
 
-function busyUi(state) {
+/** Begin activity `state` (www/session.js ACTIVITIES) with its first line; its token. */
+function busyUi(state, line) {
   showError(null);
-  app.runCount = (app.runCount || 0) + 1; // lets a test tell this run's end from the last one's
+  const token = session.begin(state, line);
+  showStatus();
+  app.runCount = session.count; // lets a test tell this run's end from the last one's
   $('run').disabled = true;
   $('stop').disabled = false;
   $('tune-start').disabled = true;
   $('keep').disabled = true;
-  app.state = state;
   streaming = true;
   app.error = null;
   app.frameTimes = [];
   app.frameStarts = [];
   $('progress-fill').style.width = '0%';
+  return token;
 }
 
 // ---------- claims: the scoreboard (?claims=1) and a claim's sweep (?sweep=ID) ----------
@@ -495,7 +510,7 @@ function showBoard() {
   $('board-line').textContent = done.length ? `All papers: ${claimsLine(done)}` : `${all.length} claims registered`;
 }
 async function runBoard() {
-  busyUi('claims');
+  const tok = busyUi('claims', 'Computing the claims…');
   boardStop = false;
   pool.resize(POOL_SIZE);
   const t0 = performance.now();
@@ -504,40 +519,38 @@ async function runBoard() {
     let rep;
     try {
       rep = await computeReport(pool, e.id, [], () => boardStop, (what) => {
-        $('status').textContent = `Computing ${e.id} (${i + 1} of ${withClaims.length}): ${what} on ${POOL_SIZE} workers…`;
+        say(`Computing ${e.id} (${i + 1} of ${withClaims.length}): ${what} on ${POOL_SIZE} workers…`, tok);
       });
     } catch (err) { fail(errorOf(err)); setIdle(); return; }
-    if (!rep) { $('status').textContent = `Stopped after ${i} of ${withClaims.length} experiments`; app.state = 'stopped'; setIdle(true); return; }
+    if (!rep) { finish('stopped', `Stopped after ${i} of ${withClaims.length} experiments`, tok); setIdle(true); return; }
     for (const c of rep.claims) boardDone.set(c.id, c);
     $('progress-fill').style.width = `${((100 * (i + 1)) / withClaims.length).toFixed(1)}%`;
     showBoard();
   }
   app.claims = [...boardDone.values()];
-  $('status').textContent = `Finished: ${withClaims.length} experiments in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
-  app.state = 'done';
+  finish('done', `Finished: ${withClaims.length} experiments in ${((performance.now() - t0) / 1000).toFixed(1)} s`, tok);
   setIdle(true);
 }
 async function runSweepView() {
-  busyUi('sweep');
+  const tok = busyUi('sweep', 'Sweeping…');
   boardStop = false;
   pool.resize(POOL_SIZE);
   const t0 = performance.now();
   let g;
   try {
     g = await computeSweep(pool, sweepId, sweepGrid, [], () => boardStop, (done, total) => {
-      $('status').textContent = `Sweeping: ${done} of ${total} cells on ${POOL_SIZE} workers…`;
+      say(`Sweeping: ${done} of ${total} cells on ${POOL_SIZE} workers…`, tok);
       $('progress-fill').style.width = `${((100 * done) / total).toFixed(1)}%`;
     });
   } catch (err) { fail(errorOf(err)); setIdle(); return; }
-  if (!g) { $('status').textContent = 'Stopped: the sweep is incomplete'; app.state = 'stopped'; setIdle(true); return; }
+  if (!g) { finish('stopped', 'Stopped: the sweep is incomplete', tok); setIdle(true); return; }
   app.sweep = g;
   sizeCanvas($('chart-sweep'));
   drawSweep('chart-sweep', g);
   const errs = $('sweep-errors');
   errs.replaceChildren(...g.errors.map((e) => Object.assign(document.createElement('li'), { textContent: `${e.set.map(([k, v]) => `${k}=${v}`).join(', ')}: ${e.error}` })));
   const n = g.holds.flat().filter(Boolean).length;
-  $('status').textContent = `Finished: holds in ${n} of ${g.holds.flat().length} cells (${((performance.now() - t0) / 1000).toFixed(1)} s)`;
-  app.state = 'done';
+  finish('done', `Finished: holds in ${n} of ${g.holds.flat().length} cells (${((performance.now() - t0) / 1000).toFixed(1)} s)`, tok);
   setIdle(true);
 }
 function showClaimsMode() {
@@ -558,6 +571,8 @@ function showClaimsMode() {
 }
 $('sweep-json').addEventListener('click', () => app.sweep && download(`${app.sweep.claim}.sweep.json`, JSON.stringify(app.sweep), 'application/json'));
 
+/** The token of the single run on the main worker (its messages and end carry no other). */
+let runToken = 0;
 function run() {
   if (sweepId !== null) { runSweepView(); return; }
   if (boardMode) { runBoard(); return; }
@@ -579,8 +594,7 @@ function run() {
   track.clear(); samples = 0;
   $('results').hidden = true;
   $('zn').hidden = true;
-  $('status').textContent = 'Starting…';
-  busyUi('running');
+  runToken = busyUi('running', 'Starting…');
   app.summary = null;
   const msg = { type: 'run', config: cfg };
   if (Number.isInteger(debugPanicAt)) { msg.panicAt = debugPanicAt; debugPanicAt = null; }
@@ -591,18 +605,15 @@ function run() {
 }
 
 function stop() {
+  if (!session.stop('Stopping…')) return;
+  showStatus();
   if (app.state === 'claims' || app.state === 'sweep') { boardStop = true; pool.stopNow(); return; }
-  $('status').textContent = 'Stopping…';
   if (app.state === 'tuning') { stopTune(); return; }
   // A run or an experiment's variants are stopped once no worker simulates any more (each
   // stops within 32 control steps, or at the end of its slice); the summary over what they
-  // simulated follows.
-  const busy = app.state, run = app.runCount;
-  const ended = () => {
-    if (app.state !== busy || app.runCount !== run) return; // already ended by its summary
-    app.state = 'stopped';
-    $('status').textContent = 'Stopped · summarising what was simulated…';
-  };
+  // simulated follows (a summary that came first has ended the activity: nothing changes).
+  const token = session.count;
+  const ended = () => { if (session.halted('Stopped · summarising what was simulated…', token)) showStatus(); };
   if (app.state === 'experiment') {
     // A search's candidate runs cannot be cut short usefully: end them.
     if (app.expPhase === 'search') { expStop = true; pool.stopNow(); } else pool.stopGracefully().then(ended);
@@ -621,7 +632,7 @@ function keep() {
   charts.set_label(cur.id, cur.label);
   renderLegend();
   scheduleDraw();
-  $('status').textContent = `Kept as ${cur.label}: the next run is drawn beside it`;
+  note(`Kept as ${cur.label}: the next run is drawn beside it`);
 }
 
 // ---------- paper 4's learned model (section 3.4) ----------
@@ -659,9 +670,8 @@ function describeNetwork(file, how) {
 }
 function train(cfg, key, thenRun) {
   showError(null);
-  busyUi('training');
+  const tok = busyUi('training', 'Training the network (collecting the bench data)…');
   $('train-results').hidden = false;
-  $('status').textContent = 'Training the network (collecting the bench data)…';
   const curve = [];
   let maxEpochs = 0;
   app.trainEpochs = 0;
@@ -671,14 +681,13 @@ function train(cfg, key, thenRun) {
     maxEpochs = m.maxEpochs;
     const last = curve[curve.length - 1];
     $('progress-fill').style.width = `${((100 * last.epoch) / maxEpochs).toFixed(1)}%`;
-    $('status').textContent = `Training the network: epoch ${last.epoch} (at most ${maxEpochs}) · validation RMS ${rmsDeg(last.validation_mse).toFixed(3)}°`;
+    say(`Training the network: epoch ${last.epoch} (at most ${maxEpochs}) · validation RMS ${rmsDeg(last.validation_mse).toFixed(3)}°`, tok);
     app.trainEpochs = curve.length;
     drawTrainChart(curve, maxEpochs);
   }).then((m) => {
     if (m.type === 'error') { fail(m.error); setIdle(); return; }
     if (m.type === 'stopped' || !m.weights) {
-      $('status').textContent = 'Training stopped before the first epoch';
-      app.state = 'stopped';
+      finish('stopped', 'Training stopped before the first epoch', tok);
       setIdle(true);
       return;
     }
@@ -687,8 +696,7 @@ function train(cfg, key, thenRun) {
     app.learned = { epochs: file.training.epochs, stopped: m.stopped, wall: m.wall, weights: m.weights };
     drawTrainChart(learned.curve, maxEpochs);
     $('train-status').textContent = describeNetwork(file, m.stopped ? 'stopped by you (the best so far is kept)' : `trained in ${m.wall.toFixed(1)} s`);
-    $('status').textContent = m.stopped ? 'Training stopped: Run uses the best network so far' : 'Network trained';
-    app.state = m.stopped ? 'stopped' : 'trained';
+    finish(m.stopped ? 'stopped' : 'trained', m.stopped ? 'Training stopped: Run uses the best network so far' : 'Network trained', tok);
     setIdle(true);
     if (thenRun && !m.stopped) run();
   });
@@ -706,7 +714,7 @@ function loadWeights(text) {
   learned = { key: 'loaded', weights: text, net, curve: (file.training && file.training.curve) || [] };
   if (learned.curve.length) drawTrainChart(learned.curve, learned.curve.length);
   $('train-status').textContent = describeNetwork(file.learned ? file : { learned: net }, 'loaded from a file (used until you retrain)');
-  app.state = 'loaded';
+  note('Network loaded from the file: Run uses it');
   showError(null);
 }
 
@@ -949,7 +957,9 @@ async function runExperiment() {
   if (errors.length) { fail(errors[0]); return; }
   let jobs, treqs = [];
   try { treqs = experiment_tuning(e.id, set); jobs = experiment_jobs(e.id, set, null); } catch (err) { fail(errorOf(err)); return; }
-  busyUi('experiment');
+  const searching = `Searching (${e.tuning.map((t) => t.method).join(', ')}${treqs.length > 1 ? `, ${treqs.length} side by side` : ''}) on ${POOL_SIZE} workers…`;
+  const running = (n) => `Running ${n} runs on ${Math.min(POOL_SIZE, n)} workers…`;
+  const tok = busyUi('experiment', treqs.length ? searching : running(jobs.length));
   expStop = false;
   pool.resize(POOL_SIZE);
   app.experiment = null;
@@ -970,10 +980,9 @@ async function runExperiment() {
     app.expPhase = 'search';
     // The searches run side by side on the pool (each alone would keep one worker busy: a
     // Nelder–Mead step is one candidate or two); each ends as it would alone.
-    $('status').textContent = `Searching (${e.tuning.map((t) => t.method).join(', ')}${treqs.length > 1 ? `, ${treqs.length} side by side` : ''}) on ${POOL_SIZE} workers…`;
     let reps;
     try { reps = await Promise.all(treqs.map((treq, i) => runExperimentSearch(e, i, treq))); } catch (err) { app.expPhase = null; fail(errorOf(err)); setIdle(); return; }
-    if (reps.some((rep) => !rep)) { app.expPhase = null; $('status').textContent = 'Stopped during the search'; app.state = 'stopped'; setIdle(true); return; }
+    if (reps.some((rep) => !rep)) { app.expPhase = null; finish('stopped', 'Stopped during the search', tok); setIdle(true); return; }
     for (const rep of reps) {
       tuned.push(rep.best.set);
       tuning.push(rep);
@@ -982,7 +991,7 @@ async function runExperiment() {
     app.expTuning = tuning;
     try { jobs = experiment_jobs(e.id, set, tuned); } catch (err) { fail(errorOf(err)); setIdle(); return; }
   }
-  $('status').textContent = `Running ${jobs.length} runs on ${Math.min(POOL_SIZE, jobs.length)} workers…`;
+  say(running(jobs.length), tok);
   // One progress bar per run (a variant with several seeds has one per seed).
   const prog = $('exp-progress');
   prog.replaceChildren();
@@ -1030,8 +1039,7 @@ async function runExperiment() {
   const failed = done.find((m) => m.type === 'error');
   if (failed) { fail(failed.error); setIdle(); return; }
   if (done.some((m) => m.type !== 'done')) {
-    $('status').textContent = 'Stopped: some variants did not run';
-    app.state = 'stopped';
+    finish('stopped', 'Stopped: some variants did not run', tok);
     setIdle(true);
     return;
   }
@@ -1044,10 +1052,8 @@ async function runExperiment() {
   renderZn(report.variants.map((v) => v.params));
   const stopped = done.some((m) => m.stopped);
   app.experimentTotal = (performance.now() - started) / 1000;
-  const searched = treqs.length ? ` (${treqs.length > 1 ? `${treqs.length} searches` : 'a search'}, then ${jobs.length} runs)` : ` (${jobs.length} runs)`;
-  $('status').textContent = stopped ? 'Stopped: the summary covers what was simulated' : `Finished in ${app.experimentTotal.toFixed(1)} s${searched}`;
+  finish(stopped ? 'stopped' : 'done', stopped ? 'Stopped: the summary covers what was simulated' : experimentLine(app.experimentTotal, treqs.length, jobs.length), tok);
   $('exp-share').href = linkFor({ autorun: '1' });
-  app.state = stopped ? 'stopped' : 'done';
   drawCharts(true);
   setIdle(true);
 }
@@ -1208,8 +1214,7 @@ async function startTune() {
     pool.resize(w || POOL_SIZE);
     tuner = new WebTuner(req);
   } catch (e) { fail(errorOf(e)); return; }
-  busyUi('tuning');
-  $('status').textContent = `Tuning on ${pool.size} worker${pool.size > 1 ? 's' : ''}…`;
+  const tok = busyUi('tuning', `Tuning on ${pool.size} worker${pool.size > 1 ? 's' : ''}…`);
   tuneStop = false;
   app.tune = null;
   app.tuneSeen = [];
@@ -1275,11 +1280,11 @@ async function startTune() {
   renderTuneBest(rep);
   $('tune-apply').disabled = !rep.history.length;
   $('tune-share').href = linkFor({ autorun: '1' });
-  $('status').textContent = `Tuning ${rep.status}: best cost ${num(rep.best.cost, 6)} after ${rep.evaluations} runs`;
+  const tuneLine = `Tuning ${rep.status}: best cost ${num(rep.best.cost, 6)} after ${rep.evaluations} runs`;
   const lastIt = rep.history.length ? rep.history[rep.history.length - 1].iteration : 0;
   $('tune-status').textContent = `${rep.status} after iteration ${lastIt} of ${total} · ${rep.evaluations} runs in ${((performance.now() - t0) / 1000).toFixed(1)} s · best cost ${num(rep.best.cost, 6)}`;
   if (rep.history.length) $('progress-fill').style.width = `${Math.min(100, (100 * lastIt) / total).toFixed(1)}%`;
-  app.state = tuneStop ? 'stopped' : 'tuned';
+  finish(tuneStop ? 'stopped' : 'tuned', tuneLine, tok);
   setIdle(true);
 }
 
@@ -1314,7 +1319,7 @@ function applyBest() {
   const selected = new Map(tuneDims().map((d) => [d.slice(0, d.indexOf('=')), d.slice(d.indexOf('=') + 1)]));
   buildTunePanel(selected);
   updateUrl();
-  $('status').textContent = 'Best parameters applied: Run to see them';
+  note('Best parameters applied: Run to see them');
 }
 
 // ---------- wiring ----------
@@ -1380,8 +1385,8 @@ window.addEventListener('resize', () => {
 charts.set_log(true);
 drawCharts(true);
 $('run').disabled = false;
-$('status').textContent = 'Ready';
-app.state = 'idle';
+session.ready(session.line === 'Loading…' ? 'Ready' : session.line);
+showStatus();
 app.readyMs = performance.now();
 app.poolSize = POOL_SIZE;
 main.warm();
