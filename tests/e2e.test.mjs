@@ -1138,7 +1138,7 @@ test('paper 2 from links: the four cases with phase planes and s(t), and the PSO
     assert.equal(value, cli.summary.rows.find((rr) => rr[0] === variant)[cols.indexOf(column)], `${variant} ${column}`);
     compared++;
   }
-  assert.equal(compared, 12 * 9);
+  assert.equal(compared, 12 * 10);
   assert.ok((await page.$$eval('#exp-summary td.paper', (tds) => tds.map((td) => td.textContent))).includes('0.053'));
   // Phase planes (the experiment's first chart), then the sliding variables s1, s2: the
   // first variant alone (the other eleven switched off in the legend).

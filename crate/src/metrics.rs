@@ -49,9 +49,15 @@ pub struct OutputMetrics {
     pub itae: f64,
     pub rms_error: f64,
     pub max_error: f64,
-    /// IAE / duration: the mean |error| over the run (paper 2's "average error").
+    /// IAE / duration: the mean |error| over the run (one reading of paper 2's "average
+    /// error", the start-up transient included).
     #[serde(default)]
     pub mean_abs_error: f64,
+    /// Mean |error| over the second half of the run, the window of `input_steady_max`: the
+    /// other reading of paper 2's "average error", once the start-up transient is over. The
+    /// paper does not say over which time it takes its error; paper2-cases shows both.
+    #[serde(default)]
+    pub steady_mean_abs_error: f64,
     pub steps: Vec<StepMetrics>,
     pub mean_step: Option<StepMeans>,
 }
@@ -311,12 +317,16 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
     for o in 0..info.ny() {
         let (y, r) = (&trace.state[info.output_states[o]], &trace.reference[o]);
         let (mut ise, mut iae, mut itae, mut emax) = (0.0, 0.0, 0.0, 0.0f64);
+        let mut late = 0.0;
         for k in 0..n {
             let e = r[k] - y[k];
             ise += e * e * ts;
             iae += e.abs() * ts;
             itae += trace.t[k] * e.abs() * ts;
             emax = emax.max(e.abs());
+            if k >= n / 2 {
+                late += e.abs();
+            }
         }
         let rate = &trace.state[info.joints[o].vel];
         let mine: Vec<&StepEvent> = steps.iter().filter(|e| e.output == o).collect();
@@ -362,6 +372,11 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
             },
             max_error: emax,
             mean_abs_error: if n > 0 { iae / (n as f64 * ts) } else { 0.0 },
+            steady_mean_abs_error: if n > 0 {
+                late / (n - n / 2) as f64
+            } else {
+                0.0
+            },
             steps: sm,
             mean_step,
         });
@@ -585,6 +600,13 @@ mod tests {
         // Mean |e| = ∫|e|/T = τ/T for T ≫ τ.
         let dur = n as f64 * ts;
         assert!((o.mean_abs_error - tau / dur).abs() < 1e-3 * tau / dur);
+        // Its mean over the second half: (2τ/T)(e^(−T/2τ) − e^(−T/τ)).
+        let late = 2.0 * tau / dur * ((-dur / (2.0 * tau)).exp() - (-dur / tau).exp());
+        assert!(
+            (o.steady_mean_abs_error - late).abs() < 1e-3 * late,
+            "{} vs {late}",
+            o.steady_mean_abs_error
+        );
         // Largest |u| over the second half: e^(−(T/2)/τ) of the decaying input.
         let half = (n / 2) as f64 * ts;
         assert!((m.input_steady_max[1] - (-half / tau).exp()).abs() < 1e-12);
@@ -592,6 +614,64 @@ mod tests {
         assert!((m.input_energy[0] - 4.0 * n as f64 * ts).abs() < 1e-9);
         assert!((m.solve_time.p50_us - 25_000.0).abs() <= 1.0);
         assert_eq!(m.solve_time.max_us, (n - 1) as f64);
+    }
+
+    /// Paper 2's two readings of its "average error" on a regulation's kind of trace: a start-up
+    /// transient of 2° decaying in 0.3 s, then a 50 Hz chatter of 0.05° amplitude. Over the whole
+    /// 10 s the mean |e| is the transient's area over T plus the chatter's mean, 2A/π; over the
+    /// second half it is the chatter's alone (the transient has died out by then).
+    #[test]
+    fn the_two_readings_of_an_average_error_separate_transient_and_chatter() {
+        let info = crate::plant::build("soft-joint", &[])
+            .unwrap()
+            .info()
+            .clone();
+        let (ts, n) = (1e-3, 10_000);
+        let (a0, tau, a, w) = (
+            2.0f64.to_radians(),
+            0.3,
+            0.05f64.to_radians(),
+            2.0 * std::f64::consts::PI * 50.0,
+        );
+        let mut tr = Trace::new(info.nx(), 1, 2, n);
+        for k in 0..n {
+            let t = k as f64 * ts;
+            tr.t.push(t);
+            // The chatter is phase-shifted off the samples' zeros, so |sin| is not aliased.
+            let e = a0 * (-t / tau).exp() + a * (w * t + 0.3).sin();
+            for (i, c) in tr.state.iter_mut().enumerate() {
+                c.push(if i == 0 { -e } else { 0.0 });
+            }
+            tr.output[0].push(0.0);
+            tr.reference[0].push(0.0);
+            tr.input[0].push(0.0);
+            tr.input[1].push(0.0);
+            tr.solve_time_us.push(1.0);
+            tr.iterations.push(1);
+            tr.deadline_miss.push(false);
+        }
+        let s = SimSettings {
+            control_period: ts,
+            ..Default::default()
+        };
+        let o = &compute(&tr, &info, &[], &s).outputs[0];
+        let chatter = 2.0 * a / std::f64::consts::PI;
+        let dur = n as f64 * ts;
+        // |transient + chatter| ≈ transient + chatter·sign while the transient dominates; the
+        // whole-run mean is within the chatter's amplitude of transient-area/T + 2A/π.
+        let whole = a0 * tau / dur + chatter;
+        assert!(
+            (o.mean_abs_error - whole).abs() < a,
+            "{} vs {whole}",
+            o.mean_abs_error
+        );
+        assert!(
+            (o.steady_mean_abs_error - chatter).abs() < 0.01 * chatter,
+            "{} vs {chatter}",
+            o.steady_mean_abs_error
+        );
+        // In degrees: the whole run's reading is 2.6 times the steady one here.
+        assert!(o.mean_abs_error > 2.0 * o.steady_mean_abs_error);
     }
 
     /// Quantiles by selection equal the sorted readings at rank round(p(n−1)), on readings in

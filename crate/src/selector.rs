@@ -9,7 +9,7 @@
 //!
 //! | name | what |
 //! |---|---|
-//! | `ise`, `iae`, `itae`, `rms_error`, `max_error`, `mean_abs_error` | per output (rad, SI; `mean_abs_error` = IAE / duration) |
+//! | `ise`, `iae`, `itae`, `rms_error`, `max_error`, `mean_abs_error`, `steady_mean_abs_error` | per output (rad, SI; `mean_abs_error` = IAE / duration, `steady_mean_abs_error` the same over the run's second half) |
 //! | `rise_time`, `overshoot_pct`, `settling_time`, `steady_state_error`, `oscillations` | per output, mean over steps |
 //! | `input_energy` | ∫u² dt per input |
 //! | `max_input`, `max_command` | largest \|u\| applied / asked for before the limits, per input (the largest over the inputs without `@`) |
@@ -35,6 +35,7 @@ enum Quantity {
     RmsError,
     MaxError,
     MeanAbsError,
+    SteadyMeanAbsError,
     RiseTime,
     OvershootPct,
     SettlingTime,
@@ -68,6 +69,7 @@ const NAMES: &[(&str, Quantity)] = &[
     ("rms_error", Quantity::RmsError),
     ("max_error", Quantity::MaxError),
     ("mean_abs_error", Quantity::MeanAbsError),
+    ("steady_mean_abs_error", Quantity::SteadyMeanAbsError),
     ("rise_time", Quantity::RiseTime),
     ("overshoot_pct", Quantity::OvershootPct),
     ("settling_time", Quantity::SettlingTime),
@@ -281,6 +283,7 @@ impl Selector {
                                 Quantity::Itae => o.itae,
                                 Quantity::RmsError => o.rms_error,
                                 Quantity::MeanAbsError => o.mean_abs_error,
+                                Quantity::SteadyMeanAbsError => o.steady_mean_abs_error,
                                 _ => o.max_error,
                             }
                         })
@@ -325,6 +328,7 @@ impl Quantity {
                     | Quantity::RmsError
                     | Quantity::MaxError
                     | Quantity::MeanAbsError
+                    | Quantity::SteadyMeanAbsError
             )
     }
     fn of_steps(self, s: &StepMeans) -> f64 {
@@ -352,6 +356,7 @@ mod tests {
             rms_error: 0.5,
             max_error: 2.0,
             mean_abs_error: 0.25 * ise,
+            steady_mean_abs_error: 0.125 * ise,
             steps: vec![],
             mean_step: steps.map(|(rise, os)| StepMeans {
                 rise_time: rise,
@@ -415,6 +420,8 @@ mod tests {
         // (the largest without @).
         assert_eq!(v(&m, "mean_abs_error@q2").unwrap(), 0.75);
         assert_eq!(v(&m, "mean_abs_error").unwrap(), 1.0);
+        // Its second-half reading, from its own field (not the whole run's).
+        assert_eq!(v(&m, "steady_mean_abs_error@q2").unwrap(), 0.375);
         assert_eq!(v(&m, "steady_input@tm2").unwrap(), 0.25);
         assert_eq!(v(&m, "steady_input").unwrap(), 0.5);
     }

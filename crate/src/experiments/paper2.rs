@@ -116,7 +116,9 @@ error moves by under 1 %, H∞/SMC's by about 10 %. Why: the +10 %/+15 % change 
 by up to 1.42 (gravity and damping terms), seven times the bound Q = 0.2 the SMC is designed for, so its \
 robustness guarantee does not cover this case, while the LQR's margins absorb a change of that size; the \
 SMC's equivalent control, computed from the nominal model, carries the mismatch into ṡ. \"Peak |θ|\" is the paper's overshoot (the largest excursion), \
-\"start-up\" the largest torque of the run (it occurs at the start), \"steady\" the largest over the last 5 s.",
+\"start-up\" the largest torque of the run (it occurs at the start), \"steady\" the largest over the last 5 s; \
+\"mean |e|\" is taken over the whole run, \"mean |e|, second half\" over the last 5 s, after the start-up transient: \
+the paper does not say over which time its average error is taken, so both are shown.",
     set: COMMON,
     variants: &[
         case!("H∞/SMC", "hinf-smc", &[]),
@@ -134,6 +136,7 @@ SMC's equivalent control, computed from the nominal model, carries the mismatch 
     ],
     columns: &[
         Column { key: "mean_err", label: "mean |e| (3 links)", value: "mean_abs_error", unit: "°", scale: DEG / 3.0 },
+        Column { key: "steady_err", label: "mean |e|, second half (3 links)", value: "steady_mean_abs_error", unit: "°", scale: DEG / 3.0 },
         Column { key: "peak1", label: "peak |θ1|", value: "max_error@theta1", unit: "°", scale: DEG },
         Column { key: "peak2", label: "peak |θ2|", value: "max_error@theta2", unit: "°", scale: DEG },
         Column { key: "peak3", label: "peak |θ3|", value: "max_error@theta3", unit: "°", scale: DEG },
@@ -382,7 +385,7 @@ const CASES_CLAIMS: &[Claim] = &[
     claim("paper2.s6.stable_noisy", "§6", "… \"and perturbed by measurement-noise system\"",
         Expect::Yes, "stable", "", Ours::Finished("H∞/SMC, noisy"), ORDER, None),
     Claim { sweep: REMEDY, ..claim("paper2.s6.mean_error", "§6, Fig. 20", "\"the average error was 0.053 deg\" (H∞/SMC, nominal: mean |e| over the three links)",
-        Expect::Number(0.053), "0.053°", "°", Ours::Value((SMC, "mean_err")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "the paper does not say over which time its \"error\" is taken. Ours is mean |e| over the whole 10 s, transient included: 0.16, 0.15 and 0.81° for θ1–θ3 (0.37° on average); over the last 5 s it is 0.005–0.010°, over 1–10 s 0.03–0.16°. The paper's 0.053° lies between these readings, and no value of our remedy's ρ × ε brings the whole-run mean to it (0.2–2.4°, the sweep)" })) },
+        Expect::Number(0.053), "0.053°", "°", Ours::Value((SMC, "mean_err")), TIPS, Some(Reason { kind: ReasonKind::MetricUndefined, text: "the paper does not say over which time its \"error\" is taken. Ours is mean |e| over the whole 10 s, transient included: 0.16, 0.15 and 0.81° for θ1–θ3 (0.37° on average); over the second half (5–10 s, the column \"mean |e|, second half\") it is 0.005–0.010°, over 1–10 s 0.03–0.16°. The paper's 0.053° lies between these readings, and no value of our remedy's ρ × ε brings the whole-run mean to it (0.2–2.4°, the sweep)" })) },
     Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot1", "§6, Fig. 21", "\"For the first … angle, the overshoot ranged from 6.035 to 6.472 deg\" (nominal: peak |θ1|)",
         Expect::Range(6.035, 6.472), "6.035–6.472°", "°", Ours::Value((SMC, "peak1")), RANGE, Some(Reason { kind: ReasonKind::UnstatedParameter, text: "holds in one cell of the sweep of our H∞ remedy's weights (ρ = 0.01, ε = 1: 5.4°); at ours (ρ = ε = 1) θ1's largest excursion is 3.8°, a swing to the other side of the upright. The paper does not define its overshoot of a regulation from a tilt; ours is the largest |θ1|" })) },
     Claim { sweep: REMEDY, ..claim("paper2.s6.overshoot2", "§6, Fig. 21", "\"… second … 9.263 to 10.072 deg\" (nominal: peak |θ2|)",
