@@ -75,20 +75,40 @@ const KEYS: &[&str] = &[
     "role",
 ];
 
-/// Paper 5's experiments (those without a search) and paper 4's single-joint model
-/// comparison: each claim has the keys the issue fixes, a verdict other than `holds` comes
-/// with a recorded reason (none is a `defect`), and the summary counts them.
+/// Every experiment with claims, run once for the tests below as `control-playground claims`
+/// runs it (its defaults, two threads): each paper's evaluated claims, papers 1 to 5.
+fn all_claims() -> &'static [Vec<Value>] {
+    static ALL: std::sync::OnceLock<Vec<Vec<Value>>> = std::sync::OnceLock::new();
+    ALL.get_or_init(|| {
+        (1..=5u32)
+            .map(|n| {
+                let mut cs = Vec::new();
+                for e in EXPERIMENTS
+                    .iter()
+                    .filter(|e| !e.claims.is_empty() && claims::paper_number(e.id) == Some(n))
+                {
+                    let rep = experiments::run_report(
+                        e,
+                        &[],
+                        false,
+                        &control_playground::parallel::Threads(2),
+                    )
+                    .unwrap();
+                    let got = rep["claims"].as_array().unwrap().clone();
+                    assert_eq!(got.len(), e.claims.len(), "{}", e.id);
+                    cs.extend(got);
+                }
+                cs
+            })
+            .collect()
+    })
+}
+
+/// Every paper's claims: each has the keys the issue fixes, a verdict other than `holds`
+/// comes with a recorded reason (none is a `defect`), and the summary counts them.
 #[test]
 fn claims_json_has_its_keys_and_no_failure_is_unexplained() {
-    let mut all = Vec::new();
-    for id in ["paper5-pi-vs-ctc", "paper5-pi-vs-mpc", "paper4-models"] {
-        let e = experiments::find(id).unwrap();
-        let extra = [("sim.timing".to_string(), "iterations".to_string())];
-        let rep = experiments::run_serial(e, &extra).unwrap();
-        let cs = rep["claims"].as_array().unwrap().clone();
-        assert_eq!(cs.len(), e.claims.len());
-        all.extend(cs);
-    }
+    let all: Vec<Value> = all_claims().concat();
     for c in &all {
         for k in KEYS {
             assert!(c.get(*k).is_some(), "{}: no '{k}'", c["id"]);
@@ -116,47 +136,27 @@ fn claims_json_has_its_keys_and_no_failure_is_unexplained() {
         .map(|v| v.as_u64().unwrap())
         .sum();
     assert_eq!(by_kind as usize, n("fails") + n("not_comparable"));
-    // The calibration targets of papers 4 and 5 are marked as such.
-    assert_eq!(s["calibration_targets"], 7);
+    // The calibration targets, per paper: Fig. 3a's fifteen statements (paper 1), the H2
+    // index (2), none (3), Table 4.1's 2-state row (4), Fig. 2's K_u and T_u (5).
+    let targets: Vec<u64> = all_claims()
+        .iter()
+        .map(|cs| claims::summary(cs)["calibration_targets"].as_u64().unwrap())
+        .collect();
+    assert_eq!(targets, [15, 1, 0, 3, 4]);
 }
 
-/// Papers 1–3 (every experiment with claims but paper 2's PSO, whose claims read its search):
-/// no failure is unexplained, Fig. 3a's statement — paper 1's calibration target — holds at
-/// every frequency, and the claims the papers' texts support on our models hold. The
-/// claims whose verdict holds carry no reason, so a change that breaks one (the SCARA
-/// leaving its line, the motor no longer helping the PAM) shows here as a defect.
+/// Papers 1–3: Fig. 3a's statement — paper 1's calibration target — holds at every
+/// frequency, and so do the claims the papers' texts support on our models. The claims
+/// whose verdict holds carry no reason, so a change that breaks one (the SCARA leaving its
+/// line, the motor no longer helping the PAM) shows as a defect in the test above.
 #[test]
-fn papers_1_to_3_claims_are_explained_and_fig3a_is_reproduced() {
-    let mut all = Vec::new();
-    for id in [
-        "paper1-fig3",
-        "paper1-fig4",
-        "paper1-fig8",
-        "paper1-frequency",
-        "paper2-cases",
-        "paper2-calibrate",
-        "paper3-line",
-    ] {
-        let e = experiments::find(id).unwrap();
-        let rep = experiments::run_report(e, &[], false, &control_playground::parallel::Threads(2))
-            .unwrap();
-        let cs = rep["claims"].as_array().unwrap().clone();
-        assert_eq!(cs.len(), e.claims.len(), "{id}");
-        all.extend(cs);
-    }
+fn papers_1_to_3_calibration_holds_and_their_supported_claims_hold() {
+    let all: Vec<Value> = all_claims()[..3].concat();
     let by_id = |id: &str| {
         all.iter()
             .find(|c| c["id"] == id)
             .unwrap_or_else(|| panic!("{id}"))
     };
-    for c in &all {
-        if c["verdict"] != "holds" {
-            assert_ne!(c["reason_kind"], "defect", "{}: {}", c["id"], c["reason"]);
-        }
-    }
-    let s = claims::summary(&all);
-    // Paper 1's fifteen Fig. 3a statements and paper 2's H2 index are the calibration targets.
-    assert_eq!(s["calibration_targets"], 16);
     for c in all.iter().filter(|c| c["role"] == "calibration") {
         assert_eq!(c["verdict"], "holds", "{}: ours {}", c["id"], c["ours"]);
     }
@@ -351,19 +351,9 @@ fn a_run_is_reproducible_from_its_own_record() {
 fn docs_claims_are_current() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
     let mut stale = Vec::new();
-    for n in 1..=5u32 {
-        let mut all = Vec::new();
-        for e in EXPERIMENTS
-            .iter()
-            .filter(|e| !e.claims.is_empty() && claims::paper_number(e.id) == Some(n))
-        {
-            let rep =
-                experiments::run_report(e, &[], false, &control_playground::parallel::Threads(2))
-                    .unwrap();
-            all.extend(rep["claims"].as_array().unwrap().clone());
-        }
-        let want = claims::markdown(&all);
-        let path = root.join(format!("paper{n}.md"));
+    for (i, all) in all_claims().iter().enumerate() {
+        let want = claims::markdown(all);
+        let path = root.join(format!("paper{}.md", i + 1));
         let doc = std::fs::read_to_string(&path).unwrap();
         let b = doc
             .find(claims::DOCS_BEGIN)
@@ -374,7 +364,7 @@ fn docs_claims_are_current() {
             .unwrap_or_else(|| panic!("{}: no DOCS_END marker", path.display()))
             + b;
         if doc[b..e].trim() != want.trim() {
-            stale.push(format!("docs/paper{n}.md"));
+            stale.push(format!("docs/paper{}.md", i + 1));
         }
     }
     assert!(
