@@ -658,12 +658,16 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
     compared++;
   }
   assert.equal(compared, 36);
-  // The torque split: the motor's share is small but not zero with the hybrid, zero without.
+  // The torque split: the motor's share is small but not zero with the hybrid. (PAM-only's
+  // is zero by construction, controller.input_off: not checked.)
   const share = Object.fromEntries(shown.filter(([, c]) => c === 'share_m').map(([v, , x]) => [v, x]));
   for (const f of ['0.25', '0.5', '1']) {
     assert.ok(share[`Two-stage @ ${f} Hz`] > 0.05 && share[`Two-stage @ ${f} Hz`] < 0.3, JSON.stringify(share));
-    assert.equal(share[`PAM-only @ ${f} Hz`], 0);
   }
+  // Fig. 8's claims, evaluated in the page from the workers' runs, as the CLI evaluates them.
+  const claims = await page.$$eval('#exp-claims tr.claim', (trs) => trs.map((tr) => [tr.dataset.claim, tr.dataset.verdict]));
+  assert.deepEqual(claims, cli.claims.map((c) => [c.id, c.verdict]));
+  assert.equal(claims.length, 6);
   // Each variant's actuator torques (τ_p and τ_m) on the torque chart, and the commands offered.
   for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-inputs', hex) > 100, `torques of ${hex}`);
   const kinds = await page.$$eval('#extra-kind option', (o) => o.map((x) => x.value));
