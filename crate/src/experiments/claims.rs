@@ -199,6 +199,37 @@ pub struct Claim {
     pub sweep: &'static [SweepAxis],
 }
 
+impl Claim {
+    /// A prediction (nothing fitted to it) without a sweep, as most claims are: the papers'
+    /// files build theirs from this and update the rest (`Claim { sweep: …, ..prediction(…) }`).
+    #[allow(clippy::too_many_arguments)]
+    pub const fn prediction(
+        id: &'static str,
+        source: &'static str,
+        statement: &'static str,
+        paper: Expect,
+        paper_text: &'static str,
+        unit: &'static str,
+        ours: Ours,
+        tolerance: Tolerance,
+        reason: Option<Reason>,
+    ) -> Claim {
+        Claim {
+            id,
+            source,
+            statement,
+            paper,
+            paper_text,
+            unit,
+            ours,
+            tolerance,
+            role: Role::Prediction,
+            reason,
+            sweep: &[],
+        }
+    }
+}
+
 /// The verdict of a claim.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -431,8 +462,14 @@ pub fn table(claims: &[Value]) -> String {
                 .unwrap_or_default(),
         ));
     }
+    out.push_str(&counts(claims));
+    out
+}
+
+/// "44 claims: 33 hold, 11 fail, 0 not comparable; predictions 18 of 29 hold".
+fn counts(claims: &[Value]) -> String {
     let s = summary(claims);
-    out.push_str(&format!(
+    format!(
         "{} claims: {} hold, {} fail, {} not comparable; predictions {} of {} hold",
         claims.len(),
         s["holds"],
@@ -440,8 +477,7 @@ pub fn table(claims: &[Value]) -> String {
         s["not_comparable"],
         s["predictions"]["holds"],
         s["predictions"]["total"],
-    ));
-    out
+    )
 }
 
 /// The claims report as Markdown, for `docs/paperN.md` (`cargo xtask docs` writes it
@@ -494,16 +530,7 @@ pub fn markdown(claims: &[Value]) -> String {
             ));
         }
     }
-    let s = summary(claims);
-    out.push_str(&format!(
-        "\n{} claims: {} hold, {} fail, {} not comparable; predictions {} of {} hold.\n",
-        claims.len(),
-        s["holds"],
-        s["fails"],
-        s["not_comparable"],
-        s["predictions"]["holds"],
-        s["predictions"]["total"],
-    ));
+    out.push_str(&format!("\n{}.\n", counts(claims)));
     out
 }
 

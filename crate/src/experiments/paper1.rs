@@ -430,19 +430,17 @@ const fn order(
     ours: Ours,
     reason: Option<Reason>,
 ) -> Claim {
-    Claim {
+    Claim::prediction(
         id,
         source,
         statement,
         paper,
         paper_text,
-        unit: "",
+        "",
         ours,
-        tolerance: Tolerance::EXACT,
-        role: Role::Prediction,
+        Tolerance::EXACT,
         reason,
-        sweep: &[],
-    }
+    )
 }
 
 /// "Similar" read as within a tenth: a ratio in [0.9, 1.1].

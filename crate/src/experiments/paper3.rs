@@ -1,6 +1,6 @@
 //! Paper 3: the SCARA's Cartesian line with and without the tip force.
 
-use super::claims::{Claim, Expect, Ours, Role, Tolerance};
+use super::claims::{Claim, Expect, Ours, Tolerance};
 use super::{ChartKind, Column, Experiment, PaperValue, Variant};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -60,44 +60,22 @@ const ON_THE_LINE: Tolerance = Tolerance {
     reason: "Fig. 4's actual and desired paths coincide at its scale; read as within 1 % of the 322 mm line",
 };
 
-const fn claim(
-    id: &'static str,
-    source: &'static str,
-    statement: &'static str,
-    paper: Expect,
-    paper_text: &'static str,
-    unit: &'static str,
-    ours: Ours,
-    tolerance: Tolerance,
-) -> Claim {
-    Claim {
-        id,
-        source,
-        statement,
-        paper,
-        paper_text,
-        unit,
-        ours,
-        tolerance,
-        role: Role::Prediction,
-        // None recorded: each holds on our model, so a change that breaks one shows as a defect.
-        reason: None,
-        sweep: &[],
-    }
-}
+/// None of the line's claims records a reason: each holds on our model, so a change that
+/// breaks one shows as a defect.
+const NONE: Option<super::claims::Reason> = None;
 
 /// The conclusion's three statements about the line (§Results and Discussion, Figs. 4–6).
 const LINE_CLAIMS: &[Claim] = &[
-    claim("paper3.fig4.tracks_free", "Fig. 4, §Results and Discussion",
+    Claim::prediction("paper3.fig4.tracks_free", "Fig. 4, §Results and Discussion",
         "\"the control of the robot for both cases was performed successfully\" (without the force: the tip's largest distance from the line)",
-        Expect::Below(3.2), "< 3.2 mm", "mm", Ours::Value((FREE, "tip_max")), ON_THE_LINE),
-    claim("paper3.fig4.tracks_with_force", "Fig. 4, §Results and Discussion",
+        Expect::Below(3.2), "< 3.2 mm", "mm", Ours::Value((FREE, "tip_max")), ON_THE_LINE, NONE),
+    Claim::prediction("paper3.fig4.tracks_with_force", "Fig. 4, §Results and Discussion",
         "\"… for both cases was performed successfully\" (with the 1 N force, in the controller's model as in eq. (14))",
-        Expect::Below(3.2), "< 3.2 mm", "mm", Ours::Value((KNOWN, "tip_max")), ON_THE_LINE),
-    claim("paper3.fig6.torque1_larger", "Fig. 6, §Results and Discussion",
+        Expect::Below(3.2), "< 3.2 mm", "mm", Ours::Value((KNOWN, "tip_max")), ON_THE_LINE, NONE),
+    Claim::prediction("paper3.fig6.torque1_larger", "Fig. 6, §Results and Discussion",
         "\"The required input torques are larger for the case of external force as expected\" (joint 1, ∫τ1² dt with / without)",
-        Expect::Above(1.0), "with / without > 1", "", Ours::Ratio((KNOWN, "energy_tau1"), (FREE, "energy_tau1")), Tolerance::EXACT),
-    claim("paper3.fig6.torque2_larger", "Fig. 6, §Results and Discussion",
+        Expect::Above(1.0), "with / without > 1", "", Ours::Ratio((KNOWN, "energy_tau1"), (FREE, "energy_tau1")), Tolerance::EXACT, NONE),
+    Claim::prediction("paper3.fig6.torque2_larger", "Fig. 6, §Results and Discussion",
         "\"The required input torques are larger for the case of external force\" (joint 2, ∫τ2² dt with / without)",
-        Expect::Above(1.0), "with / without > 1", "", Ours::Ratio((KNOWN, "energy_tau2"), (FREE, "energy_tau2")), Tolerance::EXACT),
+        Expect::Above(1.0), "with / without > 1", "", Ours::Ratio((KNOWN, "energy_tau2"), (FREE, "energy_tau2")), Tolerance::EXACT, NONE),
 ];

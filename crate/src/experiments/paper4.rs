@@ -668,17 +668,10 @@ const fn order(
     sweep: &'static [SweepAxis],
 ) -> Claim {
     Claim {
-        id,
-        source,
-        statement,
-        paper,
-        paper_text: text,
-        unit: "",
-        ours,
-        tolerance,
-        role: Role::Prediction,
-        reason,
         sweep,
+        ..Claim::prediction(
+            id, source, statement, paper, text, "", ours, tolerance, reason,
+        )
     }
 }
 

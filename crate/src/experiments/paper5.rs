@@ -280,7 +280,7 @@ const fn claim(
     tolerance: Tolerance,
     reason: Reason,
 ) -> Claim {
-    Claim {
+    Claim::prediction(
         id,
         source,
         statement,
@@ -289,10 +289,8 @@ const fn claim(
         unit,
         ours,
         tolerance,
-        role: Role::Prediction,
-        reason: Some(reason),
-        sweep: &[],
-    }
+        Some(reason),
+    )
 }
 
 /// Why the unconstrained PI is unstable on our reading of eq. (4).
