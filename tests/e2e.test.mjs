@@ -657,7 +657,7 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
     assert.equal(value, row[cols.indexOf(column)], `${variant} ${column}`);
     compared++;
   }
-  assert.equal(compared, 36);
+  assert.equal(compared, 42);
   // The torque split: the motor's share is small but not zero with the hybrid. (PAM-only's
   // is zero by construction, controller.input_off: not checked.)
   const share = Object.fromEntries(shown.filter(([, c]) => c === 'share_m').map(([v, , x]) => [v, x]));
@@ -667,7 +667,7 @@ test('paper 1 from a link: the strategy experiment runs, shows the torque split 
   // Fig. 8's claims, evaluated in the page from the workers' runs, as the CLI evaluates them.
   const claims = await page.$$eval('#exp-claims tr.claim', (trs) => trs.map((tr) => [tr.dataset.claim, tr.dataset.verdict]));
   assert.deepEqual(claims, cli.claims.map((c) => [c.id, c.verdict]));
-  assert.equal(claims.length, 6);
+  assert.equal(claims.length, 8);
   // Each variant's actuator torques (τ_p and τ_m) on the torque chart, and the commands offered.
   for (const hex of ['#1f77b4', '#d62728']) assert.ok(await colorPixels(page, 'chart-inputs', hex) > 100, `torques of ${hex}`);
   const kinds = await page.$$eval('#extra-kind option', (o) => o.map((x) => x.value));

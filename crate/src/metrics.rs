@@ -166,6 +166,12 @@ pub struct TorqueMetrics {
     pub rms: f64,
     /// ∫|τ| dt over Σ of all the plant's actuator torques' ∫|τ| dt.
     pub share: f64,
+    /// The share of the second half of the run (the window of `input_steady_max`, after the
+    /// start-up) at which τ < 0. On paper 1's forearm the PAM only pulls (τ_p ≥ 0), so a
+    /// negative motor torque is the motor acting against it, "like antagonistic muscle"
+    /// (Fig. 9).
+    #[serde(default)]
+    pub steady_negative_share: f64,
 }
 
 /// Tip distance to the reference tip over a trace, if the plant has forward kinematics.
@@ -407,6 +413,15 @@ pub fn compute(trace: &Trace, info: &PlantInfo, steps: &[StepEvent], s: &SimSett
             mean_abs: m,
             rms: mean(c, &|v| v * v).sqrt(),
             share: if total > 0.0 { m / total } else { 0.0 },
+            steady_negative_share: {
+                let late = &c[c.len() / 2..];
+                let below = late.iter().filter(|&&v| v < 0.0).count();
+                if late.is_empty() {
+                    0.0
+                } else {
+                    below as f64 / late.len() as f64
+                }
+            },
         })
         .collect();
     Metrics {
@@ -672,6 +687,51 @@ mod tests {
         );
         // In degrees: the whole run's reading is 2.6 times the steady one here.
         assert!(o.mean_abs_error > 2.0 * o.steady_mean_abs_error);
+    }
+
+    /// Each actuator torque's share of the run's second half below zero: a sine of a known
+    /// offset is negative for a known fraction of its period (acos(offset)/π), and a
+    /// start-up below zero before mid-run does not count.
+    #[test]
+    fn steady_negative_share_is_the_fraction_of_time_below_zero() {
+        let info = crate::plant::build("hybrid-pam", &[])
+            .unwrap()
+            .info()
+            .clone();
+        let (ts, n) = (1e-4, 100_000);
+        let mut tr = Trace::new(info.nx(), info.ny(), info.nu(), n);
+        tr.torque = vec![Vec::with_capacity(n), Vec::with_capacity(n)];
+        for k in 0..n {
+            let t = k as f64 * ts;
+            tr.t.push(t);
+            for c in tr.state.iter_mut() {
+                c.push(0.0);
+            }
+            tr.output[0].push(0.0);
+            tr.reference[0].push(0.0);
+            for c in tr.input.iter_mut() {
+                c.push(0.0);
+            }
+            // τ_p pulls only; τ_m = 0.3 + sin(2π t): negative for acos(0.3)/π of each period.
+            tr.torque[0].push(1.0);
+            let start = if t < 3.0 { -10.0 } else { 0.0 };
+            tr.torque[1].push(start + 0.3 + (2.0 * std::f64::consts::PI * t).sin());
+            tr.solve_time_us.push(1.0);
+            tr.iterations.push(1);
+            tr.deadline_miss.push(false);
+        }
+        let s = SimSettings {
+            control_period: ts,
+            ..Default::default()
+        };
+        let m = compute(&tr, &info, &[], &s);
+        let want = 0.3f64.acos() / std::f64::consts::PI;
+        assert_eq!(m.torques[0].steady_negative_share, 0.0);
+        assert!(
+            (m.torques[1].steady_negative_share - want).abs() < 1e-3,
+            "{} vs {want}",
+            m.torques[1].steady_negative_share
+        );
     }
 
     /// Quantiles by selection equal the sorted readings at rank round(p(n−1)), on readings in

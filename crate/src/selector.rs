@@ -16,7 +16,7 @@
 //! | `steady_input` | largest \|u\| applied over the second half of the run, per input (paper 2's "steady torque" amplitude; the largest without `@`) |
 //! | `cost` | the run's accumulated cost (`sim.cost_*_weight`) |
 //! | `running_cost` | Σ of the controller's own stage cost over the run (paper 1's eq. (12a) accumulated, Fig. 3b) |
-//! | `torque_mean_abs`, `torque_share` | per actuator torque (`tau_p`, `tau_m`): mean \|τ\|, and its share of all actuators' ∫\|τ\| (paper 1, Fig. 8a); summed without `@` |
+//! | `torque_mean_abs`, `torque_share`, `torque_steady_negative_share` | per actuator torque (`tau_p`, `tau_m`): mean \|τ\|, its share of all actuators' ∫\|τ\| (paper 1, Fig. 8a), and the share of the run's second half it is below zero (Fig. 9); summed without `@` |
 //! | `signal_mean_abs@NAME`, `signal_max_abs@NAME` | mean / largest \|s\| of a controller signal over the run (paper 4's `P_sum_error`) |
 //! | `tip_max_error`, `tip_rms_error` | a planar arm's tip distance to the reference tip (m) |
 //! | `solve_time.mean_us`, `.p50_us`, `.p99_us`, `.max_us`, `.deadline_misses` | solve-time statistics |
@@ -57,6 +57,7 @@ enum Quantity {
     DeadlineMisses,
     TorqueMeanAbs,
     TorqueShare,
+    TorqueSteadyNegativeShare,
     RunningCost,
     SignalMeanAbs,
     SignalMaxAbs,
@@ -91,6 +92,10 @@ const NAMES: &[(&str, Quantity)] = &[
     ("solve_time.deadline_misses", Quantity::DeadlineMisses),
     ("torque_mean_abs", Quantity::TorqueMeanAbs),
     ("torque_share", Quantity::TorqueShare),
+    (
+        "torque_steady_negative_share",
+        Quantity::TorqueSteadyNegativeShare,
+    ),
     ("signal_mean_abs", Quantity::SignalMeanAbs),
     ("signal_max_abs", Quantity::SignalMaxAbs),
     ("running_cost", Quantity::RunningCost),
@@ -199,15 +204,15 @@ impl Selector {
                     self.text
                 )
             })?,
-            Quantity::TorqueMeanAbs | Quantity::TorqueShare => {
+            Quantity::TorqueMeanAbs
+            | Quantity::TorqueShare
+            | Quantity::TorqueSteadyNegativeShare => {
                 let idx = pick(m.torques.len(), &|i| m.torques[i].name.clone())?;
                 idx.iter()
-                    .map(|&i| {
-                        if self.q == Quantity::TorqueShare {
-                            m.torques[i].share
-                        } else {
-                            m.torques[i].mean_abs
-                        }
+                    .map(|&i| match self.q {
+                        Quantity::TorqueShare => m.torques[i].share,
+                        Quantity::TorqueSteadyNegativeShare => m.torques[i].steady_negative_share,
+                        _ => m.torques[i].mean_abs,
                     })
                     .sum()
             }
@@ -304,6 +309,7 @@ impl Quantity {
                 | Quantity::SteadyInput
                 | Quantity::TorqueMeanAbs
                 | Quantity::TorqueShare
+                | Quantity::TorqueSteadyNegativeShare
                 | Quantity::SignalMeanAbs
                 | Quantity::SignalMaxAbs
         )
@@ -389,12 +395,14 @@ mod tests {
                     mean_abs: 1.5,
                     rms: 2.0,
                     share: 0.75,
+                    steady_negative_share: 0.0,
                 },
                 crate::metrics::TorqueMetrics {
                     name: "tau_m".into(),
                     mean_abs: 0.5,
                     rms: 0.6,
                     share: 0.25,
+                    steady_negative_share: 0.125,
                 },
             ],
             running_cost: None,
@@ -408,6 +416,7 @@ mod tests {
         let mut m = metrics();
         let v = |m: &Metrics, s: &str| Selector::parse(s).unwrap().value(m, &["tm1", "tm2"]);
         assert_eq!(v(&m, "torque_share@tau_m").unwrap(), 0.25);
+        assert_eq!(v(&m, "torque_steady_negative_share@tau_m").unwrap(), 0.125);
         assert_eq!(v(&m, "torque_mean_abs@1").unwrap(), 0.5);
         assert_eq!(v(&m, "torque_mean_abs").unwrap(), 2.0);
         assert!(v(&m, "torque_share@tau_x")
