@@ -41,6 +41,11 @@ pub fn axis_values(a: &SweepAxis, n: usize) -> Vec<f64> {
     }
     (0..n)
         .map(|i| {
+            // Both ends as given: 10^log10(lo) is not lo in general (0.03 came back as
+            // 0.029999999999999995, a grid point just outside the plausible range).
+            if i == 0 {
+                return a.lo;
+            }
             if i == n - 1 {
                 return a.hi;
             }
@@ -411,6 +416,15 @@ mod tests {
         assert_eq!(v[0], 1.0);
         assert!((v[1] - 10.0).abs() < 1e-12);
         assert_eq!(v[2], 100.0);
+        // Ends whose log10 does not round-trip (paper 1's motor axis) are still the ends.
+        let motor = SweepAxis {
+            lo: 0.03,
+            hi: 0.3,
+            ..log
+        };
+        let v = axis_values(&motor, 5);
+        assert_eq!((v[0], v[4]), (0.03, 0.3));
+        assert!(v.windows(2).all(|w| w[0] < w[1]), "{v:?}");
         assert_eq!(
             assign(&log, 2.5),
             vec![
