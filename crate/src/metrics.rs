@@ -460,6 +460,29 @@ fn first_at(times: &[f64], t: f64) -> Option<usize> {
 mod tests {
     use super::*;
 
+    /// A trace of `n` control steps of `ts` on `plant`'s layout, every column at rest (zero
+    /// states, references, inputs and torques; one iteration, a 1 µs solve, no deadline
+    /// miss), for a test to overwrite the columns it is about; and its metrics.
+    fn at_rest(plant: &str, n: usize, ts: f64) -> (Trace, PlantInfo, SimSettings) {
+        let info = crate::plant::build(plant, &[]).unwrap().info().clone();
+        let mut tr = Trace::new(info.nx(), info.ny(), info.nu(), n);
+        let zeros = || vec![0.0; n];
+        tr.t = (0..n).map(|k| k as f64 * ts).collect();
+        tr.state.iter_mut().for_each(|c| *c = zeros());
+        tr.output.iter_mut().for_each(|c| *c = zeros());
+        tr.reference.iter_mut().for_each(|c| *c = zeros());
+        tr.input.iter_mut().for_each(|c| *c = zeros());
+        tr.torque = info.torques.iter().map(|_| zeros()).collect();
+        tr.solve_time_us = vec![1.0; n];
+        tr.iterations = vec![1; n];
+        tr.deadline_miss = vec![false; n];
+        let s = SimSettings {
+            control_period: ts,
+            ..Default::default()
+        };
+        (tr, info, s)
+    }
+
     /// A step between two samples is measured from the first sample that has its new level.
     #[cfg(not(target_arch = "wasm32"))]
     #[test]
@@ -580,32 +603,15 @@ mod tests {
     #[test]
     fn integral_criteria() {
         // e = e^{−t/τ}: ISE = τ/2, IAE = τ, ITAE = τ² (left sums, O(T) error).
-        let info = crate::plant::build("soft-joint", &[])
-            .unwrap()
-            .info()
-            .clone();
         let (tau, ts) = (0.2, 1e-4);
         let n = 50_000;
-        let mut tr = Trace::new(info.nx(), 1, 2, n);
-        for k in 0..n {
-            let t = k as f64 * ts;
-            tr.t.push(t);
-            for (i, c) in tr.state.iter_mut().enumerate() {
-                c.push(if i == 0 { -(-t / tau).exp() } else { 0.0 });
-            }
-            tr.output[0].push(0.0);
-            tr.reference[0].push(0.0);
-            tr.input[0].push(2.0);
-            // A decaying second input: its steady amplitude is its value at mid-run.
-            tr.input[1].push(-(-t / tau).exp());
-            tr.solve_time_us.push(k as f64);
-            tr.iterations.push(1);
-            tr.deadline_miss.push(false);
-        }
-        let s = SimSettings {
-            control_period: ts,
-            ..Default::default()
-        };
+        let (mut tr, info, s) = at_rest("soft-joint", n, ts);
+        let decay: Vec<f64> = tr.t.iter().map(|&t| -(-t / tau).exp()).collect();
+        tr.state[0] = decay.clone();
+        tr.input[0] = vec![2.0; n];
+        // A decaying second input: its steady amplitude is its value at mid-run.
+        tr.input[1] = decay;
+        tr.solve_time_us = (0..n).map(|k| k as f64).collect();
         let m = compute(&tr, &info, &[], &s);
         let o = &m.outputs[0];
         assert!((o.ise - tau / 2.0).abs() < 1e-3 * tau);
@@ -637,10 +643,6 @@ mod tests {
     /// second half it is the chatter's alone (the transient has died out by then).
     #[test]
     fn the_two_readings_of_an_average_error_separate_transient_and_chatter() {
-        let info = crate::plant::build("soft-joint", &[])
-            .unwrap()
-            .info()
-            .clone();
         let (ts, n) = (1e-3, 10_000);
         let (a0, tau, a, w) = (
             2.0f64.to_radians(),
@@ -648,27 +650,12 @@ mod tests {
             0.05f64.to_radians(),
             2.0 * std::f64::consts::PI * 50.0,
         );
-        let mut tr = Trace::new(info.nx(), 1, 2, n);
-        for k in 0..n {
-            let t = k as f64 * ts;
-            tr.t.push(t);
-            // The chatter is phase-shifted off the samples' zeros, so |sin| is not aliased.
-            let e = a0 * (-t / tau).exp() + a * (w * t + 0.3).sin();
-            for (i, c) in tr.state.iter_mut().enumerate() {
-                c.push(if i == 0 { -e } else { 0.0 });
-            }
-            tr.output[0].push(0.0);
-            tr.reference[0].push(0.0);
-            tr.input[0].push(0.0);
-            tr.input[1].push(0.0);
-            tr.solve_time_us.push(1.0);
-            tr.iterations.push(1);
-            tr.deadline_miss.push(false);
-        }
-        let s = SimSettings {
-            control_period: ts,
-            ..Default::default()
-        };
+        let (mut tr, info, s) = at_rest("soft-joint", n, ts);
+        // The chatter is phase-shifted off the samples' zeros, so |sin| is not aliased.
+        tr.state[0] =
+            tr.t.iter()
+                .map(|&t| -(a0 * (-t / tau).exp() + a * (w * t + 0.3).sin()))
+                .collect();
         let o = &compute(&tr, &info, &[], &s).outputs[0];
         let chatter = 2.0 * a / std::f64::consts::PI;
         let dur = n as f64 * ts;
@@ -694,36 +681,16 @@ mod tests {
     /// start-up below zero before mid-run does not count.
     #[test]
     fn steady_negative_share_is_the_fraction_of_time_below_zero() {
-        let info = crate::plant::build("hybrid-pam", &[])
-            .unwrap()
-            .info()
-            .clone();
         let (ts, n) = (1e-4, 100_000);
-        let mut tr = Trace::new(info.nx(), info.ny(), info.nu(), n);
-        tr.torque = vec![Vec::with_capacity(n), Vec::with_capacity(n)];
-        for k in 0..n {
-            let t = k as f64 * ts;
-            tr.t.push(t);
-            for c in tr.state.iter_mut() {
-                c.push(0.0);
-            }
-            tr.output[0].push(0.0);
-            tr.reference[0].push(0.0);
-            for c in tr.input.iter_mut() {
-                c.push(0.0);
-            }
-            // τ_p pulls only; τ_m = 0.3 + sin(2π t): negative for acos(0.3)/π of each period.
-            tr.torque[0].push(1.0);
-            let start = if t < 3.0 { -10.0 } else { 0.0 };
-            tr.torque[1].push(start + 0.3 + (2.0 * std::f64::consts::PI * t).sin());
-            tr.solve_time_us.push(1.0);
-            tr.iterations.push(1);
-            tr.deadline_miss.push(false);
-        }
-        let s = SimSettings {
-            control_period: ts,
-            ..Default::default()
-        };
+        let (mut tr, info, s) = at_rest("hybrid-pam", n, ts);
+        // τ_p pulls only; τ_m = 0.3 + sin(2π t): negative for acos(0.3)/π of each period,
+        // after a start-up far below zero that ends before mid-run.
+        tr.torque[0] = vec![1.0; n];
+        tr.torque[1] = tr
+            .t
+            .iter()
+            .map(|&t| if t < 3.0 { -10.0 } else { 0.0 } + 0.3 + (2.0 * std::f64::consts::PI * t).sin())
+            .collect();
         let m = compute(&tr, &info, &[], &s);
         let want = 0.3f64.acos() / std::f64::consts::PI;
         assert_eq!(m.torques[0].steady_negative_share, 0.0);
