@@ -417,7 +417,7 @@ function onRunEnd(m) {
   if (m.type === 'stopped') {
     // Stopped before the first sample (the controller was still being built).
     finish('stopped', 'Stopped before the run started', runToken);
-    setIdle(true);
+    setIdle();
     return;
   }
   app.summary = m.summary;
@@ -434,7 +434,7 @@ function onRunEnd(m) {
   $('results').hidden = false;
   $('share').href = linkFor({ autorun: '1' });
   drawCharts(true);
-  setIdle(true);
+  setIdle();
 }
 
 function setIdle() {
@@ -522,14 +522,14 @@ async function runBoard() {
         say(`Computing ${e.id} (${i + 1} of ${withClaims.length}): ${what} on ${POOL_SIZE} workers…`, tok);
       });
     } catch (err) { fail(errorOf(err)); setIdle(); return; }
-    if (!rep) { finish('stopped', `Stopped after ${i} of ${withClaims.length} experiments`, tok); setIdle(true); return; }
+    if (!rep) { finish('stopped', `Stopped after ${i} of ${withClaims.length} experiments`, tok); setIdle(); return; }
     for (const c of rep.claims) boardDone.set(c.id, c);
     $('progress-fill').style.width = `${((100 * (i + 1)) / withClaims.length).toFixed(1)}%`;
     showBoard();
   }
   app.claims = [...boardDone.values()];
   finish('done', `Finished: ${withClaims.length} experiments in ${((performance.now() - t0) / 1000).toFixed(1)} s`, tok);
-  setIdle(true);
+  setIdle();
 }
 async function runSweepView() {
   const tok = busyUi('sweep', 'Sweeping…');
@@ -543,7 +543,7 @@ async function runSweepView() {
       $('progress-fill').style.width = `${((100 * done) / total).toFixed(1)}%`;
     });
   } catch (err) { fail(errorOf(err)); setIdle(); return; }
-  if (!g) { finish('stopped', 'Stopped: the sweep is incomplete', tok); setIdle(true); return; }
+  if (!g) { finish('stopped', 'Stopped: the sweep is incomplete', tok); setIdle(); return; }
   app.sweep = g;
   sizeCanvas($('chart-sweep'));
   drawSweep('chart-sweep', g);
@@ -551,7 +551,7 @@ async function runSweepView() {
   errs.replaceChildren(...g.errors.map((e) => Object.assign(document.createElement('li'), { textContent: `${e.set.map(([k, v]) => `${k}=${v}`).join(', ')}: ${e.error}` })));
   const n = g.holds.flat().filter(Boolean).length;
   finish('done', `Finished: holds in ${n} of ${g.holds.flat().length} cells (${((performance.now() - t0) / 1000).toFixed(1)} s)`, tok);
-  setIdle(true);
+  setIdle();
 }
 function showClaimsMode() {
   if (!boardMode && sweepId === null) return;
@@ -688,7 +688,7 @@ function train(cfg, key, thenRun) {
     if (m.type === 'error') { fail(m.error); setIdle(); return; }
     if (m.type === 'stopped' || !m.weights) {
       finish('stopped', 'Training stopped before the first epoch', tok);
-      setIdle(true);
+      setIdle();
       return;
     }
     const file = JSON.parse(m.weights);
@@ -697,7 +697,7 @@ function train(cfg, key, thenRun) {
     drawTrainChart(learned.curve, maxEpochs);
     $('train-status').textContent = describeNetwork(file, m.stopped ? 'stopped by you (the best so far is kept)' : `trained in ${m.wall.toFixed(1)} s`);
     finish(m.stopped ? 'stopped' : 'trained', m.stopped ? 'Training stopped: Run uses the best network so far' : 'Network trained', tok);
-    setIdle(true);
+    setIdle();
     if (thenRun && !m.stopped) run();
   });
 }
@@ -982,7 +982,7 @@ async function runExperiment() {
     // Nelder–Mead step is one candidate or two); each ends as it would alone.
     let reps;
     try { reps = await Promise.all(treqs.map((treq, i) => runExperimentSearch(e, i, treq))); } catch (err) { app.expPhase = null; fail(errorOf(err)); setIdle(); return; }
-    if (reps.some((rep) => !rep)) { app.expPhase = null; finish('stopped', 'Stopped during the search', tok); setIdle(true); return; }
+    if (reps.some((rep) => !rep)) { app.expPhase = null; finish('stopped', 'Stopped during the search', tok); setIdle(); return; }
     for (const rep of reps) {
       tuned.push(rep.best.set);
       tuning.push(rep);
@@ -1040,7 +1040,7 @@ async function runExperiment() {
   if (failed) { fail(failed.error); setIdle(); return; }
   if (done.some((m) => m.type !== 'done')) {
     finish('stopped', 'Stopped: some variants did not run', tok);
-    setIdle(true);
+    setIdle();
     return;
   }
   const outcomes = done.map((m) => ({ metrics: m.summary.metrics, params: m.summary.params, status: m.summary.status, inputs: m.summary.inputs }));
@@ -1055,7 +1055,7 @@ async function runExperiment() {
   finish(stopped ? 'stopped' : 'done', stopped ? 'Stopped: the summary covers what was simulated' : experimentLine(app.experimentTotal, treqs.length, jobs.length), tok);
   $('exp-share').href = linkFor({ autorun: '1' });
   drawCharts(true);
-  setIdle(true);
+  setIdle();
 }
 
 function renderSummary(rep) {
@@ -1285,7 +1285,7 @@ async function startTune() {
   $('tune-status').textContent = `${rep.status} after iteration ${lastIt} of ${total} · ${rep.evaluations} runs in ${((performance.now() - t0) / 1000).toFixed(1)} s · best cost ${num(rep.best.cost, 6)}`;
   if (rep.history.length) $('progress-fill').style.width = `${Math.min(100, (100 * lastIt) / total).toFixed(1)}%`;
   finish(tuneStop ? 'stopped' : 'tuned', tuneLine, tok);
-  setIdle(true);
+  setIdle();
 }
 
 function renderTuneBest(rep) {

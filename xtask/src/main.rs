@@ -647,11 +647,12 @@ fn docs(check: bool) {
             exit(1);
         }
         let body = String::from_utf8_lossy(&out.stdout);
-        let (Some(b), Some(e)) = (doc.find(DOCS_BEGIN), doc.find(DOCS_END)) else {
+        // The end marker after the begin marker, as the staleness test reads them.
+        let from = doc.find(DOCS_BEGIN).map(|b| b + DOCS_BEGIN.len());
+        let Some((from, e)) = from.and_then(|f| doc[f..].find(DOCS_END).map(|e| (f, f + e))) else {
             eprintln!("docs: {} has no generated-claims markers", path.display());
             exit(1);
         };
-        let from = b + DOCS_BEGIN.len();
         let new = format!("{}\n\n{}\n{}", &doc[..from], body.trim_end(), &doc[e..]);
         if new != doc {
             stale.push(path.display().to_string());
